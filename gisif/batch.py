@@ -32,8 +32,9 @@ class BatchParams:
     """The analysis parameters every shape of a batch shares."""
 
     k: int = 100
-    eps: float = 0.1
+    eps: float | str = 0.1
     m: int = 15
+    select: str = "first"
     mass: str = "voronoi"
     operator: str | None = None
     evaluate: bool = False
@@ -125,7 +126,8 @@ def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
 
     shapes, notes, _ = prepare(read_shape(path), params.k, components="largest")
     shape = shapes[0]
-    analysis = analyze(shape, k=params.k, eps=params.eps, m=params.m, mass=params.mass, operator=params.operator)
+    analysis = analyze(shape, k=params.k, eps=params.eps, m=params.m, mass=params.mass, operator=params.operator,
+                       select=params.select)
     row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
            "notes": notes}
     truth = ground_truth(path) if params.evaluate else None

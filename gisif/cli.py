@@ -12,9 +12,9 @@ import numpy as np
 
 from . import __version__
 from .cache import SpectrumCache, default_cache_dir
-from .embedding import DEFAULT_M
+from .embedding import DEFAULT_M, SELECTIONS
 from .errors import GisifError, ParameterError
-from .groups import DEFAULT_EPS
+from .groups import DEFAULT_EPS, parse_eps
 from .operators import OPERATORS
 from .io import read_shape, refuse_existing
 from .pipeline import COMPONENT_POLICIES, DEFAULT_K, Analysis, analyze, prepare, write_analysis
@@ -22,13 +22,26 @@ from .pipeline import COMPONENT_POLICIES, DEFAULT_K, Analysis, analyze, prepare,
 DEFAULT_OUT = Path("gisif-out")
 
 
-def _add_spectral_options(parser: argparse.ArgumentParser) -> None:
+def _eps_argument(text: str) -> float | str:
+    try:
+        return parse_eps(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_spectral_options(parser: argparse.ArgumentParser, eps_default: float | str = DEFAULT_EPS) -> None:
     parser.add_argument("--k", type=int, default=DEFAULT_K, help=f"number of eigenpairs (default {DEFAULT_K})")
-    parser.add_argument("--eps", type=float, default=DEFAULT_EPS,
+    parser.add_argument("--eps", type=_eps_argument, default=eps_default,
                         help="grouping threshold for repeated eigenvalues, in units of the Weyl mean "
-                             f"spacing 4*pi/area (default {DEFAULT_EPS})")
+                             "spacing 4*pi/area, or 'auto' to decide multiplicities from the eigenfunctions "
+                             f"(their invariance; see 'gisif groups') (default {eps_default})")
     parser.add_argument("--m", type=int, default=DEFAULT_M,
-                        help=f"number of non-constant GISIFs in the symmetry-factored embedding (default {DEFAULT_M})")
+                        help=f"number of non-constant GISIFs in the symmetry-factored embedding (default {DEFAULT_M}; "
+                             "with --select auto the number that defines the self-map and the least number used)")
+    parser.add_argument("--select", choices=SELECTIONS, default="first",
+                        help="GISIFs of the embedding: 'first' m non-constant ones (the paper, default) or "
+                             "'auto': the informative ones (not nearly constant, not concentrated) whose "
+                             "invariance error under the shape's SFD self-map is below 0.5")
     parser.add_argument("--mass", choices=["voronoi", "barycentric"], default="voronoi",
                         help="lumped mass matrix (default voronoi)")
     parser.add_argument("--operator", choices=OPERATORS, default=None,
@@ -68,6 +81,17 @@ def build_parser() -> argparse.ArgumentParser:
                         "or each one (STEM.c0, STEM.c1, ...)")
     _add_output_options(p, DEFAULT_OUT)
     p.set_defaults(run=_run_analyze)
+
+    p = commands.add_parser("groups", help="the group table with the evidence for each multiplicity",
+                            description="Decide which eigenvalues are repeated and print one row per group: "
+                                        "eigenvalue, multiplicity, the gaps to its neighbours (Weyl units), the "
+                                        "relative invariance error of its GISIF under the shape's self-map, the "
+                                        "cancellation ratio of the merge that formed it, what decided and a "
+                                        "confidence in [0, 1]. --eps defaults to auto here. --json writes the "
+                                        "table as JSON.")
+    _add_shape_options(p, eps_default="auto")
+    p.add_argument("--json", type=Path, default=None, help="also write the table to this JSON file")
+    p.set_defaults(run=_run_groups)
 
     p = commands.add_parser("repair", help="repair a broken mesh and report what changed",
                             description="Repair non-manifold edges and vertices, duplicate and degenerate "
@@ -227,7 +251,7 @@ def _analyze(shape, args) -> Analysis:
     """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
     cache = None if args.no_cache else SpectrumCache(default_cache_dir())
     analysis = analyze(shape, k=args.k, eps=args.eps, m=args.m, mass=args.mass, operator=args.operator,
-                       cache=cache, progress=_stage_printer(shape))
+                       cache=cache, progress=_stage_printer(shape), select=args.select)
     for warning in analysis.params["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
     return analysis
@@ -276,9 +300,9 @@ def _run_demo(args) -> None:
     print(f"results are in {args.out.resolve()}")
 
 
-def _add_shape_options(p) -> None:
+def _add_shape_options(p, eps_default: float | str = DEFAULT_EPS) -> None:
     p.add_argument("shape", type=Path, help="mesh or point cloud file")
-    _add_spectral_options(p)
+    _add_spectral_options(p, eps_default)
     p.add_argument("--as-points", action="store_true", help="treat a mesh file as the point cloud of its vertices")
     p.add_argument("--force", action="store_true", help="overwrite existing output")
 
@@ -422,7 +446,7 @@ def _run_batch(args) -> int:
 
     from .batch import BatchParams, run
 
-    params = BatchParams(k=args.k, eps=args.eps, m=args.m, mass=args.mass, operator=args.operator,
+    params = BatchParams(k=args.k, eps=args.eps, m=args.m, select=args.select, mass=args.mass, operator=args.operator,
                          evaluate=args.evaluate, threads=args.threads)
     bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=None)
     failures = 0
@@ -459,6 +483,39 @@ def _run_synth(args) -> None:
     kind = "exact" if symmetric.exact else "nearest-vertex"
     print(f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
           f"({symmetric.order} {kind} symmetries)")
+
+
+def _run_groups(args) -> None:
+    from .io import write_json
+
+    if args.json is not None:
+        refuse_existing([args.json], args.force)
+    analysis = _analysis(args)
+    print(format_groups(analysis))
+    if args.json is not None:
+        write_json(args.json, {"shape": analysis.shape.name, "eps": analysis.params["eps"],
+                               "select": analysis.params["select"], "groups": analysis.group_table()})
+        print(f"wrote {args.json}")
+
+
+def _number(value, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}g}"
+
+
+def format_groups(analysis: Analysis) -> str:
+    """The ``gisif groups`` table: one row per group with its evidence and confidence."""
+    rows = analysis.group_table()
+    lines = [f"{analysis.shape.name}: {len(rows)} groups of the first {analysis.spectrum.k} eigenvalues, "
+             f"eps = {analysis.params['eps']} (gaps in units of 4*pi/area)",
+             f"{'group':>5} {'eigenvalue':>11} {'mult':>4} {'gap_before':>10} {'gap_after':>9} "
+             f"{'invariance':>10} {'cancel':>7} {'conf':>5} {'sfe':>3} {'sfe_err':>7}  basis"]
+    for row in rows:
+        lines.append(f"{row['group']:>5} {row['eigenvalue']:>11.5g} {row['multiplicity']:>4} "
+                     f"{_number(row.get('gap_before')):>10} {_number(row.get('gap_after')):>9} "
+                     f"{_number(row.get('invariance')):>10} {_number(row.get('cancellation')):>7} "
+                     f"{_number(row.get('confidence'), 2):>5} {'*' if row['in_sfe'] else '':>3} "
+                     f"{_number(row.get('sfe_error')):>7}  {row.get('basis', 'fixed eps')}")
+    return "\n".join(lines)
 
 
 def format_report(analysis: Analysis) -> str:

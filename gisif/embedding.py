@@ -8,6 +8,17 @@ from .errors import ParameterError
 
 DEFAULT_M = 15
 
+#: Ways to choose the SFE's GISIFs: the paper's first m, or the informative, measurably invariant ones.
+SELECTIONS = ("first", "auto")
+#: Coefficient of variation below which a GISIF counts as nearly constant.
+MIN_VARIATION = 0.05
+#: Least area fraction where a GISIF exceeds 5% of its maximum (less: concentrated on a few vertices).
+MIN_SUPPORT = 0.05
+#: Largest relative invariance error under the shape's SFD self-map of a GISIF that ``--select auto`` keeps.
+STABLE = 0.5
+#: Neighbourhood excluded around each vertex by the self-map, as a fraction of √area (as ``gisif mirror``).
+SELF_MAP_EXCLUDE = 0.1
+
 
 def l2_norms(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
     """L²(S) norm ``sqrt(fᵀ S f)`` of each column of ``fields``."""
@@ -20,6 +31,77 @@ def nonconstant_columns(fields: np.ndarray, mass: np.ndarray, rtol: float = 1e-6
     mean = (mass @ fields) / area
     std = np.sqrt(np.maximum(mass @ (fields - mean) ** 2 / area, 0.0))
     return np.flatnonzero(std > rtol * l2_norms(fields, mass) / np.sqrt(area))
+
+
+def coefficient_of_variation(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Area-weighted standard deviation over |mean| of each column.
+
+    Examples
+    --------
+    >>> coefficient_of_variation(np.array([[1.0, 1.0], [1.0, 3.0]]), np.ones(2)).tolist()
+    [0.0, 0.5]
+    """
+    area = mass.sum()
+    mean = (mass @ fields) / area
+    std = np.sqrt(np.maximum(mass @ (fields - mean) ** 2 / area, 0.0))
+    return std / np.maximum(np.abs(mean), np.finfo(float).tiny)
+
+
+def support_fractions(fields: np.ndarray, mass: np.ndarray, level: float = 0.05) -> np.ndarray:
+    """Area fraction where each column's magnitude exceeds ``level`` × its maximum magnitude."""
+    magnitude = np.abs(fields)
+    return (mass @ (magnitude > level * magnitude.max(axis=0))) / mass.sum()
+
+
+def informative_columns(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Non-constant GISIFs that vary (CoV > ``MIN_VARIATION``) and are not concentrated (support ≥ ``MIN_SUPPORT``)."""
+    columns = nonconstant_columns(fields, mass)
+    keep = (coefficient_of_variation(fields[:, columns], mass) > MIN_VARIATION) & (
+        support_fractions(fields[:, columns], mass) >= MIN_SUPPORT)
+    return columns[keep]
+
+
+def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int = DEFAULT_M
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """``--select auto``: the informative GISIFs that are measurably invariant on this shape.
+
+    The first ``m`` informative GISIFs define an SFD self-map (each vertex to its
+    best match farther than ``SELF_MAP_EXCLUDE``·√area, its likely symmetric
+    partner); every informative GISIF whose relative error under that map
+    ``‖f − f∘M‖/‖f‖`` is below ``STABLE`` is kept, so the number of GISIFs follows
+    from the shape: high-frequency GISIFs that noise or asymmetry have broken drop
+    out, invariant ones are used however far down the spectrum they are.
+
+    Returns
+    -------
+    columns : int array
+        Chosen GISIF indices, ascending (the ``m`` informative ones with the smallest
+        errors when fewer pass, so the SFE never becomes empty or shorter than the paper's).
+    errors : float array
+        The invariance error of every GISIF (NaN for the uninformative ones).
+
+    Examples
+    --------
+    >>> from gisif.pipeline import analyze
+    >>> from gisif.synthetic import creature
+    >>> a = analyze(creature(2).shape, k=40)
+    >>> columns, errors = stable_columns(a.gisifs, a.spectrum.mass, a.shape.V)
+    >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
+    True
+    """
+    from .mirror import raw_mirror_map
+
+    candidates = informative_columns(fields, mass)
+    if len(candidates) == 0:
+        raise ParameterError("no informative GISIF is available for the SFE; raise --k")
+    M = raw_mirror_map(sfe(fields, mass, candidates[:m]), V, SELF_MAP_EXCLUDE * np.sqrt(mass.sum()))
+    errors = np.full(fields.shape[1], np.nan)
+    chosen = fields[:, candidates]
+    errors[candidates] = l2_norms(chosen - chosen[M], mass) / l2_norms(chosen, mass)
+    stable = candidates[errors[candidates] < STABLE]
+    if len(stable) < m:
+        stable = np.sort(candidates[np.argsort(errors[candidates], kind="stable")[:m]])
+    return stable, errors
 
 
 def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M) -> np.ndarray:

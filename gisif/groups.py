@@ -18,6 +18,28 @@ from .errors import ParameterError
 #: Default threshold, in units of the Weyl mean spacing 4π/area.
 DEFAULT_EPS = 0.1
 
+#: The ``eps`` value that decides multiplicities from the eigenfunctions (``gisif.multiplicity``).
+AUTO = "auto"
+
+
+def parse_eps(value) -> float | str:
+    """A grouping threshold as given by a user: ``"auto"`` or a number ``>= 0`` (Weyl units).
+
+    Examples
+    --------
+    >>> parse_eps("0.25"), parse_eps("auto")
+    (0.25, 'auto')
+    """
+    if isinstance(value, str) and value.strip().lower() == AUTO:
+        return AUTO
+    try:
+        eps = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"eps must be a number >= 0 (Weyl units) or 'auto', got '{value}'") from None
+    if not eps >= 0:
+        raise ParameterError(f"eps must be >= 0 (Weyl units) or 'auto', got {value}")
+    return eps
+
 
 def weyl_spacing(area: float) -> float:
     """Mean eigenvalue spacing ``4π / area`` of a closed surface (Weyl's law ``λ_j ≈ 4πj/A``).

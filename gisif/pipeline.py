@@ -17,9 +17,9 @@ import numpy as np
 from . import __version__
 from .cache import SpectrumCache, spectrum_key
 from .descriptors import gisifs
-from .embedding import DEFAULT_M, select_sfe_columns, sfe
+from .embedding import DEFAULT_M, SELECTIONS, select_sfe_columns, sfe, stable_columns
 from .errors import InvalidShapeError, ParameterError, SolverError
-from .groups import DEFAULT_EPS, complete_groups, group_eigenvalues, group_means, multiplicities
+from .groups import AUTO, DEFAULT_EPS, group_eigenvalues, group_means, multiplicities, parse_eps
 from .io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
 from .operators import default_operator, laplace_beltrami
 from .shape import Shape, check_analyzable, mesh_components, validate
@@ -51,6 +51,10 @@ class Analysis:
         The parameters and package version that produced the result.
     timings : dict
         Seconds per stage.
+    evidence : list of dict
+        Per group, why it was formed (``--eps auto``: gaps, invariance, confidence;
+        see ``gisif.multiplicity``) and, with ``--select auto``, its invariance error
+        ``sfe_error``; empty for the paper's fixed ε and first-m choice.
     """
 
     shape: Shape
@@ -61,6 +65,7 @@ class Analysis:
     sfe: np.ndarray
     params: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
+    evidence: list = field(default_factory=list)
 
     @property
     def group_values(self) -> np.ndarray:
@@ -73,18 +78,52 @@ class Analysis:
         return multiplicities(self.groups)
 
     def group_table(self) -> list[dict]:
-        """One row per group: index, range, mean eigenvalue, multiplicity, whether in the SFE."""
+        """One row per group: index, range, mean eigenvalue, multiplicity, whether in the SFE, and its evidence."""
         in_sfe = set(self.sfe_columns.tolist())
+        evidence = self.evidence or [{}] * len(self.groups)
         return [
             {"group": i, "start": int(a), "stop": int(b), "eigenvalue": float(v), "multiplicity": int(b - a),
-             "in_sfe": i in in_sfe}
-            for i, ((a, b), v) in enumerate(zip(self.groups, self.group_values))
+             "in_sfe": i in in_sfe, **extra}
+            for i, ((a, b), v, extra) in enumerate(zip(self.groups, self.group_values, evidence))
         ]
 
 
-def analyze(shape: Shape, k: int = DEFAULT_K, eps: float = DEFAULT_EPS, m: int = DEFAULT_M,
+def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -> tuple[np.ndarray, list]:
+    """Groups of the first ``k`` eigenpairs, from a spectrum with at least one more, and their evidence.
+
+    ``eps="auto"`` decides from the eigenfunctions (``gisif.multiplicity.auto_groups``);
+    a number is the paper's fixed threshold in Weyl units. A group that the k-th
+    eigenpair would cut is left out.
+    """
+    eps = parse_eps(eps)
+    if eps == AUTO:
+        from .multiplicity import auto_groups
+
+        groups, evidence = auto_groups(extended, V)
+    else:
+        groups, evidence = group_eigenvalues(extended.eigenvalues, eps, extended.area), []
+    complete = groups[:, 1] <= k
+    return groups[complete], [row for row, keep in zip(evidence, complete) if keep]
+
+
+def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, select: str,
+                   evidence: list) -> tuple[np.ndarray, list]:
+    """The SFE's GISIF columns: ``"first"`` m non-constant (the paper) or ``"auto"`` (``stable_columns``).
+
+    With ``"auto"`` each group's evidence row gets its invariance error ``sfe_error``.
+    """
+    if select not in SELECTIONS:
+        raise ParameterError(f"unknown GISIF selection '{select}'; use one of {', '.join(SELECTIONS)}")
+    if select == "first":
+        return select_sfe_columns(fields, mass, m), evidence
+    columns, errors = stable_columns(fields, mass, V, m)
+    rows = evidence or [{} for _ in range(fields.shape[1])]
+    return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
+
+
+def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m: int = DEFAULT_M,
             mass: str = "voronoi", operator: str | None = None, cache: SpectrumCache | None = None,
-            progress: Callable[[str], None] | None = None) -> Analysis:
+            progress: Callable[[str], None] | None = None, select: str = "first") -> Analysis:
     """Run the GISIF pipeline on a triangle mesh.
 
     Parameters
@@ -93,10 +132,12 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float = DEFAULT_EPS, m: int =
     k : int
         Number of eigenpairs (default 100). One more is computed to tell whether
         the last group is complete; a group cut by ``k`` is left out.
-    eps : float
-        Grouping threshold in units of the Weyl mean spacing ``4π/area``.
+    eps : float or "auto"
+        Grouping threshold in units of the Weyl mean spacing ``4π/area``, or
+        ``"auto"`` to decide multiplicities from the eigenfunctions (``gisif.multiplicity``).
     m : int
-        Number of non-constant GISIFs in the SFE.
+        Number of non-constant GISIFs in the SFE (with ``select="auto"``, the number
+        that defines the self-map and the least number used).
     mass : {"voronoi", "barycentric"}
     operator : {"cotangent", "pbmh", "tufted"}, optional
         See ``gisif.operators.laplace_beltrami``; cotangent for meshes, pbmh for point clouds by default.
@@ -104,6 +145,9 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float = DEFAULT_EPS, m: int =
         Reuse a spectrum computed before for the same vertices, faces and settings.
     progress : callable, optional
         Called with the name of each stage as it starts (the CLI prints them for large meshes).
+    select : {"first", "auto"}
+        Which GISIFs make the SFE: the first m non-constant ones (the paper), or the
+        informative, measurably invariant ones (``gisif.embedding.stable_columns``).
 
     Returns
     -------
@@ -148,19 +192,20 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float = DEFAULT_EPS, m: int =
         if cache is not None:
             cache.put(key, extended)
     lap("spectrum")
-    groups = complete_groups(group_eigenvalues(extended.eigenvalues, eps, extended.area), k)
+    groups, evidence = choose_groups(extended, shape.V, eps, k)
     spectrum = extended.head(k)
     lap("groups")
     fields = gisifs(spectrum.eigenvectors, groups)
     lap("gisifs")
-    columns = select_sfe_columns(fields, s, m)
+    columns, evidence = choose_columns(fields, s, shape.V, m, select, evidence)
     embedding = sfe(fields, s, columns)
     lap("embedding")
     params = {
         "k": k,
-        "eps": eps,
+        "eps": parse_eps(eps),
         "eps_units": "4*pi/area (Weyl mean spacing)",
         "m": m,
+        "select": select,
         "m_used": len(columns),
         "operator": operator,
         "mass": mass,
@@ -172,21 +217,35 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float = DEFAULT_EPS, m: int =
     }
     if not (np.isfinite(fields).all() and np.isfinite(embedding).all()):
         raise SolverError(f"{shape.name}: non-finite GISIFs; the spectrum is not usable")
-    return Analysis(shape, spectrum, groups, fields, columns, embedding, params, timings)
+    return Analysis(shape, spectrum, groups, fields, columns, embedding, params, timings, evidence)
 
 
-def regroup(analysis: Analysis, eps: float, m: int) -> Analysis:
-    """The same spectrum grouped with another ε and embedded with another m (no new eigensolve)."""
+def regroup(analysis: Analysis, eps: float | str, m: int, select: str = "first") -> Analysis:
+    """The same spectrum grouped with another ε and embedded with another m (no new eigensolve).
+
+    Only the eigenvalue after the k-th is stored, not its eigenvector; with
+    ``eps="auto"`` the last group is dropped when that eigenvalue is close enough
+    (``gisif.multiplicity.MAX_GAP``) that it might have belonged to it.
+    """
     from dataclasses import replace
 
+    from .groups import weyl_spacing
+    from .multiplicity import MAX_GAP, auto_groups
+
     spectrum = analysis.spectrum
-    values = np.append(spectrum.eigenvalues, analysis.params["next_eigenvalue"])
-    groups = complete_groups(group_eigenvalues(values, eps, spectrum.area), spectrum.k)
+    following = analysis.params["next_eigenvalue"]
+    if parse_eps(eps) == AUTO:
+        groups, evidence = auto_groups(spectrum, analysis.shape.V)
+        if (following - spectrum.eigenvalues[-1]) / weyl_spacing(spectrum.area) <= MAX_GAP:
+            groups, evidence = groups[:-1], evidence[:-1]
+    else:
+        extended = Spectrum(np.append(spectrum.eigenvalues, following), spectrum.eigenvectors, spectrum.mass)
+        groups, evidence = choose_groups(extended, analysis.shape.V, eps, spectrum.k)
     fields = gisifs(spectrum.eigenvectors, groups)
-    columns = select_sfe_columns(fields, spectrum.mass, m)
-    params = {**analysis.params, "eps": eps, "m": m, "m_used": len(columns)}
+    columns, evidence = choose_columns(fields, spectrum.mass, analysis.shape.V, m, select, evidence)
+    params = {**analysis.params, "eps": parse_eps(eps), "m": m, "select": select, "m_used": len(columns)}
     return replace(analysis, groups=groups, gisifs=fields, sfe_columns=columns,
-                   sfe=sfe(fields, spectrum.mass, columns), params=params)
+                   sfe=sfe(fields, spectrum.mass, columns), params=params, evidence=evidence)
 
 
 def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,

@@ -141,7 +141,8 @@ class ViewerState:
     computed: dict = dataclass_field(default_factory=dict, repr=False)
 
     def __post_init__(self):
-        self.eps = float(self.analysis.params.get("eps", self.eps))
+        eps = self.analysis.params.get("eps", self.eps)
+        self.eps = eps if isinstance(eps, (int, float)) else self.eps  # "auto": the slider starts at the default
         self.m = int(self.analysis.params.get("m", self.m))
 
     def names(self) -> list[str]:
@@ -174,7 +175,7 @@ class ViewerState:
         """New ε and m: regroup and rebuild GISIFs and SFE from the stored spectrum (no new solve)."""
         from .pipeline import regroup
 
-        self.analysis = regroup(self.analysis, eps, m)
+        self.analysis = regroup(self.analysis, eps, m, self.analysis.params.get("select", "first"))
         self.eps, self.m = eps, m
         self.computed.clear()
         if self.selected.startswith("gisif:") and int(self.selected[6:]) >= len(self.analysis.groups):
