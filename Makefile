@@ -33,3 +33,4 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench_spectrum.py
 	$(BIN)/python scripts/bench_pointcloud.py
 	$(BIN)/python scripts/bench_batch.py
+	$(BIN)/python scripts/bench_multiplicity.py

@@ -121,3 +121,60 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         refined = refine_mirror_map(spectrum, analysis.groups, raw)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
     return scores
+
+
+def exact_groups(eigenvalues: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+    """Groups of eigenvalues equal to ``rtol`` relative precision: the multiplicities of an exactly symmetric mesh.
+
+    Examples
+    --------
+    >>> exact_groups(np.array([0.0, 2.0, 2.0 + 1e-12, 3.0])).tolist()
+    [[0, 1], [1, 3], [3, 4]]
+    """
+    breaks = np.flatnonzero(np.diff(eigenvalues) > rtol * max(abs(eigenvalues[-1]), 1.0)) + 1
+    edges = np.concatenate([[0], breaks, [len(eigenvalues)]])
+    return np.column_stack([edges[:-1], edges[1:]]).astype(np.int64)
+
+
+def transferred_groups(reference, reference_V: np.ndarray, spectrum, V: np.ndarray) -> np.ndarray:
+    """True groups of a perturbed shape: each eigenvector joins the reference group it overlaps most.
+
+    The reference (an exactly symmetric mesh and its ``exact_groups``) is sampled at
+    the nearest reference vertex of each vertex; eigenvector j of the perturbed shape
+    belongs to the group ``g`` maximizing ``Σ_{i∈g} ⟨ψ_i, φ_j⟩²_S``. Where a
+    perturbation interleaves eigenvalues of different groups (a crossing), the
+    smallest consecutive range holding all of them is one group: the summed group
+    is what stays invariant.
+    """
+    from scipy.spatial import cKDTree
+
+    nearest = cKDTree(reference_V).query(V)[1]
+    overlap = reference.eigenvectors[nearest].T @ (spectrum.mass[:, None] * spectrum.eigenvectors)
+    owner = np.array([(overlap[a:b] ** 2).sum(axis=0) for a, b in exact_groups(reference.eigenvalues)]).argmax(0)
+    last = {label: j for j, label in enumerate(owner)}
+    groups, start = [], 0
+    while start < len(owner):
+        stop, j = last[owner[start]], start
+        while j <= stop:
+            stop = max(stop, last[owner[j]])
+            j += 1
+        groups.append([start, stop + 1])
+        start = stop + 1
+    return np.array(groups, dtype=np.int64)
+
+
+def grouping_scores(found: np.ndarray, truth: np.ndarray, count: int = 50) -> tuple[bool, float]:
+    """Whether the groups of the first ``count`` eigenvalues are exactly the true ones, and the fraction of
+    those eigenvalues whose group is right.
+
+    Examples
+    --------
+    >>> grouping_scores(np.array([[0, 1], [1, 3], [3, 4]]), np.array([[0, 1], [1, 2], [2, 3], [3, 4]]), 4)
+    (False, 0.5)
+    """
+    def owner(groups):
+        return {i: (int(a), int(b)) for a, b in groups for i in range(a, b)}
+
+    mine, true = owner(found), owner(truth)
+    right = [mine.get(i) == true.get(i) for i in range(count)]
+    return all(right), float(np.mean(right))

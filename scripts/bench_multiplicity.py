@@ -1,0 +1,145 @@
+"""Benchmark: automatic multiplicities (--eps auto) and GISIF selection (--select auto) against fixed choices.
+
+Part 1, synthetic shapes with known multiplicities: the sphere (1, 3, 5, 7, …),
+the exact star and wheel (1 and 2), the rounded box (all 1), each exact,
+remeshed (pymeshlab, 0.8 × the mean edge length) and with 5% edge-length normal
+noise (three seeds). Truth: analytic for the sphere, all simple for the box
+(D2h has only one-dimensional representations), the exact mesh's numerically
+equal groups for the star and wheel, carried to the perturbed meshes by
+eigenvector overlap (``gisif.evaluate.transferred_groups``). A case is right
+when the groups of its first 50 eigenvalues are exactly the true ones; the
+per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε.
+
+Part 2, the shared FAUST/TOSCA shapes: raw SFD mirror hit rate (over every
+``--pair-step``-th ground-truth pair) with the paper's defaults (k = 100,
+ε = 0.1, first m = 15) and with ``--eps auto --select auto``.
+
+Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both
+as JSON, and prints the tables. Nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from common import ROOT, SHARED, shared_shapes
+from gisif.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
+from gisif.groups import group_eigenvalues
+from gisif.multiplicity import auto_groups
+from gisif.operators import laplace_beltrami
+from gisif.perturb import gaussian_noise, mean_edge_length
+from gisif.spectrum import eigenpairs
+from gisif.synthetic import rounded_box, sphere, star, wheel
+from gisif.synthetic.variants import remeshed
+
+FIXED = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0)
+COUNT = 50
+K = 70
+
+
+def spectrum_of(shape):
+    return eigenpairs(*laplace_beltrami(shape), K)
+
+
+def sphere_truth(k: int) -> np.ndarray:
+    sizes = np.arange(1, 2 * int(np.sqrt(k)) + 4, 2)
+    edges = np.concatenate([[0], np.cumsum(sizes)])
+    return np.column_stack([edges[:-1], edges[1:]])
+
+
+def variants(symmetric, seeds: int):
+    shape = symmetric.shape
+    yield "exact", shape
+    yield "remeshed", remeshed(symmetric, 0.8 * mean_edge_length(shape)).shape
+    for seed in range(seeds):
+        yield f"noise5%-{seed}", gaussian_noise(shape, 0.05, seed=seed)[0]
+
+
+def synthetic_rows(seeds: int) -> list[dict]:
+    rows = []
+    for name, symmetric in (("sphere", sphere(3)), ("star", star()), ("wheel", wheel()),
+                            ("rounded_box", rounded_box(6))):
+        reference = spectrum_of(symmetric.shape)
+        for variant, shape in variants(symmetric, seeds):
+            spec = spectrum_of(shape)
+            if name == "sphere":
+                truth = sphere_truth(K)
+            elif name == "rounded_box":
+                truth = np.column_stack([np.arange(K), np.arange(1, K + 1)])
+            elif variant == "exact":
+                truth = exact_groups(spec.eigenvalues)
+            else:
+                truth = transferred_groups(reference, symmetric.shape.V, spec, shape.V)
+            row = {"shape": name, "variant": variant, "vertices": shape.n_vertices}
+            found, _ = auto_groups(spec, shape.V)
+            row["auto_case"], row["auto_eigenvalues"] = grouping_scores(found, truth, COUNT)
+            for eps in FIXED:
+                fixed = group_eigenvalues(spec.eigenvalues, eps, spec.area)
+                row[f"eps{eps:g}_case"], row[f"eps{eps:g}_eigenvalues"] = grouping_scores(fixed, truth, COUNT)
+            rows.append(row)
+            print(f"{name:12s} {variant:12s} auto {row['auto_case']!s:5s} {row['auto_eigenvalues']:.2f}", flush=True)
+    return rows
+
+
+def mirror_rows(pair_step: int) -> list[dict]:
+    from gisif.geodesics import GeodesicDistances
+    from gisif.io import read_shape, read_vts
+    from gisif.mirror import raw_mirror_map
+    from gisif.pipeline import analyze, regroup
+
+    rows = []
+    for path in shared_shapes():
+        truth = SHARED / "symmetry" / path.stem
+        a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
+        shape = read_shape(path)
+        paper = analyze(shape)
+        auto = regroup(paper, "auto", paper.params["m"], "auto")
+        radius = 0.1 * np.sqrt(paper.spectrum.area)
+        maps = {label: raw_mirror_map(result.sfe, shape.V, radius) for label, result in
+                (("paper", paper), ("auto", auto))}
+        rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
+        rows.append({"shape": path.stem, "paper_raw_hit_rate": rates["paper"], "auto_raw_hit_rate": rates["auto"],
+                     "paper_groups": len(paper.groups), "auto_groups": len(auto.groups),
+                     "auto_sfe_gisifs": len(auto.sfe_columns)})
+        print(f"{path.stem:16s} paper {rates['paper']:.3f}  auto {rates['auto']:.3f}  "
+              f"(SFE of {len(auto.sfe_columns)} GISIFs)", flush=True)
+    return rows
+
+
+def write(rows: list[dict], out: Path, stem: str) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / f"{stem}.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / f"{stem}.json").write_text(json.dumps(rows, indent=1))
+
+
+def summarize(rows: list[dict]) -> None:
+    print(f"\n{'method':>10} {'cases right':>12} {'eigenvalues right':>18}")
+    for method in ["auto"] + [f"eps{eps:g}" for eps in FIXED]:
+        cases = np.mean([r[f"{method}_case"] for r in rows])
+        values = np.mean([r[f"{method}_eigenvalues"] for r in rows])
+        print(f"{method:>10} {cases:>12.2f} {values:>18.3f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks")
+    parser.add_argument("--seeds", type=int, default=3, help="noise seeds per shape (default 3)")
+    parser.add_argument("--pair-step", type=int, default=5, help="use every N-th ground-truth pair (default 5)")
+    args = parser.parse_args()
+    rows = synthetic_rows(args.seeds)
+    write(rows, args.out, "multiplicity")
+    summarize(rows)
+    if (SHARED / "meshes").is_dir():
+        write(mirror_rows(args.pair_step), args.out, "mirror_auto")
+
+
+if __name__ == "__main__":
+    main()

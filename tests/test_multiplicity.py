@@ -1,0 +1,128 @@
+"""Automatic multiplicities (--eps auto), GISIF selection (--select auto) and `gisif groups`."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from gisif.cli import main
+from gisif.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
+from gisif.errors import ParameterError
+from gisif.evaluate import exact_groups, grouping_scores, transferred_groups
+from gisif.groups import group_eigenvalues, parse_eps
+from gisif.multiplicity import auto_groups
+from gisif.operators import laplace_beltrami
+from gisif.perturb import gaussian_noise, mean_edge_length
+from gisif.pipeline import analyze, regroup
+from gisif.spectrum import eigenpairs
+from gisif.synthetic import rounded_box, sphere, star
+from gisif.synthetic.variants import remeshed
+
+from .conftest import SYNTHETIC, shared_file
+
+
+def spectrum_of(shape, k=60):
+    return eigenpairs(*laplace_beltrami(shape), k)
+
+
+def test_sphere_multiplicities_are_2l_plus_1():
+    s = sphere(3).shape
+    groups, evidence = auto_groups(spectrum_of(s, 50), s.V)
+    assert (groups[:7, 1] - groups[:7, 0]).tolist() == [1, 3, 5, 7, 9, 11, 13]
+    assert evidence[4]["basis"].startswith("gaps only")  # l = 4 splits into I_h classes 4 + 5 on the icosphere
+
+
+def test_exact_star_groups_are_its_exact_degeneracies(exact_star):
+    spec = spectrum_of(exact_star.shape)
+    groups, evidence = auto_groups(spec, exact_star.shape.V)
+    assert grouping_scores(groups, exact_groups(spec.eigenvalues), 50) == (True, 1.0)
+    assert len(evidence) == len(groups)
+    assert all(0.0 <= row["confidence"] <= 1.0 for row in evidence)
+
+
+def test_perturbed_stars_against_their_transferred_truth(exact_star):
+    reference = spectrum_of(exact_star.shape)
+    other = remeshed(exact_star, 0.8 * mean_edge_length(exact_star.shape)).shape
+    noisy = gaussian_noise(exact_star.shape, 0.05, seed=1)[0]
+    rates = {}
+    for name, shape in (("remeshed", other), ("noisy", noisy)):
+        spec = spectrum_of(shape)
+        truth = transferred_groups(reference, exact_star.shape.V, spec, shape.V)
+        rates[name] = grouping_scores(auto_groups(spec, shape.V)[0], truth, 50)
+        rates[name + " eps 0.1"] = grouping_scores(group_eigenvalues(spec.eigenvalues, 0.1, spec.area), truth, 50)
+    assert rates["remeshed"][1] >= 0.9
+    assert rates["noisy"] == (True, 1.0) and rates["noisy eps 0.1"][0] is False
+
+
+def test_noisy_rounded_box_stays_simple():
+    box = rounded_box(6).shape
+    noisy = gaussian_noise(box, 0.05, seed=1)[0]
+    groups, _ = auto_groups(spectrum_of(noisy), noisy.V)
+    assert (groups[:50, 1] - groups[:50, 0] == 1).all()
+
+
+def test_transferred_groups_of_an_unperturbed_shape_are_its_own(exact_star):
+    spec = spectrum_of(exact_star.shape, 30)
+    assert np.array_equal(transferred_groups(spec, exact_star.shape.V, spec, exact_star.shape.V),
+                          exact_groups(spec.eigenvalues)[:len(exact_groups(spec.eigenvalues))])
+
+
+def test_parse_eps():
+    assert parse_eps("AUTO") == "auto" and parse_eps(0.2) == 0.2
+    for bad in ("-1", "tiny", None):
+        with pytest.raises(ParameterError):
+            parse_eps(bad)
+
+
+def test_analyze_auto_records_evidence_and_regroup_agrees(exact_star):
+    a = analyze(exact_star.shape, k=40, eps="auto", select="auto")
+    assert a.params["eps"] == "auto" and a.params["select"] == "auto"
+    rows = a.group_table()
+    assert {"gap_before", "invariance", "confidence", "basis", "sfe_error"} <= set(rows[1])
+    again = regroup(analyze(exact_star.shape, k=40), "auto", 15, "auto")
+    assert np.array_equal(again.groups, a.groups[:len(again.groups)])
+
+
+def test_select_auto_keeps_every_invariant_gisif_of_an_exact_shape(star_analysis):
+    fields, mass = star_analysis.gisifs, star_analysis.spectrum.mass
+    columns, errors = stable_columns(fields, mass, star_analysis.shape.V)
+    assert np.array_equal(columns, informative_columns(fields, mass))
+    assert set(select_sfe_columns(fields, mass, 15)) <= set(columns)
+    assert np.nanmax(errors) < STABLE
+
+
+def test_groups_command_prints_and_writes_the_table(tmp_path, capsys):
+    out = tmp_path / "star.groups.json"
+    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--json", str(out), "--no-cache"]) == 0
+    text = capsys.readouterr().out
+    assert "confidence" not in text and "conf" in text and "numerically equal" in text
+    table = json.loads(out.read_text())
+    assert table["eps"] == "auto" and [g["multiplicity"] for g in table["groups"]][:3] == [1, 2, 2]
+    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--json", str(out)]) == 2  # no overwrite
+
+
+def test_bad_eps_on_the_command_line_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["analyze", str(SYNTHETIC / "star.off"), "--eps", "often"])
+    assert stop.value.code == 2 and "eps must be" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_faust_auto_raises_the_raw_mirror_hit_rate():
+    from gisif.evaluate import mirror_hit_rates
+    from gisif.geodesics import GeodesicDistances
+    from gisif.io import read_shape, read_vts
+    from gisif.mirror import raw_mirror_map
+
+    shape = read_shape(shared_file("meshes/faust_011.off"))
+    a = read_vts(shared_file("symmetry/faust_011.vts"))[::10]
+    b = read_vts(shared_file("symmetry/faust_011.sym.vts"))[::10]
+    paper = analyze(shape)
+    auto = regroup(paper, "auto", 15, "auto")
+    radius = 0.1 * np.sqrt(paper.spectrum.area)
+    rates = mirror_hit_rates({"paper": raw_mirror_map(paper.sfe, shape.V, radius),
+                              "auto": raw_mirror_map(auto.sfe, shape.V, radius)},
+                             a, b, GeodesicDistances(shape), paper.spectrum.area)
+    assert rates["auto"] > rates["paper"] + 0.1
