@@ -19,7 +19,7 @@ from .cache import SpectrumCache, spectrum_key
 from .descriptors import gisifs
 from .embedding import DEFAULT_M, SELECTIONS, select_sfe_columns, sfe, stable_columns
 from .errors import InvalidShapeError, ParameterError, SolverError
-from .groups import AUTO, DEFAULT_EPS, group_eigenvalues, group_means, multiplicities, parse_eps
+from .groups import AUTO, DEFAULT_EPS, complete_groups, group_eigenvalues, group_means, multiplicities, parse_eps
 from .io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
 from .operators import default_operator, laplace_beltrami
 from .shape import Shape, check_analyzable, mesh_components, validate
@@ -102,8 +102,8 @@ def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -
         groups, evidence = auto_groups(extended, V)
     else:
         groups, evidence = group_eigenvalues(extended.eigenvalues, eps, extended.area), []
-    complete = groups[:, 1] <= k
-    return groups[complete], [row for row, keep in zip(evidence, complete) if keep]
+    groups = complete_groups(groups, k)  # a prefix of the groups
+    return groups, evidence[:len(groups)]
 
 
 def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, select: str,
