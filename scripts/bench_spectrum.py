@@ -13,7 +13,8 @@ to λ_max against gisif's result, and each method's speed ratio to the fastest p
 
 Meshes: ../shared/data/meshes/bunny.obj (28k vertices) and FAUST shape 000 refined by Loop
 subdivision (20k, 80k, 320k, 1.3M vertices). ``make bench`` runs the small sizes; pass
-``--sizes 20k,80k,320k,1.3M`` for all. Results go to ``benchmarks/spectrum.csv`` and ``.json``.
+``--sizes 20k,80k,320k,1.3M`` for all. Results go to ``benchmarks/STEM.csv`` and ``.json``
+(``--stem``, default ``spectrum``), with the fitted exponent of time against vertices per method.
 Timings are reported, never asserted.
 """
 
@@ -113,6 +114,7 @@ def main() -> None:
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--extra", default="80k:300", help="extra SIZE:K runs, comma-separated ('' for none)")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks")
+    parser.add_argument("--stem", default="spectrum", help="output file names STEM.csv, STEM.json (default spectrum)")
     parser.add_argument("--worker", nargs=3, metavar=("METHOD", "MESH", "K"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -132,7 +134,18 @@ def main() -> None:
                 rows.append(json.loads(done.stdout.strip().splitlines()[-1]))
             print(json.dumps(rows[-1]), flush=True)
         add_comparisons([r for r in rows if r["mesh"] == name and r["k"] == k])
-    write_tables(rows, args.out)
+    write_tables(rows, args.out, args.stem, scaling_exponents(rows, args.k))
+
+
+def scaling_exponents(rows: list[dict], k: int) -> dict[str, float]:
+    """Per method, the slope of log(seconds) against log(vertices) over the subdivided FAUST sizes at ``k``."""
+    exponents = {}
+    for method in dict.fromkeys(r["method"] for r in rows):
+        runs = [r for r in rows if r["method"] == method and r["mesh"] in SIZES and r["k"] == k and "seconds" in r]
+        if len(runs) >= 2:
+            x, y = np.log([r["vertices"] for r in runs]), np.log([r["seconds"] for r in runs])
+            exponents[method] = float(np.polyfit(x, y, 1)[0])
+    return exponents
 
 
 def add_comparisons(rows: list[dict]) -> None:
@@ -150,16 +163,17 @@ def add_comparisons(rows: list[dict]) -> None:
             r["speedup_vs_fastest_peer"] = min(peers) / r["seconds"]
 
 
-def write_tables(rows: list[dict], out: Path) -> None:
+def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, float]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     columns = ["mesh", "vertices", "k", "method", "seconds", "peak_rss_mib", "max_relative_residual",
                "max_eigenvalue_difference", "speedup_vs_fastest_peer", "error"]
-    with open(out / "spectrum.csv", "w", newline="") as fh:
+    with open(out / f"{stem}.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)
     machine = {"cpus": os.cpu_count(), "threads": threads_report(), "date": time.strftime("%Y-%m-%d %H:%M")}
-    (out / "spectrum.json").write_text(json.dumps({"machine": machine, "runs": rows}, indent=2) + "\n")
+    (out / f"{stem}.json").write_text(json.dumps({"machine": machine, "runs": rows,
+                                                  "scaling_exponent": exponents}, indent=2) + "\n")
     print(f"\n{'mesh':>6} {'n':>8} {'k':>4} {'method':>6} {'seconds':>8} {'MiB':>7} {'residual':>9} "
           f"{'Δλ/λmax':>9} {'×fastest peer':>13}")
     for r in rows:
@@ -169,7 +183,9 @@ def write_tables(rows: list[dict], out: Path) -> None:
         print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>6} {r['seconds']:8.2f} "
               f"{r['peak_rss_mib']:7.0f} {r['max_relative_residual']:9.1e} "
               f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f}")
-    print(f"wrote {out / 'spectrum.csv'} and {out / 'spectrum.json'}")
+    for method, exponent in exponents.items():
+        print(f"{method}: time ~ n^{exponent:.2f} over the subdivided sizes")
+    print(f"wrote {out / f'{stem}.csv'} and {out / f'{stem}.json'}")
 
 
 if __name__ == "__main__":
