@@ -67,14 +67,19 @@ def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarra
 
 
 def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, start: int = 6,
-                      stop: int | None = None, step: int = 2) -> np.ndarray:
-    """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019) restricted to isometries.
+                      stop: int | None = None, step: int = 2, constrained: int = 30) -> np.ndarray:
+    """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019), isometry-constrained at first.
 
-    Alternates between the isometry-constrained functional map of the current
-    point map (``symmetry_functional_map``) and the point map of that functional
-    map, growing the basis from ``start`` to ``stop`` eigenfunctions by ``step``.
-    The constraint keeps the map a symmetry (each eigenspace onto itself) and
-    makes it continuous and close to an involution.
+    Alternates between a functional map of the current point map and the point
+    map of that functional map, growing the basis from ``start`` to ``stop``
+    eigenfunctions by ``step``. Up to ``constrained`` eigenfunctions the functional
+    map is the isometry-constrained one (``symmetry_functional_map``), which keeps
+    the map a symmetry (each eigenspace onto itself), continuous and close to an
+    involution; beyond that it is the plain ``functional_map``, because a real
+    shape is only nearly symmetric and its higher eigenfunctions mix across the
+    groups. On the ten shared FAUST/TOSCA shapes (raw maps from ``--eps auto --select auto``)
+    this raised the hit rate on eight and lowered it on one by 0.002 against constraining
+    all 100 eigenfunctions (range 0.669–1.0 → 0.736–1.0).
 
     Examples
     --------
@@ -88,5 +93,6 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     """
     stop = spectrum.k if stop is None else min(stop, spectrum.k)
     for K in range(start, stop + 1, step):
-        T = point_map(spectrum, symmetry_functional_map(spectrum, groups, T, K))
+        C = symmetry_functional_map(spectrum, groups, T, K) if K <= constrained else functional_map(spectrum, T, K)
+        T = point_map(spectrum, C)
     return T

@@ -10,8 +10,9 @@ eigenvector overlap (``gisif.evaluate.transferred_groups``). A case is right
 when the groups of its first 50 eigenvalues are exactly the true ones; the
 per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε.
 
-Part 2, the shared FAUST/TOSCA shapes: raw SFD mirror hit rate (over every
-``--pair-step``-th ground-truth pair) with the paper's defaults (k = 100,
+Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
+``--pair-step``-th ground-truth pair) of the raw SFD map and of the refined map
+(``gisif.mirror.refine_mirror_map``), with the paper's defaults (k = 100,
 ε = 0.1, first m = 15) and with ``--eps auto --select auto``.
 
 Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both
@@ -89,7 +90,7 @@ def synthetic_rows(seeds: int) -> list[dict]:
 def mirror_rows(pair_step: int) -> list[dict]:
     from gisif.geodesics import GeodesicDistances
     from gisif.io import read_shape, read_vts
-    from gisif.mirror import raw_mirror_map
+    from gisif.mirror import raw_mirror_map, refine_mirror_map
     from gisif.pipeline import analyze, regroup
 
     rows = []
@@ -100,14 +101,17 @@ def mirror_rows(pair_step: int) -> list[dict]:
         paper = analyze(shape)
         auto = regroup(paper, "auto", paper.params["m"], "auto")
         radius = 0.1 * np.sqrt(paper.spectrum.area)
-        maps = {label: raw_mirror_map(result.sfe, shape.V, radius) for label, result in
-                (("paper", paper), ("auto", auto))}
+        maps = {}
+        for label, result in (("paper", paper), ("auto", auto)):
+            maps[f"{label}_raw"] = raw_mirror_map(result.sfe, shape.V, radius)
+            maps[f"{label}_refined"] = refine_mirror_map(result.spectrum, result.groups, maps[f"{label}_raw"])
         rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
-        rows.append({"shape": path.stem, "paper_raw_hit_rate": rates["paper"], "auto_raw_hit_rate": rates["auto"],
+        rows.append({"shape": path.stem, **{f"{key}_hit_rate": value for key, value in rates.items()},
                      "paper_groups": len(paper.groups), "auto_groups": len(auto.groups),
                      "auto_sfe_gisifs": len(auto.sfe_columns)})
-        print(f"{path.stem:16s} paper {rates['paper']:.3f}  auto {rates['auto']:.3f}  "
-              f"(SFE of {len(auto.sfe_columns)} GISIFs)", flush=True)
+        print(f"{path.stem:16s} raw: paper {rates['paper_raw']:.3f}, auto {rates['auto_raw']:.3f}; refined: paper "
+              f"{rates['paper_refined']:.3f}, auto {rates['auto_refined']:.3f} (SFE of {len(auto.sfe_columns)} GISIFs)",
+              flush=True)
     return rows
 
 
