@@ -67,7 +67,7 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
 
     The first ``m`` informative GISIFs define an SFD self-map (each vertex to its
     best match farther than ``SELF_MAP_EXCLUDE``·√area, its likely symmetric
-    partner); every informative GISIF whose relative error under that map
+    partner; on an area-weighted sample of at most ``gisif.mirror.SAMPLE`` vertices); every informative GISIF whose relative error under that map
     ``‖f − f∘M‖/‖f‖`` is below ``STABLE`` is kept, so the number of GISIFs follows
     from the shape: high-frequency GISIFs that noise or asymmetry have broken drop
     out, invariant ones are used however far down the spectrum they are.
@@ -89,15 +89,16 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
     True
     """
-    from .mirror import raw_mirror_map
+    from .mirror import raw_mirror_map, sample_vertices
 
     candidates = informative_columns(fields, mass)
     if len(candidates) == 0:
         raise ParameterError("no informative GISIF is available for the SFE; raise --k")
-    M = raw_mirror_map(sfe(fields, mass, candidates[:m]), V, SELF_MAP_EXCLUDE * np.sqrt(mass.sum()))
+    ids = sample_vertices(mass)
+    M = raw_mirror_map(sfe(fields, mass, candidates[:m])[ids], V[ids], SELF_MAP_EXCLUDE * np.sqrt(mass.sum()))
     errors = np.full(fields.shape[1], np.nan)
-    chosen = fields[:, candidates]
-    errors[candidates] = l2_norms(chosen - chosen[M], mass) / l2_norms(chosen, mass)
+    chosen = fields[np.ix_(ids, candidates)]
+    errors[candidates] = l2_norms(chosen - chosen[M], mass[ids]) / l2_norms(chosen, mass[ids])
     stable = candidates[errors[candidates] < STABLE]
     if len(stable) < m:
         stable = np.sort(candidates[np.argsort(errors[candidates], kind="stable")[:m]])

@@ -5,7 +5,31 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .embedding import sfd_between
 from .spectrum import Spectrum
+
+#: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
+SAMPLE = 6000
+
+
+def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
+    """All vertex ids, or ``count`` of them drawn without replacement with probability ∝ area (seeded), sorted.
+
+    Invariance statistics are integrals over the surface; an area-weighted sample
+    estimates them at a cost independent of the mesh size.
+
+    Examples
+    --------
+    >>> sample_vertices(np.ones(5)).tolist()
+    [0, 1, 2, 3, 4]
+    >>> len(sample_vertices(np.ones(10000), count=100))
+    100
+    """
+    n = len(mass)
+    if n <= count:
+        return np.arange(n)
+    rng = np.random.default_rng(seed)
+    return np.sort(rng.choice(n, size=count, replace=False, p=mass / mass.sum()))
 
 
 def raw_mirror_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, candidates: int = 32) -> np.ndarray:
@@ -28,10 +52,12 @@ def raw_mirror_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, 
     far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
     has = far.any(axis=1)
     result = nearest[np.arange(n), far.argmax(axis=1)]
-    for i in np.flatnonzero(~has):  # rare: all candidates nearby; search every vertex
-        distance = np.linalg.norm(embedding - embedding[i], axis=1)
-        distance[np.linalg.norm(V - V[i], axis=1) <= exclude_radius] = np.inf
-        result[i] = int(np.argmin(distance))
+    missing = np.flatnonzero(~has)  # all candidates nearby (dense meshes): search every vertex, in blocks
+    everything = np.arange(n)
+    for block in np.array_split(missing, max(1, len(missing) // 256)):
+        distance = sfd_between(embedding, block, everything)
+        distance[sfd_between(V, block, everything) <= exclude_radius] = np.inf
+        result[block] = np.argmin(distance, axis=1)
     return result
 
 

@@ -13,7 +13,8 @@ itself points to:
 * invariance is tested against a self-map ``M`` of the shape that sends each
   vertex to its best match in a coarse symmetry-factored embedding (groups
   ``ε = MAX_GAP``, which may over-merge but never splits a repeated eigenvalue,
-  so its GISIFs are invariant) outside its own neighbourhood;
+  so its GISIFs are invariant) outside its own neighbourhood, on an area-weighted
+  sample of at most ``gisif.mirror.SAMPLE`` vertices (all of a smaller shape);
 * with ``D_j = φ_j² − φ_j²∘M``, two neighbouring groups A and B are one when
   both are clearly not invariant, ``‖D_A‖/‖f_A‖ > NON_INVARIANT``, and their
   defects cancel, ``‖D_A + D_B‖² / (‖D_A‖² + ‖D_B‖²) ≤ CANCELLATION``
@@ -39,7 +40,7 @@ import numpy as np
 
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, weyl_spacing
-from .mirror import raw_mirror_map
+from .mirror import raw_mirror_map, sample_vertices
 from .spectrum import Spectrum
 
 #: Gap (Weyl units) above which neighbours are never one group; also the coarse grouping.
@@ -104,17 +105,24 @@ class IntervalInvariance:
         return self.defect(a, b) / max(self.defect(a, c) + self.defect(c, b), 1e-300)
 
 
-def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> np.ndarray | None:
-    """The self-map from the coarse GISIFs (``ε = MAX_GAP``), or None when all are nearly constant."""
+def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The self-map from the coarse GISIFs (``ε = MAX_GAP``) on a vertex sample, or None when all are
+    nearly constant.
+
+    Returns ``(ids, M)``: the sampled vertex ids (``gisif.mirror.sample_vertices``) and, for each,
+    the position in ``ids`` of its partner.
+    """
+    ids = sample_vertices(spectrum.mass)
+    mass = spectrum.mass[ids]
     coarse = group_eigenvalues(spectrum.eigenvalues, MAX_GAP, spectrum.area)
-    P = squares_prefix(spectrum.eigenvectors)
+    P = squares_prefix(spectrum.eigenvectors[ids])
     fields = P[:, coarse[:, 1]] - P[:, coarse[:, 0]]
-    informative = np.flatnonzero(coefficient_of_variation(fields, spectrum.mass) > MIN_VARIATION)
+    informative = np.flatnonzero(coefficient_of_variation(fields, mass) > MIN_VARIATION)
     if len(informative) < 2:
         return None
     chosen = fields[:, informative[:MAP_COLUMNS]]
-    embedding = chosen / l2_norms(chosen, spectrum.mass)
-    return raw_mirror_map(embedding, V, EXCLUDE * np.sqrt(spectrum.area))
+    embedding = chosen / l2_norms(chosen, mass)
+    return ids, raw_mirror_map(embedding, V[ids], EXCLUDE * np.sqrt(spectrum.area))
 
 
 def auto_groups(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, list[dict]]:
@@ -149,11 +157,12 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, list[dic
     values = spectrum.eigenvalues
     gaps = np.diff(values) / weyl_spacing(spectrum.area)
     equal = np.diff(values) <= NUMERICAL * max(abs(values[-1]), 1.0)
-    M = coarse_self_map(spectrum, V)
-    if M is None:
+    self_map = coarse_self_map(spectrum, V)
+    if self_map is None:
         groups = group_eigenvalues(values, MAX_GAP, spectrum.area)
         return groups, _evidence(groups, gaps, equal, None, {})
-    test = IntervalInvariance(spectrum.eigenvectors, spectrum.mass, M)
+    ids, M = self_map
+    test = IntervalInvariance(spectrum.eigenvectors[ids], spectrum.mass[ids], M)
     bounds = [0] + [b for b in range(1, len(values)) if not equal[b - 1]] + [len(values)]
     merges = {}
     while True:

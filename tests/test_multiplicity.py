@@ -126,3 +126,17 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
                               "auto": raw_mirror_map(auto.sfe, shape.V, radius)},
                              a, b, GeodesicDistances(shape), paper.spectrum.area)
     assert rates["auto"] > rates["paper"] + 0.1
+
+
+def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star):
+    import igl
+
+    from gisif.mirror import SAMPLE
+    from gisif.shape import Shape
+
+    V, F = igl.loop(exact_star.shape.V, exact_star.shape.F)  # a symmetric refinement, > SAMPLE vertices
+    fine = Shape(V, F, "star_loop")
+    assert fine.n_vertices > SAMPLE
+    spec = spectrum_of(fine, 40)
+    groups, _ = auto_groups(spec, fine.V)
+    assert grouping_scores(groups, exact_groups(spec.eigenvalues), 35) == (True, 1.0)
