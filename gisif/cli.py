@@ -209,6 +209,9 @@ def build_parser() -> argparse.ArgumentParser:
     how.add_argument("--glue", action="store_true",
                      help="topological noise: bring the closest geodesically distant parts into contact and "
                           "fuse them (alpha wrap)")
+    how.add_argument("--bridge", action="store_true",
+                     help="topological noise without moving the surface: join the closest geodesically distant "
+                          "parts by a thin tube (genus + 1)")
     p.add_argument("--direction", choices=["normal", "isotropic"], default="normal",
                    help="noise along the normals (default) or in 3-D")
     p.add_argument("--seed", type=int, default=0)
@@ -431,6 +434,8 @@ def _run_perturb(args) -> None:
         new, back = perturb.decimate(shape, args.decimate)
     elif args.glue:
         new, back = perturb.glue(shape, seed=args.seed)
+    elif args.bridge:
+        new, back = perturb.bridge(shape, seed=args.seed)
     else:
         new, back = perturb.sample_points(shape, args.points, args.seed)
     map_path = args.out.with_name(args.out.name + ".map.npz")

@@ -11,7 +11,7 @@ import numpy as np
 import pymeshlab
 from scipy.spatial import cKDTree
 
-from .errors import ParameterError
+from .errors import InvalidShapeError, ParameterError
 from .shape import Shape
 
 
@@ -146,3 +146,109 @@ def glue(shape: Shape, radius: float = 0.08, seed: int = 0) -> tuple[Shape, np.n
     glued, _ = _pymeshlab(moved, f"{shape.name}_glued", lambda ms: ms.generate_alpha_wrap(
         alpha=pymeshlab.PureValue(edge), offset=pymeshlab.PureValue(0.3 * edge)))
     return glued, cKDTree(shape.V).query(glued.V)[1]
+
+
+def bridge(shape: Shape, seed: int = 0) -> tuple[Shape, np.ndarray]:
+    """Topological noise without moving the surface: a thin tube between two close, distant parts.
+
+    The closest spatially-near, geodesically-far pair (``closest_distant_pair``,
+    e.g. a hand and a thigh) gets a hole each (the faces around the vertex and its
+    one-ring), and the two boundary loops are joined by a tube with one ring of
+    vertices per mean edge length of the gap. Every other vertex keeps its position
+    and id order, so the genus grows by one and nothing else changes. The map back
+    is the nearest original vertex.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.shape import euler_characteristic
+    >>> s = sphere(3).shape
+    >>> tube, back = bridge(Shape(s.V * [1.0, 1.0, 0.3], s.F, "flat"))  # a flat disc: top and bottom are close
+    >>> euler_characteristic(s), euler_characteristic(tube)
+    (2, 0)
+    """
+    i, j, gap = closest_distant_pair(shape, seed=seed)
+    faces = shape.F[~np.isin(shape.F, _disc(shape, i) + _disc(shape, j)).any(axis=1)]
+    loops = _boundary_loops(faces)
+    if len(loops) != 2:
+        raise InvalidShapeError(f"{shape.name}: the holes around vertices {i} and {j} do not have one boundary "
+                                "loop each; the mesh is too coarse there for a bridge")
+    near_i = int(np.argmin([np.linalg.norm(shape.V[loop] - shape.V[i], axis=1).min() for loop in loops]))
+    first, last = loops[near_i], loops[1 - near_i]
+    last = _aligned(shape.V, first, last[::-1])  # the same turning sense along the tube
+    rings = max(0, int(round(gap / mean_edge_length(shape))) - 1)
+    V = [shape.V]
+    previous, count = first, shape.n_vertices
+    new_faces = [faces]
+    for r in range(1, rings + 1):
+        ring = np.arange(count, count + len(first))
+        V.append((1 - r / (rings + 1)) * shape.V[first] + r / (rings + 1) * _resampled(shape.V, last, len(first)))
+        new_faces.append(_band(previous, ring, np.vstack(V)))
+        previous, count = ring, count + len(first)
+    points = np.vstack(V)
+    new_faces.append(_band(previous, last, points))
+    F = np.vstack(new_faces)
+    used = np.unique(F)
+    ids = np.full(len(points), -1)
+    ids[used] = np.arange(len(used))
+    result = Shape(points[used], ids[F], f"{shape.name}_bridged")
+    return result, cKDTree(shape.V).query(result.V)[1]
+
+
+def _disc(shape: Shape, vertex: int) -> list[int]:
+    """The vertex and its one-ring neighbours."""
+    around = np.unique(shape.F[(shape.F == vertex).any(axis=1)])
+    return around.tolist()
+
+
+def _boundary_loops(F: np.ndarray) -> list[np.ndarray]:
+    """Boundary loops of a face list, each in the direction of its faces' half-edges."""
+    half = np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    inner = {(int(a), int(b)) for a, b in half}
+    following = {int(a): int(b) for a, b in half if (int(b), int(a)) not in inner}
+    loops = []
+    while following:
+        start = next(iter(following))
+        loop = [start]
+        while (nxt := following.pop(loop[-1])) != start:
+            loop.append(nxt)
+        loops.append(np.array(loop))
+    return loops
+
+
+def _aligned(V: np.ndarray, reference: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """``loop`` rotated to start at its vertex nearest the first vertex of ``reference``."""
+    return np.roll(loop, -int(np.argmin(np.linalg.norm(V[loop] - V[reference[0]], axis=1))))
+
+
+def _arc_fractions(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """(len + 1,) cumulative arc length along the closed polyline ``V[loop]``, from 0 to 1."""
+    points = np.vstack([V[loop], V[loop[:1]]])
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    return arc / arc[-1]
+
+
+def _resampled(V: np.ndarray, loop: np.ndarray, count: int) -> np.ndarray:
+    """``count`` points evenly spaced by arc length along the closed polyline ``V[loop]``."""
+    points = np.vstack([V[loop], V[loop[:1]]])
+    at = np.arange(count) / count
+    return np.column_stack([np.interp(at, _arc_fractions(V, loop), points[:, d]) for d in range(3)])
+
+
+def _band(a: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Triangles joining two loops that start opposite each other and turn the same way.
+
+    Advances on the loop that is behind in arc-length fraction, so the rungs stay
+    short however long the tube is. ``a`` runs along its faces' half-edges; the
+    band's faces hold them reversed.
+    """
+    faces, k, s, n, m = [], 0, 0, len(a), len(b)
+    along_a, along_b = _arc_fractions(V, a), _arc_fractions(V, b)
+    while k < n or s < m:
+        if k < n and (s == m or along_a[k + 1] <= along_b[s + 1]):
+            faces.append([a[(k + 1) % n], a[k % n], b[s % m]])
+            k += 1
+        else:
+            faces.append([b[s % m], b[(s + 1) % m], a[k % n]])
+            s += 1
+    return np.array(faces)

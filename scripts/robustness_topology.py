@@ -1,15 +1,18 @@
 """Experiment (paper Figure 8): under topological noise AGD breaks, GISIFs do not.
 
-Each shared FAUST/TOSCA shape is glued where two geodesically distant parts come
-close (``gisif.perturb.glue``: the surface around one of them is moved into contact
-with the other and the shape is alpha-wrapped with a small offset, so they fuse as
-a hand touching a thigh). For AGD (Kim et al. 2010) and for each
+Each shared FAUST/TOSCA shape is joined where two geodesically distant parts come
+close, by one of two perturbations (``--method``): ``glue`` (``gisif.perturb.glue``:
+the surface around one of them is moved into contact with the other and the shape
+is alpha-wrapped with a small offset, so they fuse as a hand touching a thigh) or
+``bridge`` (``gisif.perturb.bridge``: a thin tube between the two, every other vertex
+unmoved, so only the topology changes). For AGD (Kim et al. 2010) and for each
 of the first 10 non-constant GISIFs: change = 1 − correlation between the
 original and the glued shape (values carried to the original vertices by the
 nearest glued vertex). Shapes whose wrap did not change the topology (Euler
 characteristic unchanged) are reported but left out of the comparison.
 
-Writes ``OUT/robustness_topology.csv`` and ``.md``. ``python scripts/robustness_topology.py [--out DIR]``.
+Writes ``OUT/robustness_topology.csv`` and ``.md`` (one row per shape and method).
+``python scripts/robustness_topology.py [--method glue,bridge] [--out DIR]``.
 """
 
 from __future__ import annotations
@@ -25,19 +28,22 @@ from gisif.descriptors import agd
 from gisif.experiments import matched_gisif_correlations
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape
-from gisif.perturb import glue
+from gisif.perturb import bridge, glue
 from gisif.pipeline import analyze
 from gisif.shape import euler_characteristic
 
 
-def changes(shape) -> dict:
-    glued, _ = glue(shape)
+METHODS = {"glue": glue, "bridge": bridge}
+
+
+def changes(shape, method: str) -> dict:
+    glued, _ = METHODS[method](shape)
     nearest = cKDTree(glued.V).query(shape.V)[1]  # original vertex -> glued vertex
     a, b = analyze(shape), analyze(glued)
     agd_a = agd(GeodesicDistances(shape), a.spectrum.mass, samples=200)
     agd_b = agd(GeodesicDistances(glued), b.spectrum.mass, samples=200)
     gisif_change = 1 - matched_gisif_correlations(a, b, nearest, count=10)
-    return {"shape": shape.name, "euler_before": euler_characteristic(shape),
+    return {"shape": shape.name, "method": method, "euler_before": euler_characteristic(shape),
             "euler_after": euler_characteristic(glued),
             "agd_change": float(1 - np.corrcoef(agd_a, agd_b[nearest])[0, 1]),
             "gisif_change": float(gisif_change.mean())}
@@ -46,26 +52,30 @@ def changes(shape) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "robustness_topology")
+    parser.add_argument("--method", default="glue,bridge", help="comma-separated: glue, bridge (default both)")
     args = parser.parse_args()
     rows = []
     for path in shared_shapes():
-        rows.append(changes(read_shape(path)))
-        r = rows[-1]
-        print(f"{r['shape']:16s} Euler {r['euler_before']} -> {r['euler_after']}: AGD change {r['agd_change']:.4f}, "
+        for method in args.method.split(","):
+            rows.append(changes(read_shape(path), method))
+            r = rows[-1]
+            print(f"{r['shape']:16s} {method:6s} Euler {r['euler_before']} -> {r['euler_after']}: AGD change {r['agd_change']:.4f}, "
               f"GISIF change {r['gisif_change']:.4f}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     keys = list(rows[0])
     with open(args.out / "robustness_topology.csv", "w") as fh:
         fh.write(",".join(keys) + "\n" + "".join(",".join(str(r[k]) for k in keys) + "\n" for r in rows))
     glued = [r for r in rows if r["euler_after"] != r["euler_before"]]
-    lines = ["| shape | Euler | AGD change | GISIF change (first 10) | ratio |", "|---|---|---|---|---|"]
-    lines += [f"| {r['shape']} | {r['euler_before']} → {r['euler_after']} | {r['agd_change']:.4f} | "
+    lines = ["| shape | method | Euler | AGD change | GISIF change (first 10) | ratio |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['shape']} | {r['method']} | {r['euler_before']} → {r['euler_after']} | {r['agd_change']:.4f} | "
               f"{r['gisif_change']:.4f} | {r['agd_change'] / max(r['gisif_change'], 1e-12):.1f} |" for r in rows]
-    wins = sum(r["agd_change"] >= 3 * r["gisif_change"] for r in glued)
-    lines.append(f"\nTopology changed on {len(glued)} of {len(rows)} shapes; AGD changed at least 3× more than "
-                 f"the GISIFs on {wins} of them.")
+    for method in args.method.split(","):
+        changed = [r for r in glued if r["method"] == method]
+        wins = sum(r["agd_change"] >= 3 * r["gisif_change"] for r in changed)
+        lines.append(f"\n{method}: topology changed on {len(changed)} of {len(rows) // len(args.method.split(','))} "
+                     f"shapes; AGD changed at least 3× more than the GISIFs on {wins} of them.")
     (args.out / "robustness_topology.md").write_text("\n".join(lines) + "\n")
-    print(lines[-1].strip())
+    print("\n".join(line.strip() for line in lines if not line.startswith("|")))
 
 
 if __name__ == "__main__":

@@ -59,3 +59,18 @@ def test_glue_changes_the_topology_of_a_shared_shape():
     glued, back = glue(shape)
     assert euler_characteristic(glued) < 2  # genus > 0
     assert len(back) == glued.n_vertices
+
+
+def test_bridge_adds_one_handle_and_moves_nothing_else(tmp_path):
+    from gisif.perturb import bridge
+    from gisif.shape import euler_characteristic, validate
+
+    shape = read_shape(SYNTHETIC / "creature.off")
+    tube, back = bridge(shape)
+    assert euler_characteristic(shape) - euler_characteristic(tube) == 2  # genus + 1
+    assert not [f for f in validate(tube) if f.severity == "error"]
+    kept = np.isin(tube.V.view([("", float)] * 3), shape.V.view([("", float)] * 3)).ravel()
+    assert kept.sum() >= shape.n_vertices - 20  # only the two discs are replaced
+    assert np.allclose(tube.V[kept], shape.V[back[kept]])
+    assert main(["perturb", str(SYNTHETIC / "creature.off"), "--bridge", "--out", str(tmp_path / "b.off")]) == 0
+    assert euler_characteristic(read_shape(tmp_path / "b.off")) == euler_characteristic(tube)
