@@ -29,10 +29,12 @@ class Field:
 
 
 def gisif_label(analysis, g: int) -> str:
-    """``f[a,b) λ=… ×m`` for group ``g``, as in the paper's f_{a,b}."""
+    """``f[a,b) λ=… ×m`` for group ``g``, as in the paper's f_{a,b}; with ``conf …`` when grouped automatically."""
     a, b = analysis.groups[g]
     span = f"f[{a}]" if b - a == 1 else f"f[{a},{b})"
-    return f"{span} λ={analysis.group_values[g]:.4g} ×{b - a}"
+    evidence = analysis.evidence[g] if g < len(analysis.evidence) else {}
+    confidence = f" conf {evidence['confidence']:.2f}" if "confidence" in evidence else ""
+    return f"{span} λ={analysis.group_values[g]:.4g} ×{b - a}{confidence}"
 
 
 def field_names(analysis) -> list[str]:

@@ -368,8 +368,12 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
         summary_data = json.loads(npz_path.with_suffix(".json").read_text())
         spectrum = Spectrum(data["eigenvalues"], data["eigenvectors"], data["mass"],
                             summary_data["parameters"].get("solver", {}))
+        table_keys = {"group", "start", "stop", "eigenvalue", "multiplicity", "in_sfe"}
+        evidence = [{key: value for key, value in row.items() if key not in table_keys}
+                    for row in summary_data.get("groups", [])]
         result = Analysis(shape, spectrum, data["groups"], data["gisifs"], data["sfe_columns"], data["sfe"],
-                          summary_data["parameters"], summary_data.get("timings", {}))
+                          summary_data["parameters"], summary_data.get("timings", {}),
+                          evidence if any(evidence) else [])
     except (OSError, ValueError, KeyError) as exc:
         raise ShapeFileError(f"{npz_path}: not a gisif result with its .json beside it ({exc})") from exc
     if spectrum.eigenvectors.shape[0] != shape.n_vertices:

@@ -134,6 +134,8 @@ class ViewerState:
     sources: list = dataclass_field(default_factory=list)
     eps: float = 0.1
     m: int = 15
+    auto_eps: bool = False
+    auto_select: bool = False
     hks_index: int = 50
     wks_index: int = 50
     clusters: int = 6
@@ -142,7 +144,9 @@ class ViewerState:
 
     def __post_init__(self):
         eps = self.analysis.params.get("eps", self.eps)
-        self.eps = eps if isinstance(eps, (int, float)) else self.eps  # "auto": the slider starts at the default
+        self.auto_eps = eps == "auto"
+        self.eps = eps if isinstance(eps, (int, float)) else self.eps  # "auto": the field keeps the default
+        self.auto_select = self.analysis.params.get("select") == "auto"
         self.m = int(self.analysis.params.get("m", self.m))
 
     def names(self) -> list[str]:
@@ -171,12 +175,13 @@ class ViewerState:
         graph = neighbourhood_graph(self.analysis.shape)
         return [symmetry_orbit(self.analysis.sfe, graph, s) for s in self.sources]
 
-    def regroup(self, eps: float, m: int) -> None:
-        """New ε and m: regroup and rebuild GISIFs and SFE from the stored spectrum (no new solve)."""
+    def regroup(self, eps: float, m: int, auto_eps: bool = False, auto_select: bool = False) -> None:
+        """New ε (or automatic grouping), m and selection: regroup and rebuild GISIFs and SFE from the
+        stored spectrum (no new solve)."""
         from .pipeline import regroup
 
-        self.analysis = regroup(self.analysis, eps, m, self.analysis.params.get("select", "first"))
-        self.eps, self.m = eps, m
+        self.analysis = regroup(self.analysis, "auto" if auto_eps else eps, m, "auto" if auto_select else "first")
+        self.eps, self.m, self.auto_eps, self.auto_select = eps, m, auto_eps, auto_select
         self.computed.clear()
         if self.selected.startswith("gisif:") and int(self.selected[6:]) >= len(self.analysis.groups):
             self.selected = "gisif:1"
@@ -242,9 +247,12 @@ def view(analysis) -> None:
             state.selected = state.names()[index]
             show_current()
         changed_eps, eps = psim.InputFloat("eps (Weyl units)", state.eps)
+        changed_auto, auto_eps = psim.Checkbox("automatic eps", state.auto_eps)
+        changed_select, auto_select = psim.Checkbox("automatic GISIF selection", state.auto_select)
         changed_m, m = psim.SliderInt("m", state.m, 1, 40)
-        if psim.Button("regroup (no new solve)") or (changed_eps and eps > 0) or changed_m:
-            state.regroup(max(eps, 0.0), m)
+        if (psim.Button("regroup (no new solve)") or (changed_eps and eps > 0) or changed_m or changed_auto
+                or changed_select):
+            state.regroup(max(eps, 0.0), m, auto_eps, auto_select)
             show_current()
         _, state.isolines = psim.Checkbox("isolines", state.isolines)
         changed_t, state.hks_index = psim.SliderInt("HKS time index", state.hks_index, 0, 99)

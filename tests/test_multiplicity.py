@@ -140,3 +140,12 @@ def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star
     spec = spectrum_of(fine, 40)
     groups, _ = auto_groups(spec, fine.V)
     assert grouping_scores(groups, exact_groups(spec.eigenvalues), 35) == (True, 1.0)
+
+
+def test_evidence_survives_writing_and_reading(tmp_path, exact_star):
+    from gisif.pipeline import read_analysis, write_analysis
+
+    a = analyze(exact_star.shape, k=30, eps="auto")
+    paths = write_analysis(a, tmp_path)
+    again = read_analysis(exact_star.shape, paths["npz"])
+    assert again.params["eps"] == "auto" and again.evidence == json.loads(json.dumps(a.evidence))

@@ -84,6 +84,10 @@ def test_viewer_state_picking_regrouping_and_histogram(star_result):
     state.selected = "gisif:1"
     assert state.histogram().sum() == star_result.shape.n_vertices
     assert len(state.group_table()) == len(state.analysis.groups)
+    state.regroup(0.0, 15, auto_eps=True, auto_select=True)
+    assert state.analysis.spectrum is spectrum and state.analysis.params["eps"] == "auto"
+    assert state.analysis.multiplicities.max() == 2 and "conf" in state.group_table()[1]
+    assert ViewerState(state.analysis).auto_eps  # a result grouped automatically opens that way
 
 
 def test_view_runs_a_frame_on_the_mock_backend(star_result, monkeypatch):
