@@ -53,15 +53,15 @@ def sphere_truth(k: int) -> np.ndarray:
     return np.column_stack([edges[:-1], edges[1:]])
 
 
-def variants(symmetric, seeds: int):
+def variants(symmetric, seeds: range):
     shape = symmetric.shape
     yield "exact", shape
     yield "remeshed", remeshed(symmetric, 0.8 * mean_edge_length(shape)).shape
-    for seed in range(seeds):
+    for seed in seeds:
         yield f"noise5%-{seed}", gaussian_noise(shape, 0.05, seed=seed)[0]
 
 
-def synthetic_rows(seeds: int) -> list[dict]:
+def synthetic_rows(seeds: range) -> list[dict]:
     rows = []
     for name, symmetric in (("sphere", sphere(3)), ("star", star()), ("wheel", wheel()),
                             ("rounded_box", rounded_box(6))):
@@ -136,12 +136,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks")
     parser.add_argument("--seeds", type=int, default=3, help="noise seeds per shape (default 3)")
+    parser.add_argument("--first-seed", type=int, default=0,
+                        help="first noise seed (default 0; the thresholds were chosen on seeds 0-2, so "
+                             "--first-seed 3 is a held-out check)")
+    parser.add_argument("--synthetic-only", action="store_true", help="skip the FAUST/TOSCA mirror part")
     parser.add_argument("--pair-step", type=int, default=5, help="use every N-th ground-truth pair (default 5)")
     args = parser.parse_args()
-    rows = synthetic_rows(args.seeds)
-    write(rows, args.out, "multiplicity")
+    rows = synthetic_rows(range(args.first_seed, args.first_seed + args.seeds))
+    stem = "multiplicity" if args.first_seed == 0 else f"multiplicity_seeds{args.first_seed}"
+    write(rows, args.out, stem)
     summarize(rows)
-    if (SHARED / "meshes").is_dir():
+    if (SHARED / "meshes").is_dir() and not args.synthetic_only:
         write(mirror_rows(args.pair_step), args.out, "mirror_auto")
 
 
