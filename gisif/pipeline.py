@@ -239,8 +239,8 @@ def regroup(analysis: Analysis, eps: float | str, m: int, select: str = "first")
         if (following - spectrum.eigenvalues[-1]) / weyl_spacing(spectrum.area) <= MAX_GAP:
             groups, evidence = groups[:-1], evidence[:-1]
     else:
-        extended = Spectrum(np.append(spectrum.eigenvalues, following), spectrum.eigenvectors, spectrum.mass)
-        groups, evidence = choose_groups(extended, analysis.shape.V, eps, spectrum.k)
+        values = np.append(spectrum.eigenvalues, following)
+        groups, evidence = complete_groups(group_eigenvalues(values, parse_eps(eps), spectrum.area), spectrum.k), []
     fields = gisifs(spectrum.eigenvectors, groups)
     columns, evidence = choose_columns(fields, spectrum.mass, analysis.shape.V, m, select, evidence)
     params = {**analysis.params, "eps": parse_eps(eps), "m": m, "select": select, "m_used": len(columns)}
