@@ -150,8 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("mirror", help="mirror map of a shape with a dominant reflection",
                             description="For every vertex its symmetric partner: the best SFD match outside its "
-                                        "neighbourhood ('raw'), refined by an isometry-constrained functional "
-                                        "map iteration ('refined'). Writes an npz with both (0-based ids).")
+                                        "neighbourhood ('raw'), refined by a functional map iteration restricted "
+                                        "to involutions ('refined'). Writes an npz with both (0-based ids).")
     _add_shape_options(p)
     p.add_argument("--out", type=Path, required=True, help="output .npz")
     p.set_defaults(run=_run_mirror)

@@ -92,20 +92,42 @@ def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarra
     return C
 
 
+def nearest_involution(C: np.ndarray) -> np.ndarray:
+    """The orthogonal involution nearest to ``C`` (Frobenius): ``sign`` of its symmetric part.
+
+    A reflection's functional map is orthogonal (it preserves the L²(S) inner
+    product) and its own inverse, so it is symmetric with eigenvalues ±1. The
+    nearest such matrix to ``C`` is ``U sign(Λ) Uᵀ`` for ``(C + Cᵀ)/2 = U Λ Uᵀ``;
+    it keeps any block-diagonal structure of ``C``.
+
+    Examples
+    --------
+    >>> C = nearest_involution(np.array([[0.9, 0.2], [0.0, -1.1]]))
+    >>> bool(np.allclose(C @ C, np.eye(2)) and np.allclose(C, C.T))
+    True
+    >>> np.round(nearest_involution(np.diag([0.8, -0.3])), 6).tolist()
+    [[1.0, 0.0], [0.0, -1.0]]
+    """
+    w, U = np.linalg.eigh((C + C.T) / 2)
+    return (U * np.where(w < 0, -1.0, 1.0)) @ U.T
+
+
 def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, start: int = 6,
                       stop: int | None = None, step: int = 2, constrained: int = 30) -> np.ndarray:
-    """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019), isometry-constrained at first.
+    """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019) restricted to involutions.
 
     Alternates between a functional map of the current point map and the point
     map of that functional map, growing the basis from ``start`` to ``stop``
-    eigenfunctions by ``step``. Up to ``constrained`` eigenfunctions the functional
-    map is the isometry-constrained one (``symmetry_functional_map``), which keeps
-    the map a symmetry (each eigenspace onto itself), continuous and close to an
-    involution; beyond that it is the plain ``functional_map``, because a real
-    shape is only nearly symmetric and its higher eigenfunctions mix across the
-    groups. On the ten shared FAUST/TOSCA shapes (raw maps from ``--eps auto --select auto``)
-    this raised the hit rate on eight and lowered it on one by 0.002 against constraining
-    all 100 eigenfunctions (range 0.669–1.0 → 0.736–1.0).
+    eigenfunctions by ``step``. Every functional map is replaced by the nearest
+    orthogonal involution (``nearest_involution``): a mirror is its own inverse and
+    preserves areas, so its functional map is symmetric with eigenvalues ±1. Up
+    to ``constrained`` eigenfunctions it is also block diagonal along the groups
+    (``symmetry_functional_map``), which keeps the map a symmetry of each
+    eigenspace; beyond that the higher eigenfunctions of a shape that is only
+    nearly symmetric may mix across groups. On the ten shared FAUST/TOSCA shapes
+    (raw maps from ``--eps auto --select auto``) the involution constraint raised the
+    hit rate from 0.736–0.933 to 0.905–0.959 on FAUST and from 0.962–1.0 to
+    0.982–1.0 on TOSCA.
 
     Examples
     --------
@@ -120,5 +142,5 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     stop = spectrum.k if stop is None else min(stop, spectrum.k)
     for K in range(start, stop + 1, step):
         C = symmetry_functional_map(spectrum, groups, T, K) if K <= constrained else functional_map(spectrum, T, K)
-        T = point_map(spectrum, C)
+        T = point_map(spectrum, nearest_involution(C))
     return T

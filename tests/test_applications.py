@@ -10,7 +10,7 @@ from gisif.evaluate import (evaluate, invariance_errors, mirror_hit_rates, orbit
                             segmentation_symmetry)
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape, read_vts
-from gisif.mirror import raw_mirror_map, refine_mirror_map
+from gisif.mirror import nearest_involution, raw_mirror_map, refine_mirror_map
 from gisif.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.pipeline import analyze
 from gisif.segmentation import segment
@@ -83,6 +83,21 @@ def test_refined_mirror_map_of_the_exact_creature():
     assert np.mean(refined[refined] == np.arange(len(refined))) > 0.8  # close to an involution
 
 
+def test_nearest_involution_is_the_closest_symmetric_orthogonal_matrix():
+    rng = np.random.default_rng(0)
+    X = np.zeros((6, 6))
+    X[:2, :2], X[2:, 2:] = rng.standard_normal((2, 2)), rng.standard_normal((4, 4))
+    C = nearest_involution(X)
+    assert np.allclose(C @ C, np.eye(6)) and np.allclose(C, C.T)
+    assert np.allclose(C[:2, 2:], 0)  # block-diagonal stays block-diagonal
+    for _ in range(200):  # no random involution (Q diag(±1) Qᵀ with the same blocks) is closer
+        Y = np.zeros((6, 6))
+        for a, b in ((0, 2), (2, 6)):
+            Q = np.linalg.qr(rng.standard_normal((b - a, b - a)))[0]
+            Y[a:b, a:b] = (Q * rng.choice([-1.0, 1.0], b - a)) @ Q.T
+        assert np.linalg.norm(X - C) <= np.linalg.norm(X - Y) + 1e-12
+
+
 def test_pair_maps_and_invariance():
     T = pair_maps(np.array([0, 1]), np.array([3, 2]), 5)
     assert T.tolist() == [[3, 2, 1, 0, 4]]
@@ -100,6 +115,21 @@ def test_shared_tosca_scores(name):
     scores = evaluate(a, pair_maps(*pairs, shape.n_vertices), (pairs[0][keep], pairs[1][keep]), sources=10)
     assert scores["mirror_hit_rate"]["refined"] >= 0.95
     assert scores["segmentation_symmetry"] >= 0.95
+
+
+@pytest.mark.slow
+def test_faust_refined_mirror_map():
+    """FAUST 044: the involution constraint takes the refined map from 0.736 to about 0.96 (every 5th pair)."""
+    from gisif.pipeline import regroup
+
+    shape = read_shape(shared_file("meshes/faust_044.off"))
+    a = read_vts(shared_file("symmetry/faust_044.vts"))[::10]
+    b = read_vts(shared_file("symmetry/faust_044.sym.vts"))[::10]
+    auto = regroup(analyze(shape), "auto", 15, "auto")
+    raw = raw_mirror_map(auto.sfe, shape.V, 0.1 * np.sqrt(auto.spectrum.area))
+    refined = refine_mirror_map(auto.spectrum, auto.groups, raw)
+    rates = mirror_hit_rates({"refined": refined}, a, b, GeodesicDistances(shape), auto.spectrum.area)
+    assert rates["refined"] >= 0.93
 
 
 def test_cli_orbits_segment_mirror_evaluate(tmp_path, capsys):
