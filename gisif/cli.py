@@ -154,6 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
                                         "to involutions ('refined'). Writes an npz with both (0-based ids).")
     _add_shape_options(p)
     p.add_argument("--out", type=Path, required=True, help="output .npz")
+    _add_refine_option(p)
     p.set_defaults(run=_run_mirror)
 
     p = commands.add_parser("evaluate", help="scores against ground-truth symmetries",
@@ -166,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="symmetric pairs: line i of A and of B (1-based ids)")
     truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
     p.add_argument("--sources", type=int, default=50, help="random sources for the orbit scores (default 50)")
+    _add_refine_option(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=None, help="JSON file")
     p.set_defaults(run=_run_evaluate)
@@ -250,11 +252,21 @@ def _stage_printer(shape):
                                file=sys.stderr, flush=True)
 
 
+def _cache(args) -> SpectrumCache | None:
+    """The on-disk spectrum cache, or None with ``--no-cache``."""
+    return None if args.no_cache else SpectrumCache(default_cache_dir())
+
+
+def _refine_k(args) -> int:
+    if args.refine_k < 1:
+        raise ParameterError(f"--refine-k must be >= 1, got {args.refine_k}")
+    return args.refine_k
+
+
 def _analyze(shape, args) -> Analysis:
     """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
-    cache = None if args.no_cache else SpectrumCache(default_cache_dir())
     analysis = analyze(shape, k=args.k, eps=args.eps, m=args.m, mass=args.mass, operator=args.operator,
-                       cache=cache, progress=_stage_printer(shape), select=args.select)
+                       cache=_cache(args), progress=_stage_printer(shape), select=args.select)
     for warning in analysis.params["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
     return analysis
@@ -301,6 +313,14 @@ def _run_demo(args) -> None:
         _analyze_and_write(symmetric.shape, args)
         print()
     print(f"results are in {args.out.resolve()}")
+
+
+def _add_refine_option(p) -> None:
+    from .mirror import REFINE_K
+
+    p.add_argument("--refine-k", type=int, default=REFINE_K,
+                   help=f"eigenpairs the mirror-map refinement grows to (default {REFINE_K}; more than --k "
+                        "costs one more solve, cached)")
 
 
 def _add_shape_options(p, eps_default: float | str = DEFAULT_EPS) -> None:
@@ -356,12 +376,11 @@ def _run_segment(args) -> None:
 
 def _run_mirror(args) -> None:
     from .io import atomic_path
-    from .mirror import raw_mirror_map, refine_mirror_map
+    from .mirror import mirror_maps
 
     analysis = _analysis(args)
     refuse_existing([args.out], args.force)
-    raw = raw_mirror_map(analysis.sfe, analysis.shape.V, 0.1 * np.sqrt(analysis.spectrum.area))
-    refined = refine_mirror_map(analysis.spectrum, analysis.groups, raw)
+    raw, refined = mirror_maps(analysis, _refine_k(args), _cache(args))
     with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
         np.savez(fh, raw=raw, refined=refined)
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))
@@ -388,7 +407,8 @@ def _run_evaluate(args) -> None:
             raise ParameterError(f"{args.symmetry} has maps of {maps.shape[1]} vertices, the shape has {n}")
     if args.out:
         refuse_existing([args.out], args.force)
-    scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed)
+    scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=_refine_k(args),
+                      cache=_cache(args))
     print(to_json(scores), end="")
     if args.out:
         write_json(args.out, scores)

@@ -77,7 +77,8 @@ def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray) -> float:
 
 
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
-             sources: int = 50, clusters: int = 6, seed: int = 0) -> dict:
+             sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int | None = None,
+             cache=None) -> dict:
     """All scores of one analysis against ground truth.
 
     Parameters
@@ -90,13 +91,17 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         Random source vertices (seeded) for the orbit scores.
     clusters : int
         K of the segmentation scored by ``segmentation_symmetry``.
+    refine_k : int, optional
+        Eigenpairs of the mirror-map refinement (``gisif.mirror.REFINE_K`` by default).
+    cache : gisif.cache.SpectrumCache, optional
+        Where the refinement's spectrum is looked up and stored.
 
     Returns
     -------
     dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``
     and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``).
     """
-    from .mirror import raw_mirror_map, refine_mirror_map
+    from .mirror import REFINE_K, mirror_maps
     from .orbits import neighbourhood_graph, symmetry_orbit
     from .segmentation import segment
 
@@ -117,8 +122,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     scores["segmentation_symmetry"] = segmentation_symmetry(segment(analysis.sfe, clusters, seed), maps)
     if pairs is not None:
         a, b = pairs
-        raw = raw_mirror_map(analysis.sfe, shape.V, 0.1 * np.sqrt(area))
-        refined = refine_mirror_map(spectrum, analysis.groups, raw)
+        raw, refined = mirror_maps(analysis, REFINE_K if refine_k is None else refine_k, cache)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
     return scores
 

@@ -11,6 +11,9 @@ from .spectrum import Spectrum
 #: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
 SAMPLE = 6000
 
+#: Eigenpairs the refinement of a mirror map grows its basis to (``gisif mirror --refine-k``).
+REFINE_K = 200
+
 
 def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
     """All vertex ids, or ``count`` of them drawn without replacement with probability ∝ area (seeded), sorted.
@@ -67,10 +70,29 @@ def functional_map(spectrum: Spectrum, T: np.ndarray, K: int) -> np.ndarray:
     return Phi.T @ (spectrum.mass[:, None] * Phi[T])
 
 
+def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
+    """Column weights ``√(λ₁/λ)`` of the Global Point Signature (Rustamov 2007), 1 for λ ≤ λ₁.
+
+    They make the distance between spectral coordinates a diffusion-like distance,
+    dominated by the low, most nearly symmetric eigenfunctions.
+
+    Examples
+    --------
+    >>> spectral_weights(np.array([0.0, 2.0, 8.0])).tolist()
+    [1.0, 1.0, 0.5]
+    """
+    positive = eigenvalues[eigenvalues > 1e-9 * max(float(eigenvalues.max()), 1e-300)]
+    first = positive[0] if len(positive) else 1.0
+    return np.sqrt(first / np.maximum(eigenvalues, first))
+
+
 def point_map(spectrum: Spectrum, C: np.ndarray) -> np.ndarray:
-    """The vertex map whose spectral rows best match ``Φ_K C``: ``T(i) = argmin_j ‖Φ_K(j) − Φ_K(i) C‖``."""
-    Phi = spectrum.eigenvectors[:, : C.shape[0]]
-    return cKDTree(Phi).query(Phi @ C)[1]
+    """The vertex map whose spectral rows best match ``Φ_K C``: ``T(i) = argmin_j ‖(Φ_K(j) − Φ_K(i) C) W‖``,
+    with the Global Point Signature weights ``W`` (``spectral_weights``)."""
+    K = C.shape[0]
+    Phi = spectrum.eigenvectors[:, :K]
+    w = spectral_weights(spectrum.eigenvalues[:K])
+    return cKDTree(Phi * w).query((Phi @ C) * w)[1]
 
 
 def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int) -> np.ndarray:
@@ -124,10 +146,11 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     to ``constrained`` eigenfunctions it is also block diagonal along the groups
     (``symmetry_functional_map``), which keeps the map a symmetry of each
     eigenspace; beyond that the higher eigenfunctions of a shape that is only
-    nearly symmetric may mix across groups. On the ten shared FAUST/TOSCA shapes
-    (raw maps from ``--eps auto --select auto``) the involution constraint raised the
-    hit rate from 0.736–0.933 to 0.905–0.959 on FAUST and from 0.962–1.0 to
-    0.982–1.0 on TOSCA.
+    nearly symmetric may mix across groups. Point maps are nearest neighbours in the
+    Global Point Signature (``point_map``). On the ten shared FAUST/TOSCA shapes
+    (raw maps from ``--eps auto --select auto``, basis grown to 200) this raised the hit
+    rate from 0.736–0.933 to 0.944–0.963 on FAUST and from 0.962–1.0 to 0.998–1.0 on
+    TOSCA (``mirror_maps``).
 
     Examples
     --------
@@ -144,3 +167,48 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
         C = symmetry_functional_map(spectrum, groups, T, K) if K <= constrained else functional_map(spectrum, T, K)
         T = point_map(spectrum, nearest_involution(C))
     return T
+
+
+def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
+    """The first ``k`` eigenpairs of the analysis's operator: its own spectrum when it has them, else a new solve.
+
+    ``k`` is capped at the number of vertices − 1.
+    """
+    from .operators import laplace_beltrami
+    from .pipeline import cached_eigenpairs
+
+    shape, params = analysis.shape, analysis.params
+    k = min(k, shape.n_vertices - 1)
+    if analysis.spectrum.k >= k:
+        return analysis.spectrum.head(k)
+    L, s = laplace_beltrami(shape, mass=params["mass"], operator=params["operator"])
+    return cached_eigenpairs(shape, L, s, k, params["operator"], params["mass"], cache)
+
+
+def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None) -> tuple[np.ndarray, np.ndarray]:
+    """The raw mirror map of an analysis (SFD matches beyond 0.1·√area) and its refinement to ``refine_k`` eigenpairs.
+
+    Parameters
+    ----------
+    analysis : gisif.pipeline.Analysis
+    refine_k : int
+        Eigenpairs the refinement grows its basis to (``REFINE_K``; more than the
+        analysis has costs one more solve, through ``cache`` when given).
+    cache : gisif.cache.SpectrumCache, optional
+
+    Returns
+    -------
+    raw, refined : (n,) int arrays of vertex ids
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> from gisif.pipeline import analyze
+    >>> c = creature(2)
+    >>> raw, refined = mirror_maps(analyze(c.shape, k=40), refine_k=60)
+    >>> bool(np.mean(refined == c.perms[1]) > 0.95)
+    True
+    """
+    raw = raw_mirror_map(analysis.sfe, analysis.shape.V, 0.1 * np.sqrt(analysis.spectrum.area))
+    spectrum = refinement_spectrum(analysis, refine_k, cache)
+    return raw, refine_mirror_map(spectrum, analysis.groups, raw)

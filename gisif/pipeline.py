@@ -121,6 +121,18 @@ def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, 
     return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
 
 
+def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mass: str,
+                      cache: SpectrumCache | None = None) -> Spectrum:
+    """``eigenpairs(L, s, k)``, read from and stored in ``cache`` (keyed by shape, operator, mass, k) when given."""
+    key = spectrum_key(shape, operator=operator, mass=mass, k=k)
+    found = cache.get(key) if cache is not None else None
+    if found is None:
+        found = eigenpairs(L, s, k)
+        if cache is not None:
+            cache.put(key, found)
+    return found
+
+
 def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m: int = DEFAULT_M,
             mass: str = "voronoi", operator: str | None = None, cache: SpectrumCache | None = None,
             progress: Callable[[str], None] | None = None, select: str = "first") -> Analysis:
@@ -185,12 +197,7 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m:
     L, s = laplace_beltrami(shape, mass=mass, operator=operator)
     lap("operators")
     report("spectrum")
-    key = spectrum_key(shape, operator=operator, mass=mass, k=k + 1)
-    extended = cache.get(key) if cache is not None else None
-    if extended is None:
-        extended = eigenpairs(L, s, k + 1)
-        if cache is not None:
-            cache.put(key, extended)
+    extended = cached_eigenpairs(shape, L, s, k + 1, operator, mass, cache)
     lap("spectrum")
     groups, evidence = choose_groups(extended, shape.V, eps, k)
     spectrum = extended.head(k)

@@ -12,7 +12,8 @@ per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε.
 
 Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
 ``--pair-step``-th ground-truth pair) of the raw SFD map and of the refined map
-(``gisif.mirror.refine_mirror_map``), with the paper's defaults (k = 100,
+(``gisif.mirror.mirror_maps``: ZoomOut restricted to involutions, grown to
+200 eigenpairs), with the paper's defaults (k = 100,
 ε = 0.1, first m = 15) and with ``--eps auto --select auto``.
 
 Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, SHARED, shared_shapes
+from gisif.cache import SpectrumCache
 from gisif.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
 from gisif.groups import group_eigenvalues
 from gisif.multiplicity import auto_groups
@@ -88,31 +90,33 @@ def synthetic_rows(seeds: range) -> list[dict]:
 
 
 def mirror_rows(pair_step: int) -> list[dict]:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:  # one refinement solve per shape serves both starts
+        return [mirror_row(path, pair_step, SpectrumCache(folder)) for path in shared_shapes()]
+
+
+def mirror_row(path: Path, pair_step: int, cache) -> dict:
     from gisif.geodesics import GeodesicDistances
     from gisif.io import read_shape, read_vts
-    from gisif.mirror import raw_mirror_map, refine_mirror_map
+    from gisif.mirror import mirror_maps
     from gisif.pipeline import analyze, regroup
 
-    rows = []
-    for path in shared_shapes():
-        truth = SHARED / "symmetry" / path.stem
-        a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
-        shape = read_shape(path)
-        paper = analyze(shape)
-        auto = regroup(paper, "auto", paper.params["m"], "auto")
-        radius = 0.1 * np.sqrt(paper.spectrum.area)
-        maps = {}
-        for label, result in (("paper", paper), ("auto", auto)):
-            maps[f"{label}_raw"] = raw_mirror_map(result.sfe, shape.V, radius)
-            maps[f"{label}_refined"] = refine_mirror_map(result.spectrum, result.groups, maps[f"{label}_raw"])
-        rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
-        rows.append({"shape": path.stem, **{f"{key}_hit_rate": value for key, value in rates.items()},
-                     "paper_groups": len(paper.groups), "auto_groups": len(auto.groups),
-                     "auto_sfe_gisifs": len(auto.sfe_columns)})
-        print(f"{path.stem:16s} raw: paper {rates['paper_raw']:.3f}, auto {rates['auto_raw']:.3f}; refined: paper "
-              f"{rates['paper_refined']:.3f}, auto {rates['auto_refined']:.3f} (SFE of {len(auto.sfe_columns)} GISIFs)",
-              flush=True)
-    return rows
+    truth = SHARED / "symmetry" / path.stem
+    a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
+    shape = read_shape(path)
+    paper = analyze(shape)
+    auto = regroup(paper, "auto", paper.params["m"], "auto")
+    maps = {}
+    for label, result in (("paper", paper), ("auto", auto)):
+        maps[f"{label}_raw"], maps[f"{label}_refined"] = mirror_maps(result, cache=cache)
+    rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
+    print(f"{path.stem:16s} raw: paper {rates['paper_raw']:.3f}, auto {rates['auto_raw']:.3f}; refined: paper "
+          f"{rates['paper_refined']:.3f}, auto {rates['auto_refined']:.3f} (SFE of {len(auto.sfe_columns)} GISIFs)",
+          flush=True)
+    return {"shape": path.stem, **{f"{key}_hit_rate": value for key, value in rates.items()},
+            "paper_groups": len(paper.groups), "auto_groups": len(auto.groups),
+            "auto_sfe_gisifs": len(auto.sfe_columns)}
 
 
 def write(rows: list[dict], out: Path, stem: str) -> None:

@@ -10,7 +10,8 @@ from gisif.evaluate import (evaluate, invariance_errors, mirror_hit_rates, orbit
                             segmentation_symmetry)
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape, read_vts
-from gisif.mirror import nearest_involution, raw_mirror_map, refine_mirror_map
+from gisif.mirror import (mirror_maps, nearest_involution, raw_mirror_map, refine_mirror_map,
+                          refinement_spectrum)
 from gisif.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.pipeline import analyze
 from gisif.segmentation import segment
@@ -117,19 +118,29 @@ def test_shared_tosca_scores(name):
     assert scores["segmentation_symmetry"] >= 0.95
 
 
+def test_refinement_spectrum_reuses_or_extends_the_analysis():
+    c = creature(2)
+    a = analyze(c.shape, k=40)
+    assert refinement_spectrum(a, 30).eigenvectors.shape == (c.shape.n_vertices, 30)
+    extended = refinement_spectrum(a, 60)
+    assert extended.k == 60
+    assert np.allclose(extended.eigenvalues[:40], a.spectrum.eigenvalues, rtol=1e-8, atol=1e-10)
+    raw, refined = mirror_maps(a, refine_k=60)
+    assert np.mean(refined == c.perms[1]) > 0.95 and raw.shape == refined.shape
+
+
 @pytest.mark.slow
 def test_faust_refined_mirror_map():
-    """FAUST 044: the involution constraint takes the refined map from 0.736 to about 0.96 (every 5th pair)."""
+    """FAUST 044: 0.736 before the involution constraint and the 200-eigenpair GPS refinement, now ≥ 0.95."""
     from gisif.pipeline import regroup
 
     shape = read_shape(shared_file("meshes/faust_044.off"))
     a = read_vts(shared_file("symmetry/faust_044.vts"))[::10]
     b = read_vts(shared_file("symmetry/faust_044.sym.vts"))[::10]
     auto = regroup(analyze(shape), "auto", 15, "auto")
-    raw = raw_mirror_map(auto.sfe, shape.V, 0.1 * np.sqrt(auto.spectrum.area))
-    refined = refine_mirror_map(auto.spectrum, auto.groups, raw)
-    rates = mirror_hit_rates({"refined": refined}, a, b, GeodesicDistances(shape), auto.spectrum.area)
-    assert rates["refined"] >= 0.93
+    raw, refined = mirror_maps(auto)
+    rates = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, GeodesicDistances(shape), auto.spectrum.area)
+    assert rates["refined"] >= 0.95 > rates["raw"]
 
 
 def test_cli_orbits_segment_mirror_evaluate(tmp_path, capsys):
@@ -140,8 +151,10 @@ def test_cli_orbits_segment_mirror_evaluate(tmp_path, capsys):
     assert [len(o["ids"]) for o in orbits] == [20, 2] and orbits[0]["threshold"] > 0
     assert main(["segment", star_file, "--clusters", "4", "--out", str(tmp_path)]) == 0
     assert np.load(tmp_path / "star.segments.npz")["labels"].shape == (1982,)
-    assert main(["mirror", str(SYNTHETIC / "creature.off"), "--out", str(tmp_path / "m.npz")]) == 0
+    assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "80", "--out", str(tmp_path / "m.npz")]) == 0
     assert np.load(tmp_path / "m.npz")["refined"].shape == (1442,)
+    assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "0", "--out", str(tmp_path / "n.npz")]) == 2
+    assert not (tmp_path / "n.npz").exists()
     assert main(["evaluate", star_file, "--symmetry", str(SYNTHETIC / "star.off.symmetry.npz"), "--sources", "5",
                  "--out", str(tmp_path / "e.json")]) == 0
     scores = json.loads((tmp_path / "e.json").read_text())
