@@ -258,8 +258,11 @@ def _cache(args) -> SpectrumCache | None:
 
 
 def _refine_k(args) -> int:
-    if args.refine_k < 1:
-        raise ParameterError(f"--refine-k must be >= 1, got {args.refine_k}")
+    from .mirror import REFINE_START
+
+    if args.refine_k < REFINE_START:
+        raise ParameterError(f"--refine-k must be >= {REFINE_START} (the refinement starts from "
+                             f"{REFINE_START} eigenfunctions), got {args.refine_k}")
     return args.refine_k
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .geodesics import GeodesicDistances
+from .mirror import REFINE_K, mirror_maps
 
 
 def invariance_errors(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) -> np.ndarray:
@@ -77,7 +78,7 @@ def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray) -> float:
 
 
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
-             sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int | None = None,
+             sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = REFINE_K,
              cache=None) -> dict:
     """All scores of one analysis against ground truth.
 
@@ -91,8 +92,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         Random source vertices (seeded) for the orbit scores.
     clusters : int
         K of the segmentation scored by ``segmentation_symmetry``.
-    refine_k : int, optional
-        Eigenpairs of the mirror-map refinement (``gisif.mirror.REFINE_K`` by default).
+    refine_k : int
+        Eigenpairs the mirror-map refinement grows to (``gisif.mirror.mirror_maps``).
     cache : gisif.cache.SpectrumCache, optional
         Where the refinement's spectrum is looked up and stored.
 
@@ -101,7 +102,6 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``
     and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``).
     """
-    from .mirror import REFINE_K, mirror_maps
     from .orbits import neighbourhood_graph, symmetry_orbit
     from .segmentation import segment
 
@@ -122,7 +122,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     scores["segmentation_symmetry"] = segmentation_symmetry(segment(analysis.sfe, clusters, seed), maps)
     if pairs is not None:
         a, b = pairs
-        raw, refined = mirror_maps(analysis, REFINE_K if refine_k is None else refine_k, cache)
+        raw, refined = mirror_maps(analysis, refine_k, cache)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
     return scores
 

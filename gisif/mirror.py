@@ -14,6 +14,9 @@ SAMPLE = 6000
 #: Eigenpairs the refinement of a mirror map grows its basis to (``gisif mirror --refine-k``).
 REFINE_K = 200
 
+#: Eigenfunctions the refinement starts from.
+REFINE_START = 6
+
 
 def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
     """All vertex ids, or ``count`` of them drawn without replacement with probability ∝ area (seeded), sorted.
@@ -134,7 +137,7 @@ def nearest_involution(C: np.ndarray) -> np.ndarray:
     return (U * np.where(w < 0, -1.0, 1.0)) @ U.T
 
 
-def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, start: int = 6,
+def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, start: int = REFINE_START,
                       stop: int | None = None, step: int = 2, constrained: int = 30) -> np.ndarray:
     """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019) restricted to involutions.
 
@@ -173,6 +176,14 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     """The first ``k`` eigenpairs of the analysis's operator: its own spectrum when it has them, else a new solve.
 
     ``k`` is capped at the number of vertices − 1.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.pipeline import analyze
+    >>> a = analyze(sphere(2).shape, k=10)
+    >>> refinement_spectrum(a, 5).k, refinement_spectrum(a, 30).k
+    (5, 30)
     """
     from .operators import laplace_beltrami
     from .pipeline import cached_eigenpairs
