@@ -34,3 +34,4 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench_pointcloud.py
 	$(BIN)/python scripts/bench_batch.py
 	$(BIN)/python scripts/bench_multiplicity.py
+	$(BIN)/python scripts/bench_mirror.py

@@ -67,10 +67,39 @@ def raw_mirror_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, 
     return result
 
 
-def functional_map(spectrum: Spectrum, T: np.ndarray, K: int) -> np.ndarray:
-    """(K, K) matrix ``C = Φ_Kᵀ S Φ_K[T]`` of the self-map ``T`` in the first K eigenfunctions."""
+def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | None = None) -> np.ndarray:
+    """(K, K) matrix ``C`` of the self-map ``T`` in the first K eigenfunctions, ``Φ_K[T] ≈ Φ_K C``.
+
+    Over all vertices it is ``Φ_Kᵀ S Φ_K[T]``; over a vertex sample ``ids`` it is the
+    mass-weighted least-squares fit of ``Φ_K[T(i)] ≈ Φ_K(i) C`` on the sample
+    (the same matrix when the sample is every vertex).
+    """
     Phi = spectrum.eigenvectors[:, :K]
-    return Phi.T @ (spectrum.mass[:, None] * Phi[T])
+    if ids is None or len(ids) == len(Phi):
+        return Phi.T @ (spectrum.mass[:, None] * Phi[T])
+    root = np.sqrt(spectrum.mass[ids])[:, None]
+    return np.linalg.lstsq(root * Phi[ids], root * Phi[T[ids]], rcond=None)[0]
+
+
+def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int = 2048) -> np.ndarray:
+    """Index of the nearest row of ``points`` to each row of ``queries`` (Euclidean), by blocked BLAS products.
+
+    In the hundreds of dimensions of a spectral embedding a k-d tree of many
+    points degenerates to a slow exhaustive search; this one is exhaustive too,
+    but in matrix products (20k points in 200 dimensions: seconds instead of a minute).
+
+    Examples
+    --------
+    >>> P = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]])
+    >>> nearest_rows(np.array([[0.9, 0.1], [0.1, 1.5]]), P).tolist()
+    [1, 2]
+    """
+    squared = (points * points).sum(axis=1)
+    result = np.empty(len(queries), dtype=np.int64)
+    for lo in range(0, len(queries), block):
+        q = queries[lo:lo + block]
+        result[lo:lo + block] = np.argmin(squared[None, :] - 2.0 * (q @ points.T), axis=1)
+    return result
 
 
 def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
@@ -89,24 +118,30 @@ def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
     return np.sqrt(first / np.maximum(eigenvalues, first))
 
 
-def point_map(spectrum: Spectrum, C: np.ndarray) -> np.ndarray:
+def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) -> np.ndarray:
     """The vertex map whose spectral rows best match ``Φ_K C``: ``T(i) = argmin_j ‖(Φ_K(j) − Φ_K(i) C) W‖``,
-    with the Global Point Signature weights ``W`` (``spectral_weights``)."""
+    with the Global Point Signature weights ``W`` (``spectral_weights``); ``i`` and ``j`` range over
+    ``ids`` (all vertices by default). Returns vertex ids, one per ``i``."""
     K = C.shape[0]
-    Phi = spectrum.eigenvectors[:, :K]
+    ids = np.arange(len(spectrum.mass)) if ids is None else ids
+    Phi = spectrum.eigenvectors[ids, :K]
     w = spectral_weights(spectrum.eigenvalues[:K])
-    return cKDTree(Phi * w).query((Phi @ C) * w)[1]
+    if len(ids) <= SAMPLE:  # a k-d tree prunes well at this size (GPS weights shrink the high dimensions)
+        return ids[cKDTree(Phi * w).query((Phi @ C) * w)[1]]
+    return ids[nearest_rows((Phi @ C) * w, Phi * w)]
 
 
-def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int) -> np.ndarray:
+def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int,
+                            ids: np.ndarray | None = None) -> np.ndarray:
     """The isometry-constrained functional map of ``T`` on the first ``K`` eigenfunctions.
 
     An intrinsic symmetry maps every eigenspace onto itself by an orthogonal
     transformation, so its functional map is block diagonal along the groups,
     with orthogonal blocks (±1 for simple eigenvalues). Each block is the
-    orthogonal matrix nearest (Procrustes) to the block of ``T``'s functional map.
+    orthogonal matrix nearest (Procrustes) to the block of ``T``'s functional map
+    (over the vertex sample ``ids``, see ``functional_map``).
     """
-    raw = functional_map(spectrum, T, K)
+    raw = functional_map(spectrum, T, K, ids)
     C = np.zeros((K, K))
     for a, b in groups:
         if a >= K:
@@ -150,7 +185,9 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     (``symmetry_functional_map``), which keeps the map a symmetry of each
     eigenspace; beyond that the higher eigenfunctions of a shape that is only
     nearly symmetric may mix across groups. Point maps are nearest neighbours in the
-    Global Point Signature (``point_map``). On the ten shared FAUST/TOSCA shapes
+    Global Point Signature (``point_map``). On meshes of more than ``SAMPLE`` vertices
+    the iteration runs on an area-weighted vertex sample, and only the last
+    functional map is turned into a map of every vertex. On the ten shared FAUST/TOSCA shapes
     (raw maps from ``--eps auto --select auto``, basis grown to 200) this raised the hit
     rate from 0.736–0.933 to 0.944–0.963 on FAUST and from 0.962–1.0 to 0.998–1.0 on
     TOSCA (``mirror_maps``).
@@ -166,10 +203,18 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     True
     """
     stop = spectrum.k if stop is None else min(stop, spectrum.k)
+    ids = sample_vertices(spectrum.mass, SAMPLE)
+    T = T.copy()
     for K in range(start, stop + 1, step):
-        C = symmetry_functional_map(spectrum, groups, T, K) if K <= constrained else functional_map(spectrum, T, K)
-        T = point_map(spectrum, nearest_involution(C))
-    return T
+        if K <= constrained:
+            C = symmetry_functional_map(spectrum, groups, T, K, ids)
+        else:
+            C = functional_map(spectrum, T, K, ids)
+        C = nearest_involution(C)
+        T[ids] = point_map(spectrum, C, ids)
+    if len(ids) == len(T) or stop < start:
+        return T
+    return point_map(spectrum, C)  # every vertex, from the last functional map
 
 
 def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:

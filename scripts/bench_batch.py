@@ -1,19 +1,18 @@
 """Benchmark: batch throughput (shapes per minute) on this machine, local process pool vs sequential.
 
 Uses the shared 5k-vertex FAUST and TOSCA meshes (../shared/data/meshes); writes
-``benchmarks/batch.csv``. Timings are reported, never asserted.
+``benchmarks/batch.csv`` and ``.json``. Timings are reported, never asserted.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import tempfile
 import time
 from pathlib import Path
 
-from common import ROOT, shared_shapes
+from common import ROOT, shared_shapes, write_rows
 from gisif.batch import BatchParams, run
 
 
@@ -33,12 +32,8 @@ def main() -> None:
                      "shapes_per_minute": round(60 * len(shapes) / seconds, 1)})
         print(rows[-1], flush=True)
     rows[-1]["speedup"] = round(rows[0]["seconds"] / rows[-1]["seconds"], 2)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "batch.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[-1]))
-        writer.writeheader()
-        writer.writerows(rows)
-    print(f"speedup {rows[-1]['speedup']}x; wrote {args.out / 'batch.csv'}")
+    write_rows(rows, args.out, "batch")
+    print(f"speedup {rows[-1]['speedup']}x")
 
 
 if __name__ == "__main__":

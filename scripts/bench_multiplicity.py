@@ -23,13 +23,11 @@ as JSON, and prints the tables. Nothing is asserted.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
 
-from common import ROOT, SHARED, shared_shapes
+from common import ROOT, SHARED, shared_shapes, write_rows
 from gisif.cache import SpectrumCache
 from gisif.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
 from gisif.groups import group_eigenvalues
@@ -119,15 +117,6 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
             "auto_sfe_gisifs": len(auto.sfe_columns)}
 
 
-def write(rows: list[dict], out: Path, stem: str) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / f"{stem}.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    (out / f"{stem}.json").write_text(json.dumps(rows, indent=1))
-
-
 def summarize(rows: list[dict]) -> None:
     print(f"\n{'method':>10} {'cases right':>12} {'eigenvalues right':>18}")
     for method in ["auto"] + [f"eps{eps:g}" for eps in FIXED]:
@@ -148,10 +137,10 @@ def main() -> None:
     args = parser.parse_args()
     rows = synthetic_rows(range(args.first_seed, args.first_seed + args.seeds))
     stem = "multiplicity" if args.first_seed == 0 else f"multiplicity_seeds{args.first_seed}"
-    write(rows, args.out, stem)
+    write_rows(rows, args.out, stem)
     summarize(rows)
     if (SHARED / "meshes").is_dir() and not args.synthetic_only:
-        write(mirror_rows(args.pair_step), args.out, "mirror_auto")
+        write_rows(mirror_rows(args.pair_step), args.out, "mirror_auto")
 
 
 if __name__ == "__main__":

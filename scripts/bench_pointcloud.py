@@ -1,20 +1,18 @@
 """Benchmark: assembly of the point-cloud operators (pbmh and tufted) for 10k–100k points.
 
 Points are sampled uniformly by area from the synthetic creature. Writes
-``benchmarks/pointcloud.csv``; timings are reported, never asserted.
+``benchmarks/pointcloud.csv`` and ``.json``; timings are reported, never asserted.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import time
 from pathlib import Path
 
+from common import ROOT, write_rows
 from gisif.operators import point_cloud_laplacian, tufted_laplacian
 from gisif.synthetic import creature, sampled_point_cloud
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:
@@ -32,12 +30,7 @@ def main() -> None:
             rows.append({"points": n, "operator": name, "seconds": round(time.perf_counter() - start, 3),
                          "nonzeros_per_row": round(K.nnz / n, 1)})
             print(rows[-1], flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "pointcloud.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    print(f"wrote {args.out / 'pointcloud.csv'}")
+    write_rows(rows, args.out, "pointcloud")
 
 
 if __name__ == "__main__":

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import json
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -14,3 +16,14 @@ def shared_shapes() -> list[Path]:
     if not paths:
         raise SystemExit(f"no shared FAUST/TOSCA shapes under {SHARED / 'meshes'}")
     return paths
+
+
+def write_rows(rows: list[dict], out: Path, stem: str) -> None:
+    """Write a table as ``OUT/STEM.csv`` and ``OUT/STEM.json`` (columns: every key, in order of appearance)."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / f"{stem}.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(key for row in rows for key in row)))
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / f"{stem}.json").write_text(json.dumps(rows, indent=1))
+    print(f"wrote {out / stem}.csv and .json")

@@ -10,7 +10,7 @@ from gisif.evaluate import (evaluate, invariance_errors, mirror_hit_rates, orbit
                             segmentation_symmetry)
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape, read_vts
-from gisif.mirror import (mirror_maps, nearest_involution, raw_mirror_map, refine_mirror_map,
+from gisif.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mirror_map, refine_mirror_map,
                           refinement_spectrum)
 from gisif.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.pipeline import analyze
@@ -127,6 +127,25 @@ def test_refinement_spectrum_reuses_or_extends_the_analysis():
     assert np.allclose(extended.eigenvalues[:40], a.spectrum.eigenvalues, rtol=1e-8, atol=1e-10)
     raw, refined = mirror_maps(a, refine_k=60)
     assert np.mean(refined == c.perms[1]) > 0.95 and raw.shape == refined.shape
+
+
+def test_nearest_rows_agrees_with_a_kd_tree():
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(1)
+    points, queries = rng.standard_normal((3000, 12)), rng.standard_normal((700, 12))
+    assert np.array_equal(nearest_rows(queries, points, block=256), cKDTree(points).query(queries)[1])
+
+
+def test_refinement_of_a_mesh_larger_than_the_sample(monkeypatch):
+    import gisif.mirror
+
+    c = creature(2)
+    a = analyze(c.shape, k=40)
+    full = mirror_maps(a, refine_k=60)[1]
+    monkeypatch.setattr(gisif.mirror, "SAMPLE", 600)  # iterate on 600 of 1442 vertices, map all at the end
+    sampled = mirror_maps(a, refine_k=60)[1]
+    assert np.mean(sampled == c.perms[1]) > 0.95 and np.mean(full == c.perms[1]) > 0.99
 
 
 @pytest.mark.slow
