@@ -383,7 +383,7 @@ def _run_mirror(args) -> None:
 
     analysis = _analysis(args)
     refuse_existing([args.out], args.force)
-    raw, refined = mirror_maps(analysis, _refine_k(args), _cache(args))
+    raw, refined = mirror_maps(analysis, _refine_k(args), _cache(args), _stage_printer(analysis.shape))
     with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
         np.savez(fh, raw=raw, refined=refined)
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))

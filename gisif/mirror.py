@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -241,7 +243,8 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     return cached_eigenpairs(shape, L, s, k, params["operator"], params["mass"], cache)
 
 
-def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None) -> tuple[np.ndarray, np.ndarray]:
+def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
+                progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The raw mirror map of an analysis (SFD matches beyond 0.1·√area) and its refinement to ``refine_k`` eigenpairs.
 
     Parameters
@@ -251,6 +254,8 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None) -> tuple[np.ndar
         Eigenpairs the refinement grows its basis to (``REFINE_K``; more than the
         analysis has costs one more solve, through ``cache`` when given).
     cache : gisif.cache.SpectrumCache, optional
+    progress : callable, optional
+        Called with the name of each stage as it starts.
 
     Returns
     -------
@@ -265,6 +270,10 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None) -> tuple[np.ndar
     >>> bool(np.mean(refined == c.perms[1]) > 0.95)
     True
     """
+    report = progress or (lambda stage: None)
+    report("raw mirror map")
     raw = raw_mirror_map(analysis.sfe, analysis.shape.V, 0.1 * np.sqrt(analysis.spectrum.area))
+    report(f"spectrum for the refinement (k = {refine_k})")
     spectrum = refinement_spectrum(analysis, refine_k, cache)
+    report("refinement")
     return raw, refine_mirror_map(spectrum, analysis.groups, raw)

@@ -125,8 +125,10 @@ def test_refinement_spectrum_reuses_or_extends_the_analysis():
     extended = refinement_spectrum(a, 60)
     assert extended.k == 60
     assert np.allclose(extended.eigenvalues[:40], a.spectrum.eigenvalues, rtol=1e-8, atol=1e-10)
-    raw, refined = mirror_maps(a, refine_k=60)
+    stages = []
+    raw, refined = mirror_maps(a, refine_k=60, progress=stages.append)
     assert np.mean(refined == c.perms[1]) > 0.95 and raw.shape == refined.shape
+    assert stages == ["raw mirror map", "spectrum for the refinement (k = 60)", "refinement"]
 
 
 def test_nearest_rows_agrees_with_a_kd_tree():
