@@ -191,7 +191,7 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     the iteration runs on an area-weighted vertex sample, and only the last
     functional map is turned into a map of every vertex. On the ten shared FAUST/TOSCA shapes
     (raw maps from ``--eps auto --select auto``, basis grown to 200) this raised the hit
-    rate from 0.736–0.933 to 0.944–0.963 on FAUST and from 0.962–1.0 to 0.998–1.0 on
+    rate from 0.736–0.933 to 0.944–0.964 on FAUST and from 0.962–1.0 to 0.998–1.0 on
     TOSCA (``mirror_maps``).
 
     Examples

@@ -48,7 +48,7 @@ MAX_GAP = 0.6
 #: Relative invariance error above which a group's GISIF is clearly not invariant.
 NON_INVARIANT = 0.5
 #: Largest cancellation ratio of two groups' invariance defects that merges them.
-CANCELLATION = 0.3
+CANCELLATION = 0.5
 #: Relative eigenvalue difference treated as exact equality.
 NUMERICAL = 1e-8
 #: Self-map neighbourhood excluded around each vertex, as a fraction of √area.
