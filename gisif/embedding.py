@@ -67,7 +67,8 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
 
     The first ``m`` informative GISIFs define an SFD self-map (each vertex to its
     best match farther than ``SELF_MAP_EXCLUDE``·√area, its likely symmetric
-    partner; on an area-weighted sample of at most ``gisif.mirror.SAMPLE`` vertices); every informative GISIF whose relative error under that map
+    partner), on an area-weighted sample of at most ``gisif.mirror.SAMPLE``
+    vertices; every informative GISIF whose relative error under that map
     ``‖f − f∘M‖/‖f‖`` is below ``STABLE`` is kept, so the number of GISIFs follows
     from the shape: high-frequency GISIFs that noise or asymmetry have broken drop
     out, invariant ones are used however far down the spectrum they are.

@@ -239,8 +239,7 @@ def _shift_invert_eigenpairs(L, mass, k, sigma):
     v0 = np.random.default_rng(0).standard_normal(n)
     try:
         return sla.eigsh(sp.csc_matrix(L), k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM",
-                         tol=ARPACK_TOL,
-                         v0=v0, OPinv=OPinv)
+                         tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
     except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
         raise SolverError(f"the eigensolver failed for k = {k} on {n} vertices ({exc}); "
                           "try a smaller --k") from exc

@@ -11,7 +11,7 @@ original and the glued shape (values carried to the original vertices by the
 nearest glued vertex). Shapes whose wrap did not change the topology (Euler
 characteristic unchanged) are reported but left out of the comparison.
 
-Writes ``OUT/robustness_topology.csv`` and ``.md`` (one row per shape and method).
+Writes ``OUT/robustness_topology.csv``, ``.json`` and ``.md`` (one row per shape and method).
 ``python scripts/robustness_topology.py [--method glue,bridge] [--out DIR]``.
 """
 
@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from common import ROOT, shared_shapes
+from common import ROOT, shared_shapes, write_rows
 from gisif.descriptors import agd
 from gisif.experiments import matched_gisif_correlations
 from gisif.geodesics import GeodesicDistances
@@ -54,26 +54,27 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "robustness_topology")
     parser.add_argument("--method", default="glue,bridge", help="comma-separated: glue, bridge (default both)")
     args = parser.parse_args()
+    methods = args.method.split(",")
+    unknown = sorted(set(methods) - set(METHODS))
+    if unknown:
+        parser.error(f"unknown --method {', '.join(unknown)}; use glue, bridge or both")
     rows = []
     for path in shared_shapes():
-        for method in args.method.split(","):
+        for method in methods:
             rows.append(changes(read_shape(path), method))
             r = rows[-1]
-            print(f"{r['shape']:16s} {method:6s} Euler {r['euler_before']} -> {r['euler_after']}: AGD change {r['agd_change']:.4f}, "
-              f"GISIF change {r['gisif_change']:.4f}", flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    keys = list(rows[0])
-    with open(args.out / "robustness_topology.csv", "w") as fh:
-        fh.write(",".join(keys) + "\n" + "".join(",".join(str(r[k]) for k in keys) + "\n" for r in rows))
-    glued = [r for r in rows if r["euler_after"] != r["euler_before"]]
+            print(f"{r['shape']:16s} {method:6s} Euler {r['euler_before']} -> {r['euler_after']}: "
+                  f"AGD change {r['agd_change']:.4f}, GISIF change {r['gisif_change']:.4f}", flush=True)
+    write_rows(rows, args.out, "robustness_topology")
     lines = ["| shape | method | Euler | AGD change | GISIF change (first 10) | ratio |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['shape']} | {r['method']} | {r['euler_before']} → {r['euler_after']} | {r['agd_change']:.4f} | "
               f"{r['gisif_change']:.4f} | {r['agd_change'] / max(r['gisif_change'], 1e-12):.1f} |" for r in rows]
-    for method in args.method.split(","):
-        changed = [r for r in glued if r["method"] == method]
+    for method in methods:
+        ran = [r for r in rows if r["method"] == method]
+        changed = [r for r in ran if r["euler_after"] != r["euler_before"]]
         wins = sum(r["agd_change"] >= 3 * r["gisif_change"] for r in changed)
-        lines.append(f"\n{method}: topology changed on {len(changed)} of {len(rows) // len(args.method.split(','))} "
-                     f"shapes; AGD changed at least 3× more than the GISIFs on {wins} of them.")
+        lines.append(f"\n{method}: topology changed on {len(changed)} of {len(ran)} shapes; "
+                     f"AGD changed at least 3× more than the GISIFs on {wins} of them.")
     (args.out / "robustness_topology.md").write_text("\n".join(lines) + "\n")
     print("\n".join(line.strip() for line in lines if not line.startswith("|")))
 
