@@ -35,3 +35,4 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench_batch.py
 	$(BIN)/python scripts/bench_multiplicity.py
 	$(BIN)/python scripts/bench_mirror.py
+	$(BIN)/python scripts/check_ground_truth.py

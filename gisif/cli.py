@@ -160,7 +160,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("evaluate", help="scores against ground-truth symmetries",
                             description="Invariance of every GISIF, orbit precision/recall over random sources, "
                                         "segmentation symmetry (K = 6), and with --pairs the mirror hit rate "
-                                        "(raw and refined). Prints JSON and writes it with --out.")
+                                        "(raw and refined) and the mirror maps' isometric distortion (raw, "
+                                        "refined and the pairs' own map). Prints JSON and writes it with --out.")
     _add_shape_options(p)
     truth = p.add_mutually_exclusive_group(required=True)
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),

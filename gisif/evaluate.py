@@ -7,6 +7,9 @@ import numpy as np
 from .geodesics import GeodesicDistances
 from .mirror import REFINE_K, mirror_maps
 
+#: Seeded source vertices of the ``mirror_distortion`` score.
+DISTORTION_SOURCES = 200
+
 
 def invariance_errors(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) -> np.ndarray:
     """Relative L²(S) error ``‖f − f∘T‖ / ‖f‖`` of each field under each symmetry map.
@@ -49,18 +52,82 @@ def invariance_scores(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) ->
     return {"per_gisif": errors.tolist(), "max": float(errors.max()), "median": float(np.median(errors))}
 
 
+def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Which pairs count (``b[i]`` farther than 0.2·√area from ``a[i]``) and, per named vertex map, whether
+    it sends each counted ``a[i]`` within 0.05·√area (geodesic) of ``b[i]``. One heat solve per pair serves all maps.
+
+    Returns ``(counted, hits)``: a (len(a),) bool mask and, per map, a bool array over the counted pairs.
+    """
+    scale = np.sqrt(area)
+    counted = np.zeros(len(a), dtype=bool)
+    hits = {name: [] for name in mappings}
+    for i, (source, partner) in enumerate(zip(a, b)):
+        d = geodesics.from_vertex(partner)
+        if d[source] > 0.2 * scale:
+            counted[i] = True
+            for name, mapping in mappings.items():
+                hits[name].append(d[mapping[source]] <= 0.05 * scale)
+    return counted, {name: np.array(h, dtype=bool) for name, h in hits.items()}
+
+
 def mirror_hit_rates(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
                      geodesics: GeodesicDistances, area: float) -> dict[str, float]:
     """For each named vertex map: the fraction of sources ``a[i]`` (whose true mirror ``b[i]`` is farther
-    than 0.2·√area) mapped within 0.05·√area (geodesic) of ``b[i]``. One heat solve per pair serves all maps."""
+    than 0.2·√area) mapped within 0.05·√area (geodesic) of ``b[i]`` (``mirror_hits``)."""
+    _, hits = mirror_hits(mappings, a, b, geodesics, area)
+    return {name: float(h.mean()) if len(h) else float("nan") for name, h in hits.items()}
+
+
+def isometric_distortions(mappings: dict[str, np.ndarray], sources: np.ndarray, targets: np.ndarray,
+                          geodesics: GeodesicDistances, area: float) -> dict[str, float]:
+    """For each named vertex map ``T``: the mean of ``|d(x, y) − d(T(x), T(y))| / √area`` over ``x`` in
+    ``sources`` and ``y`` in ``targets`` (geodesic d): 0 for an isometry, the usual measure of how far a
+    correspondence is from preserving distances. One heat solve per source and per image.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> c = creature(1)
+    >>> g, ids = GeodesicDistances(c.shape), np.arange(0, c.shape.n_vertices, 50)
+    >>> d = isometric_distortions({"mirror": c.perms[1]}, ids[:5], ids, g, 1.0)
+    >>> d["mirror"] < 1e-3
+    True
+    """
     scale = np.sqrt(area)
-    hits = {name: [] for name in mappings}
-    for source, partner in zip(a, b):
-        d = geodesics.from_vertex(partner)
-        if d[source] > 0.2 * scale:
-            for name, mapping in mappings.items():
-                hits[name].append(d[mapping[source]] <= 0.05 * scale)
-    return {name: float(np.mean(h)) if h else float("nan") for name, h in hits.items()}
+    distances = {int(x): geodesics.from_vertex(x)[targets] for x in sources}
+    result = {}
+    for name, T in mappings.items():
+        errors = [np.abs(distances[int(x)] - geodesics.from_vertex(T[x])[T[targets]]).mean() for x in sources]
+        result[name] = float(np.mean(errors) / scale)
+    return result
+
+
+def local_stretch(T: np.ndarray, ids: np.ndarray, shape, geodesics: GeodesicDistances,
+                  domain: np.ndarray | None = None) -> np.ndarray:
+    """For each vertex ``x`` of ``ids``: the mean over its mesh neighbours ``u`` (in ``domain``) of
+    ``d(T(x), T(u)) / d(x, u)`` (both geodesic, so the heat method's bias at one edge cancels); 1 for
+    an isometry, well above 1 where the map jumps (NaN for a vertex with no neighbour in ``domain``).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> c = creature(1)
+    >>> s = local_stretch(c.perms[1], np.arange(10), c.shape, GeodesicDistances(c.shape))
+    >>> bool(np.all(np.abs(s - 1) < 0.15))
+    True
+    """
+    from .orbits import neighbourhood_graph
+
+    graph = neighbourhood_graph(shape).tocsr()
+    inside = np.ones(shape.n_vertices, bool) if domain is None else domain
+    stretch = np.full(len(ids), np.nan)
+    for row, x in enumerate(ids):
+        ring = [u for u in graph[x].indices if inside[u] and u != x]
+        if ring:
+            mapped, here = geodesics.from_vertex(T[x])[T[ring]], geodesics.from_vertex(x)[ring]
+            stretch[row] = np.mean(mapped / np.maximum(here, 1e-300))
+    return stretch
 
 
 def orbit_precision_recall(found: np.ndarray, truth: np.ndarray, geodesics: GeodesicDistances,
@@ -100,7 +167,9 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     Returns
     -------
     dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``
-    and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``).
+    and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``) and ``mirror_distortion``
+    (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map ``ground_truth``,
+    from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
     from .orbits import neighbourhood_graph, symmetry_orbit
     from .segmentation import segment
@@ -124,6 +193,12 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         a, b = pairs
         raw, refined = mirror_maps(analysis, refine_k, cache)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
+        truth = np.arange(shape.n_vertices)
+        truth[a] = b
+        listed = np.unique(a)
+        chosen = rng.choice(listed, size=min(DISTORTION_SOURCES, len(listed)), replace=False)
+        scores["mirror_distortion"] = isometric_distortions({"raw": raw, "refined": refined, "ground_truth": truth},
+                                                            chosen, listed, geodesics, area)
     return scores
 
 

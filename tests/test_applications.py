@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gisif.cli import main
-from gisif.evaluate import (evaluate, invariance_errors, mirror_hit_rates, orbit_precision_recall, pair_maps,
-                            segmentation_symmetry)
+from gisif.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch, mirror_hit_rates,
+                            orbit_precision_recall, pair_maps, segmentation_symmetry)
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape, read_vts
 from gisif.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mirror_map, refine_mirror_map,
@@ -82,6 +82,30 @@ def test_refined_mirror_map_of_the_exact_creature():
     rates = mirror_hit_rates({"raw": raw, "refined": refined}, far, c.perms[1][far], geodesics, a.spectrum.area)
     assert rates["refined"] >= 0.95
     assert np.mean(refined[refined] == np.arange(len(refined))) > 0.8  # close to an involution
+
+
+def test_evaluate_with_pairs_scores_mirror_hit_rate_and_distortion():
+    c = creature(2)
+    far = np.flatnonzero(np.linalg.norm(c.shape.V - c.shape.V[c.perms[1]], axis=1) > 0.3)[::3]
+    scores = evaluate(analyze(c.shape), c.perms[1:], (far, c.perms[1][far]), sources=5, refine_k=80)
+    assert scores["mirror_hit_rate"]["refined"] >= 0.95
+    distortion = scores["mirror_distortion"]
+    assert distortion["ground_truth"] < 1e-3  # an exact isometry
+    assert distortion["refined"] < 0.01 and distortion["refined"] <= distortion["raw"]
+
+
+def test_distortion_and_stretch_tell_an_isometry_from_a_scrambled_map():
+    c = creature(2)
+    geodesics = GeodesicDistances(c.shape)
+    n = c.shape.n_vertices
+    scrambled = np.random.default_rng(0).permutation(n)
+    ids = np.arange(0, n, 40)
+    d = isometric_distortions({"mirror": c.perms[1], "scrambled": scrambled}, ids[:10], ids, geodesics, 1.0)
+    assert d["mirror"] < 1e-3 < 0.1 < d["scrambled"]
+    smooth, rough = (local_stretch(T, ids, c.shape, geodesics) for T in (c.perms[1], scrambled))
+    assert np.all(np.abs(smooth - 1) < 0.15) and np.median(rough) > 5  # the uv grid splits quads one way
+    only_even = np.arange(n) % 2 == 0
+    assert np.isfinite(local_stretch(c.perms[1], ids, c.shape, geodesics, only_even)).all()
 
 
 def test_nearest_involution_is_the_closest_symmetric_orthogonal_matrix():
