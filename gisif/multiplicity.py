@@ -125,7 +125,8 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
     return ids, raw_mirror_map(embedding, V[ids], EXCLUDE * np.sqrt(spectrum.area))
 
 
-def auto_groups(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, list[dict]]:
+def auto_groups(spectrum: Spectrum, V: np.ndarray,
+                self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, list[dict]]:
     """Groups of repeated eigenvalues decided from eigenvalues and eigenfunctions, with evidence.
 
     Parameters
@@ -133,6 +134,10 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, list[dic
     spectrum : Spectrum
         Ascending eigenpairs (as many as will be grouped).
     V : (n, 3) vertex positions (or points), for the self-map's neighbourhoods.
+    self_map : (ids, M), optional
+        A known self-map to test invariance against instead of ``coarse_self_map``:
+        vertex ids and, for each, the position in ``ids`` of its image (for instance
+        a known symmetry, ``(np.arange(n), perm)``).
 
     Returns
     -------
@@ -157,7 +162,7 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, list[dic
     values = spectrum.eigenvalues
     gaps = np.diff(values) / weyl_spacing(spectrum.area)
     equal = np.diff(values) <= NUMERICAL * max(abs(values[-1]), 1.0)
-    self_map = coarse_self_map(spectrum, V)
+    self_map = coarse_self_map(spectrum, V) if self_map is None else self_map
     if self_map is None:
         groups = group_eigenvalues(values, MAX_GAP, spectrum.area)
         return groups, _evidence(groups, gaps, equal, None, {})

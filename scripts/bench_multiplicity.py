@@ -8,7 +8,10 @@ noise (three seeds). Truth: analytic for the sphere, all simple for the box
 equal groups for the star and wheel, carried to the perturbed meshes by
 eigenvector overlap (``gisif.evaluate.transferred_groups``). A case is right
 when the groups of its first 50 eigenvalues are exactly the true ones; the
-per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε.
+per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε, and
+for ``auto_exact_maps``: the same decisions tested against the shape's true
+symmetries instead of its SFD self-map (each vertex sent by a random true
+symmetry, ``mixed_symmetry_map``), which bounds what a better self-map could give.
 
 Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
 ``--pair-step``-th ground-truth pair) of the raw SFD map and of the refined map
@@ -31,7 +34,7 @@ from common import ROOT, SHARED, shared_shapes, write_rows
 from gisif.cache import SpectrumCache
 from gisif.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
 from gisif.groups import group_eigenvalues
-from gisif.multiplicity import auto_groups
+from gisif.multiplicity import auto_groups, coarse_self_map
 from gisif.operators import laplace_beltrami
 from gisif.perturb import gaussian_noise, mean_edge_length
 from gisif.spectrum import eigenpairs
@@ -54,11 +57,22 @@ def sphere_truth(k: int) -> np.ndarray:
 
 
 def variants(symmetric, seeds: range):
+    """(name, shape, symmetry maps): the noise keeps vertex ids, the remeshed shape maps to nearest vertices."""
     shape = symmetric.shape
-    yield "exact", shape
-    yield "remeshed", remeshed(symmetric, 0.8 * mean_edge_length(shape)).shape
+    yield "exact", shape, symmetric.perms
+    again = remeshed(symmetric, 0.8 * mean_edge_length(shape))
+    yield "remeshed", again.shape, again.perms
     for seed in seeds:
-        yield f"noise5%-{seed}", gaussian_noise(shape, 0.05, seed=seed)[0]
+        yield f"noise5%-{seed}", gaussian_noise(shape, 0.05, seed=seed)[0], symmetric.perms
+
+
+def mixed_symmetry_map(perms: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A self-map sending each vertex by a randomly chosen (seeded) true non-identity symmetry, in the
+    ``(ids, M)`` form of ``auto_groups``: the invariance test with the best possible map."""
+    n = perms.shape[1]
+    moving = np.flatnonzero((perms != np.arange(n)).any(axis=1))
+    choice = np.random.default_rng(seed).choice(moving, size=n)
+    return np.arange(n), perms[choice, np.arange(n)]
 
 
 def synthetic_rows(seeds: range) -> list[dict]:
@@ -66,7 +80,7 @@ def synthetic_rows(seeds: range) -> list[dict]:
     for name, symmetric in (("sphere", sphere(3)), ("star", star()), ("wheel", wheel()),
                             ("rounded_box", rounded_box(6))):
         reference = spectrum_of(symmetric.shape)
-        for variant, shape in variants(symmetric, seeds):
+        for variant, shape, perms in variants(symmetric, seeds):
             spec = spectrum_of(shape)
             if name == "sphere":
                 truth = sphere_truth(K)
@@ -79,6 +93,10 @@ def synthetic_rows(seeds: range) -> list[dict]:
             row = {"shape": name, "variant": variant, "vertices": shape.n_vertices}
             found, _ = auto_groups(spec, shape.V)
             row["auto_case"], row["auto_eigenvalues"] = grouping_scores(found, truth, COUNT)
+            with_truth_maps = found if coarse_self_map(spec, shape.V) is None else \
+                auto_groups(spec, shape.V, mixed_symmetry_map(perms))[0]  # the sphere: gaps alone decide
+            row["auto_exact_maps_case"], row["auto_exact_maps_eigenvalues"] = grouping_scores(with_truth_maps, truth,
+                                                                                              COUNT)
             for eps in FIXED:
                 fixed = group_eigenvalues(spec.eigenvalues, eps, spec.area)
                 row[f"eps{eps:g}_case"], row[f"eps{eps:g}_eigenvalues"] = grouping_scores(fixed, truth, COUNT)
@@ -118,11 +136,11 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
 
 
 def summarize(rows: list[dict]) -> None:
-    print(f"\n{'method':>10} {'cases right':>12} {'eigenvalues right':>18}")
-    for method in ["auto"] + [f"eps{eps:g}" for eps in FIXED]:
+    print(f"\n{'method':>16} {'cases right':>12} {'eigenvalues right':>18}")
+    for method in ["auto", "auto_exact_maps"] + [f"eps{eps:g}" for eps in FIXED]:
         cases = np.mean([r[f"{method}_case"] for r in rows])
         values = np.mean([r[f"{method}_eigenvalues"] for r in rows])
-        print(f"{method:>10} {cases:>12.2f} {values:>18.3f}")
+        print(f"{method:>16} {cases:>12.2f} {values:>18.3f}")
 
 
 def main() -> None:

@@ -42,6 +42,15 @@ def test_exact_star_groups_are_its_exact_degeneracies(exact_star):
     assert all(0.0 <= row["confidence"] <= 1.0 for row in evidence)
 
 
+def test_a_known_symmetry_can_replace_the_self_map(exact_star):
+    spec = spectrum_of(exact_star.shape)
+    n = exact_star.shape.n_vertices
+    rotation = next(p for p, name in zip(exact_star.perms, exact_star.names) if name.startswith("rotation 72 deg"))
+    groups, evidence = auto_groups(spec, exact_star.shape.V, (np.arange(n), rotation))
+    assert grouping_scores(groups, exact_groups(spec.eigenvalues), 50) == (True, 1.0)
+    assert max(row["invariance"] for row in evidence[:20]) < 1e-6  # exact groups, tested by an exact symmetry
+
+
 def test_perturbed_stars_against_their_transferred_truth(exact_star):
     reference = spectrum_of(exact_star.shape)
     other = remeshed(exact_star, 0.8 * mean_edge_length(exact_star.shape)).shape
