@@ -183,7 +183,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     precision, recall = [], []
     for source in rng.choice(shape.n_vertices, size=min(sources, shape.n_vertices), replace=False):
         orbit = symmetry_orbit(analysis.sfe, graph, int(source))
-        p, r = orbit_precision_recall(orbit.ids, maps[:, source], geodesics, area)
+        p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), geodesics, area)  # with itself
         precision.append(p)
         recall.append(r)
     scores["orbit_precision"] = float(np.mean(precision))

@@ -89,6 +89,7 @@ def test_evaluate_with_pairs_scores_mirror_hit_rate_and_distortion():
     far = np.flatnonzero(np.linalg.norm(c.shape.V - c.shape.V[c.perms[1]], axis=1) > 0.3)[::3]
     scores = evaluate(analyze(c.shape), c.perms[1:], (far, c.perms[1][far]), sources=5, refine_k=80)
     assert scores["mirror_hit_rate"]["refined"] >= 0.95
+    assert scores["orbit_precision"] == scores["orbit_recall"] == 1.0  # the orbit of p under {id, T} holds p
     distortion = scores["mirror_distortion"]
     assert distortion["ground_truth"] < 1e-3  # an exact isometry
     assert distortion["refined"] < 0.01 and distortion["refined"] <= distortion["raw"]
