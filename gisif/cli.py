@@ -29,6 +29,16 @@ def _eps_argument(text: str) -> float | str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _smoothing_argument(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a number >= 0 (a fraction of sqrt(area)), got {text!r}")
+    return value
+
+
 def _add_spectral_options(parser: argparse.ArgumentParser, eps_default: float | str = DEFAULT_EPS) -> None:
     parser.add_argument("--k", type=int, default=DEFAULT_K, help=f"number of eigenpairs (default {DEFAULT_K})")
     parser.add_argument("--eps", type=_eps_argument, default=eps_default,
@@ -140,11 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_run_orbits)
 
     p = commands.add_parser("segment", help="symmetry-aware segmentation (k-means on the SFE)",
-                            description="k-means on the symmetry-factored embedding (seeded, several restarts); "
+                            description="k-means on the symmetry-factored embedding (seeded, several restarts), "
+                                        "after a short heat diffusion of the embedding (--smoothing); "
                                         "writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').")
     _add_shape_options(p)
     p.add_argument("--clusters", type=int, required=True, help="number of segments K")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    _add_smoothing_option(p)
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default ./{DEFAULT_OUT})")
     p.set_defaults(run=_run_segment)
 
@@ -169,6 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
     p.add_argument("--sources", type=int, default=50, help="random sources for the orbit scores (default 50)")
     _add_refine_option(p)
+    _add_smoothing_option(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=None, help="JSON file")
     p.set_defaults(run=_run_evaluate)
@@ -327,6 +340,14 @@ def _add_refine_option(p) -> None:
                         "costs one more solve, cached)")
 
 
+def _add_smoothing_option(p) -> None:
+    from .segmentation import SMOOTHING
+
+    p.add_argument("--smoothing", type=_smoothing_argument, default=SMOOTHING,
+                   help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
+                        f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
+
+
 def _add_shape_options(p, eps_default: float | str = DEFAULT_EPS) -> None:
     p.add_argument("shape", type=Path, help="mesh or point cloud file")
     _add_spectral_options(p, eps_default)
@@ -365,15 +386,15 @@ def _run_orbits(args) -> None:
 
 def _run_segment(args) -> None:
     from .io import atomic_paths, write_npz, write_ply
-    from .segmentation import segment
+    from .segmentation import segment_analysis
 
     analysis = _analysis(args)
-    labels = segment(analysis.sfe, args.clusters, args.seed)
+    labels = segment_analysis(analysis, args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
     refuse_existing(paths, args.force)
     with atomic_paths(paths) as (ply, npz):
         write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False)
-        write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed})
+        write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing})
     sizes = ", ".join(str(c) for c in np.bincount(labels))
     print(f"{args.clusters} segments of sizes {sizes}; wrote {paths[0]} and {paths[1]}")
 
@@ -412,7 +433,7 @@ def _run_evaluate(args) -> None:
     if args.out:
         refuse_existing([args.out], args.force)
     scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=_refine_k(args),
-                      cache=_cache(args))
+                      cache=_cache(args), smoothing=args.smoothing)
     print(to_json(scores), end="")
     if args.out:
         write_json(args.out, scores)

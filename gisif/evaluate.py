@@ -6,6 +6,7 @@ import numpy as np
 
 from .geodesics import GeodesicDistances
 from .mirror import REFINE_K, mirror_maps
+from .segmentation import SMOOTHING
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200
@@ -139,14 +140,16 @@ def orbit_precision_recall(found: np.ndarray, truth: np.ndarray, geodesics: Geod
     return float(close.any(axis=0).mean()), float(close.any(axis=1).mean())
 
 
-def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray) -> float:
-    """Fraction of vertices whose label equals the label of their symmetric partner (over all maps)."""
-    return float(np.mean([labels == labels[T] for T in maps]))
+def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray, known: np.ndarray | None = None) -> float:
+    """Fraction of vertices (those of the mask ``known``, all by default) whose label equals the label of
+    their symmetric partner (over all maps)."""
+    known = np.ones(len(labels), dtype=bool) if known is None else known
+    return float(np.mean([(labels == labels[T])[known] for T in maps]))
 
 
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
              sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = REFINE_K,
-             cache=None) -> dict:
+             cache=None, smoothing: float = SMOOTHING) -> dict:
     """All scores of one analysis against ground truth.
 
     Parameters
@@ -154,7 +157,9 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     analysis : gisif.pipeline.Analysis
     maps : (|G|, n) symmetry maps (from a ``.symmetry.npz`` or ``pair_maps``)
     pairs : (a, b), optional
-        ``.vts`` pairs; enables ``mirror_hit_rate``.
+        ``.vts`` pairs; enables ``mirror_hit_rate`` and ``mirror_distortion``. The other scores
+        then use only the vertices the pairs list (``maps`` sends the others to themselves,
+        which would count as symmetric).
     sources : int
         Random source vertices (seeded) for the orbit scores.
     clusters : int
@@ -163,6 +168,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         Eigenpairs the mirror-map refinement grows to (``gisif.mirror.mirror_maps``).
     cache : gisif.cache.SpectrumCache, optional
         Where the refinement's spectrum is looked up and stored.
+    smoothing : float
+        Diffusion of the SFE before the segmentation (``gisif.segmentation.segment_analysis``).
 
     Returns
     -------
@@ -172,23 +179,29 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
     from .orbits import neighbourhood_graph, symmetry_orbit
-    from .segmentation import segment
+    from .segmentation import segment_analysis
 
     shape, spectrum = analysis.shape, analysis.spectrum
     geodesics = GeodesicDistances(shape)
     area = spectrum.area
     rng = np.random.default_rng(seed)
     graph = neighbourhood_graph(shape)
-    scores = {"invariance": invariance_scores(analysis.gisifs, spectrum.mass, maps)}
+    known = np.ones(shape.n_vertices, dtype=bool)  # vertices whose partner the ground truth gives
+    if pairs is not None:
+        known[:] = False
+        known[pairs[0]] = known[pairs[1]] = True
+    scores = {"invariance": invariance_scores(analysis.gisifs, spectrum.mass * known, maps)}
     precision, recall = [], []
-    for source in rng.choice(shape.n_vertices, size=min(sources, shape.n_vertices), replace=False):
+    candidates = np.flatnonzero(known)
+    for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
         orbit = symmetry_orbit(analysis.sfe, graph, int(source))
         p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), geodesics, area)  # with itself
         precision.append(p)
         recall.append(r)
     scores["orbit_precision"] = float(np.mean(precision))
     scores["orbit_recall"] = float(np.mean(recall))
-    scores["segmentation_symmetry"] = segmentation_symmetry(segment(analysis.sfe, clusters, seed), maps)
+    labels = segment_analysis(analysis, clusters, seed, smoothing)
+    scores["segmentation_symmetry"] = segmentation_symmetry(labels, maps, known)
     if pairs is not None:
         a, b = pairs
         raw, refined = mirror_maps(analysis, refine_k, cache)

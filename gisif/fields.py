@@ -72,9 +72,9 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
         energies, sigma = wks_energies(spectrum.eigenvalues)
         return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}")
     if kind == "labels" and i is not None and i >= 1:
-        from .segmentation import segment
+        from .segmentation import segment_analysis
 
-        return Field(segment(analysis.sfe, i, seed).astype(float), f"{i} segments", categorical=True)
+        return Field(segment_analysis(analysis, i, seed).astype(float), f"{i} segments", categorical=True)
     if kind == "sfd" and i is None:
         if source is None or not 0 <= source < analysis.shape.n_vertices:
             raise ParameterError("field 'sfd' needs --source with a vertex id of the shape")

@@ -232,14 +232,13 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     >>> refinement_spectrum(a, 5).k, refinement_spectrum(a, 30).k
     (5, 30)
     """
-    from .operators import laplace_beltrami
-    from .pipeline import cached_eigenpairs
+    from .pipeline import analysis_operator, cached_eigenpairs
 
     shape, params = analysis.shape, analysis.params
     k = min(k, shape.n_vertices - 1)
     if analysis.spectrum.k >= k:
         return analysis.spectrum.head(k)
-    L, s = laplace_beltrami(shape, mass=params["mass"], operator=params["operator"])
+    L, s = analysis_operator(analysis)
     return cached_eigenpairs(shape, L, s, k, params["operator"], params["mass"], cache)
 
 

@@ -227,6 +227,20 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m:
     return Analysis(shape, spectrum, groups, fields, columns, embedding, params, timings, evidence)
 
 
+def analysis_operator(analysis: Analysis):
+    """The stiffness and mass ``(L, s)`` the analysis was computed with, rebuilt from its shape and parameters.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> a = analyze(sphere(2).shape, k=10)
+    >>> L, s = analysis_operator(a)
+    >>> bool(np.allclose(s, a.spectrum.mass))
+    True
+    """
+    return laplace_beltrami(analysis.shape, mass=analysis.params["mass"], operator=analysis.params["operator"])
+
+
 def regroup(analysis: Analysis, eps: float | str, m: int, select: str = "first") -> Analysis:
     """The same spectrum grouped with another ε and embedded with another m (no new eigensolve).
 

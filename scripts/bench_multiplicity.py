@@ -17,7 +17,9 @@ Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
 ``--pair-step``-th ground-truth pair) of the raw SFD map and of the refined map
 (``gisif.mirror.mirror_maps``: ZoomOut restricted to involutions, grown to
 200 eigenpairs), with the paper's defaults (k = 100,
-ε = 0.1, first m = 15) and with ``--eps auto --select auto``.
+ε = 0.1, first m = 15) and with ``--eps auto --select auto``, and the
+segmentation symmetry of K = 6 segments (``gisif.segmentation.segment_analysis``,
+with and without the SFE diffusion) over the vertices the pairs list.
 
 Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both
 as JSON, and prints the tables. Nothing is asserted.
@@ -127,12 +129,29 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
     for label, result in (("paper", paper), ("auto", auto)):
         maps[f"{label}_raw"], maps[f"{label}_refined"] = mirror_maps(result, cache=cache)
     rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
+    segmentation = segmentation_rows(paper, auto, read_vts(f"{truth}.vts"), read_vts(f"{truth}.sym.vts"))
     print(f"{path.stem:16s} raw: paper {rates['paper_raw']:.3f}, auto {rates['auto_raw']:.3f}; refined: paper "
-          f"{rates['paper_refined']:.3f}, auto {rates['auto_refined']:.3f} (SFE of {len(auto.sfe_columns)} GISIFs)",
-          flush=True)
+          f"{rates['paper_refined']:.3f}, auto {rates['auto_refined']:.3f} (SFE of {len(auto.sfe_columns)} GISIFs); "
+          f"segmentation symmetry {segmentation}", flush=True)
     return {"shape": path.stem, **{f"{key}_hit_rate": value for key, value in rates.items()},
             "paper_groups": len(paper.groups), "auto_groups": len(auto.groups),
-            "auto_sfe_gisifs": len(auto.sfe_columns)}
+            "auto_sfe_gisifs": len(auto.sfe_columns), **segmentation}
+
+
+def segmentation_rows(paper, auto, a, b) -> dict:
+    """Segmentation symmetry (K = 6, over the vertices the pairs list) of both analyses, with the default
+    SFE diffusion and without it (the paper's plain k-means)."""
+    from gisif.evaluate import pair_maps, segmentation_symmetry
+    from gisif.segmentation import SMOOTHING, segment_analysis
+
+    n = paper.shape.n_vertices
+    known = np.zeros(n, dtype=bool)
+    known[a] = known[b] = True
+    maps = pair_maps(a, b, n)
+    return {f"{label}_segmentation_{kind}": round(segmentation_symmetry(segment_analysis(result, 6, 0, smoothing),
+                                                                        maps, known), 3)
+            for label, result in (("paper", paper), ("auto", auto))
+            for kind, smoothing in (("plain", 0.0), ("smoothed", SMOOTHING))}
 
 
 def summarize(rows: list[dict]) -> None:

@@ -14,7 +14,9 @@ from gisif.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mir
                           refinement_spectrum)
 from gisif.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.pipeline import analyze
-from gisif.segmentation import segment
+from gisif.errors import ParameterError
+from gisif.operators import laplace_beltrami
+from gisif.segmentation import segment, segment_analysis, smooth_embedding
 from gisif.synthetic import creature, octopus, wheel
 
 from .conftest import SYNTHETIC, shared_file
@@ -70,6 +72,28 @@ def test_segmentation_is_symmetric_and_seeded(exact_star):
     assert np.array_equal(labels, segment(a.sfe, 6, seed=3))
     assert segmentation_symmetry(labels, exact_star.perms) == 1.0
     assert len(np.unique(labels)) == 6
+
+
+def test_smoothing_keeps_invariance_and_constants(exact_star):
+    a = analyze(exact_star.shape)
+    L, s = laplace_beltrami(exact_star.shape)
+    smooth = smooth_embedding(a.sfe, L, s, 0.05 * np.sqrt(a.spectrum.area))
+    assert invariance_errors(smooth, s, exact_star.perms).max() < 1e-8  # diffusion commutes with the symmetries
+    assert np.abs(smooth - a.sfe).max() > 1e-3  # and does change the fields
+    assert np.allclose(smooth_embedding(np.ones((len(s), 1)), L, s, 0.3), 1.0)
+    labels = segment_analysis(a, 6, seed=3)
+    assert segmentation_symmetry(labels, exact_star.perms) == 1.0
+    assert np.array_equal(segment_analysis(a, 6, seed=3, smoothing=0), segment(a.sfe, 6, seed=3))
+    with pytest.raises(ParameterError, match="smoothing"):
+        segment_analysis(a, 6, smoothing=-0.1)
+
+
+def test_segmentation_symmetry_counts_only_vertices_with_a_known_partner():
+    labels = np.array([0, 0, 1, 2])
+    T = np.array([[1, 0, 2, 3]])  # 2 and 3 have no known partner: the map keeps them
+    assert segmentation_symmetry(labels, T) == 1.0
+    assert segmentation_symmetry(labels, T, np.array([True, True, False, False])) == 1.0
+    assert segmentation_symmetry(np.array([0, 1, 1, 2]), T, np.array([True, True, False, False])) == 0.0
 
 
 def test_refined_mirror_map_of_the_exact_creature():
@@ -206,3 +230,6 @@ def test_cli_orbits_segment_mirror_evaluate(tmp_path, capsys):
     scores = json.loads((tmp_path / "e.json").read_text())
     assert scores["orbit_precision"] == 1.0 and scores["invariance"]["max"] < 1e-8
     assert main(["orbits", star_file, "--source", "99999", "--out", str(tmp_path / "x.json")]) == 2
+    with pytest.raises(SystemExit) as stop:
+        main(["segment", star_file, "--clusters", "4", "--smoothing", "-1", "--out", str(tmp_path / "bad")])
+    assert stop.value.code == 2 and not (tmp_path / "bad").exists()
