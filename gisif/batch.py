@@ -120,7 +120,9 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
 
 
 def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
-    from .evaluate import invariance_scores, pair_maps
+    import numpy as np
+
+    from .evaluate import invariance_scores, listed_vertices, pair_maps
     from .io import read_shape, read_symmetry, read_vts
     from .pipeline import analyze, prepare, write_analysis
 
@@ -132,11 +134,13 @@ def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
            "notes": notes}
     truth = ground_truth(path) if params.evaluate else None
     if truth is not None and shape.source_ids is None:
+        known = np.ones(shape.n_vertices, dtype=bool)
         if "symmetry" in truth:
             maps = read_symmetry(truth["symmetry"])["perms"]
         else:
-            maps = pair_maps(read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1]), shape.n_vertices)
-        scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass, maps)
+            a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
+            maps, known = pair_maps(a, b, shape.n_vertices), listed_vertices(a, b, shape.n_vertices)
+        scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass * known, maps)
         row["scores"] = {"invariance_max": scores["max"], "invariance_median": scores["median"]}
     extra = {"input": str(path), "batch": {"parameters_hash": params.digest(), "row": row}}
     write_analysis(analysis, out_dir, force=True, extra=extra)

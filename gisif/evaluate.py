@@ -47,6 +47,20 @@ def pair_maps(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     return T[None, :]
 
 
+def listed_vertices(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool mask of the vertices that pairs ``a[i] ↔ b[i]`` give a partner (``pair_maps`` keeps the rest
+    in place, which would count as symmetric).
+
+    Examples
+    --------
+    >>> listed_vertices(np.array([0]), np.array([3]), 5).tolist()
+    [True, False, False, True, False]
+    """
+    known = np.zeros(n, dtype=bool)
+    known[a] = known[b] = True
+    return known
+
+
 def invariance_scores(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) -> dict:
     """Per GISIF, the worst relative invariance error over the maps, and the overall worst."""
     errors = invariance_errors(fields, mass, maps).max(axis=0)
@@ -186,10 +200,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     area = spectrum.area
     rng = np.random.default_rng(seed)
     graph = neighbourhood_graph(shape)
-    known = np.ones(shape.n_vertices, dtype=bool)  # vertices whose partner the ground truth gives
-    if pairs is not None:
-        known[:] = False
-        known[pairs[0]] = known[pairs[1]] = True
+    n = shape.n_vertices
+    known = np.ones(n, dtype=bool) if pairs is None else listed_vertices(*pairs, n)
     scores = {"invariance": invariance_scores(analysis.gisifs, spectrum.mass * known, maps)}
     precision, recall = [], []
     candidates = np.flatnonzero(known)

@@ -141,13 +141,11 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
 def segmentation_rows(paper, auto, a, b) -> dict:
     """Segmentation symmetry (K = 6, over the vertices the pairs list) of both analyses, with the default
     SFE diffusion and without it (the paper's plain k-means)."""
-    from gisif.evaluate import pair_maps, segmentation_symmetry
+    from gisif.evaluate import listed_vertices, pair_maps, segmentation_symmetry
     from gisif.segmentation import SMOOTHING, segment_analysis
 
     n = paper.shape.n_vertices
-    known = np.zeros(n, dtype=bool)
-    known[a] = known[b] = True
-    maps = pair_maps(a, b, n)
+    known, maps = listed_vertices(a, b, n), pair_maps(a, b, n)
     return {f"{label}_segmentation_{kind}": round(segmentation_symmetry(segment_analysis(result, 6, 0, smoothing),
                                                                         maps, known), 3)
             for label, result in (("paper", paper), ("auto", auto))
