@@ -20,6 +20,9 @@ from .io import read_shape, refuse_existing
 from .pipeline import COMPONENT_POLICIES, DEFAULT_K, Analysis, analyze, prepare, write_analysis
 
 DEFAULT_OUT = Path("gisif-out")
+#: Spectral defaults of orbits, segment, mirror and evaluate: automatic multiplicities and GISIF selection,
+#: which beat the paper's fixed choices on every shared FAUST/TOSCA shape (docs/experiments/multiplicity.md).
+APPLICATION_DEFAULTS = {"eps_default": "auto", "select_default": "auto"}
 
 
 def _eps_argument(text: str) -> float | str:
@@ -39,7 +42,8 @@ def _smoothing_argument(text: str) -> float:
     return value
 
 
-def _add_spectral_options(parser: argparse.ArgumentParser, eps_default: float | str = DEFAULT_EPS) -> None:
+def _add_spectral_options(parser: argparse.ArgumentParser, eps_default: float | str = DEFAULT_EPS,
+                          select_default: str = "first") -> None:
     parser.add_argument("--k", type=int, default=DEFAULT_K, help=f"number of eigenpairs (default {DEFAULT_K})")
     parser.add_argument("--eps", type=_eps_argument, default=eps_default,
                         help="grouping threshold for repeated eigenvalues, in units of the Weyl mean "
@@ -48,10 +52,10 @@ def _add_spectral_options(parser: argparse.ArgumentParser, eps_default: float | 
     parser.add_argument("--m", type=int, default=DEFAULT_M,
                         help=f"number of non-constant GISIFs in the symmetry-factored embedding (default {DEFAULT_M}; "
                              "with --select auto the number that defines the self-map and the least number used)")
-    parser.add_argument("--select", choices=SELECTIONS, default="first",
-                        help="GISIFs of the embedding: 'first' m non-constant ones (the paper, default) or "
+    parser.add_argument("--select", choices=SELECTIONS, default=select_default,
+                        help="GISIFs of the embedding: 'first' m non-constant ones (the paper) or "
                              "'auto': the informative ones (not nearly constant, not concentrated) whose "
-                             "invariance error under the shape's SFD self-map is below 0.5")
+                             f"invariance error under the shape's SFD self-map is below 0.5 (default {select_default})")
     parser.add_argument("--mass", choices=["voronoi", "barycentric"], default="voronoi",
                         help="lumped mass matrix (default voronoi)")
     parser.add_argument("--operator", choices=OPERATORS, default=None,
@@ -144,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
                                         "below a threshold chosen per source at the largest gap of the minima. "
                                         "Writes JSON with the orbit ids, their SFD, the threshold and a "
                                         "confidence per orbit point.")
-    _add_shape_options(p)
+    _add_shape_options(p, **APPLICATION_DEFAULTS)
     p.add_argument("--source", type=int, action="append", required=True, help="source vertex id (repeatable)")
     p.add_argument("--out", type=Path, default=None, help="JSON file (default gisif-out/STEM.orbits.json)")
     p.set_defaults(run=_run_orbits)
@@ -153,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
                             description="k-means on the symmetry-factored embedding (seeded, several restarts), "
                                         "after a short heat diffusion of the embedding (--smoothing); "
                                         "writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').")
-    _add_shape_options(p)
+    _add_shape_options(p, **APPLICATION_DEFAULTS)
     p.add_argument("--clusters", type=int, required=True, help="number of segments K")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     _add_smoothing_option(p)
@@ -164,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                             description="For every vertex its symmetric partner: the best SFD match outside its "
                                         "neighbourhood ('raw'), refined by a functional map iteration restricted "
                                         "to involutions ('refined'). Writes an npz with both (0-based ids).")
-    _add_shape_options(p)
+    _add_shape_options(p, **APPLICATION_DEFAULTS)
     p.add_argument("--out", type=Path, required=True, help="output .npz")
     _add_refine_option(p)
     p.set_defaults(run=_run_mirror)
@@ -174,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
                                         "segmentation symmetry (K = 6), and with --pairs the mirror hit rate "
                                         "(raw and refined) and the mirror maps' isometric distortion (raw, "
                                         "refined and the pairs' own map). Prints JSON and writes it with --out.")
-    _add_shape_options(p)
+    _add_shape_options(p, **APPLICATION_DEFAULTS)
     truth = p.add_mutually_exclusive_group(required=True)
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
                        help="symmetric pairs: line i of A and of B (1-based ids)")
@@ -348,9 +352,9 @@ def _add_smoothing_option(p) -> None:
                         f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
 
 
-def _add_shape_options(p, eps_default: float | str = DEFAULT_EPS) -> None:
+def _add_shape_options(p, eps_default: float | str = DEFAULT_EPS, select_default: str = "first") -> None:
     p.add_argument("shape", type=Path, help="mesh or point cloud file")
-    _add_spectral_options(p, eps_default)
+    _add_spectral_options(p, eps_default, select_default)
     p.add_argument("--as-points", action="store_true", help="treat a mesh file as the point cloud of its vertices")
     p.add_argument("--force", action="store_true", help="overwrite existing output")
 

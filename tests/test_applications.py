@@ -26,8 +26,12 @@ def orbit_sizes(symmetric, source):
     return len(set(symmetric.perms[:, source].tolist()))
 
 
-def test_star_orbits_of_sizes_5_10_20_20(exact_star):
-    a = analyze(exact_star.shape)
+SETTINGS = pytest.mark.parametrize("settings", [{}, {"eps": "auto", "select": "auto"}], ids=["paper", "auto"])
+
+
+@SETTINGS  # the library's defaults are the paper's; orbits, segment, mirror and evaluate default to auto
+def test_star_orbits_of_sizes_5_10_20_20(exact_star, settings):
+    a = analyze(exact_star.shape, **settings)
     graph = neighbourhood_graph(exact_star.shape)
     sizes = np.array([orbit_sizes(exact_star, i) for i in range(exact_star.shape.n_vertices)])
     V = exact_star.shape.V
@@ -47,10 +51,11 @@ def test_star_orbits_of_sizes_5_10_20_20(exact_star):
     assert found_sizes == [5, 10, 20, 20]
 
 
+@SETTINGS
 @pytest.mark.parametrize("make", [lambda: wheel(1), lambda: octopus(2)], ids=["wheel", "octopus"])
-def test_orbit_scores_over_random_sources(make):
+def test_orbit_scores_over_random_sources(make, settings):
     symmetric = make()
-    a = analyze(symmetric.shape)
+    a = analyze(symmetric.shape, **settings)
     scores = evaluate(a, symmetric.perms, sources=50, seed=1)
     assert scores["orbit_precision"] >= 0.95 and scores["orbit_recall"] >= 0.95
     assert scores["invariance"]["max"] < 1e-8
