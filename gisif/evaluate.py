@@ -6,7 +6,7 @@ import numpy as np
 
 from .geodesics import GeodesicDistances
 from .mirror import REFINE_K, mirror_maps
-from .segmentation import SMOOTHING
+from .segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200
@@ -45,6 +45,20 @@ def pair_maps(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     T[a] = b
     T[b] = a
     return T[None, :]
+
+
+def directed_pair_map(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+    """The vertex map ``a[i] → b[i]`` of ``.vts`` pairs (the last pair wins for a repeated source); the
+    other vertices stay in place.
+
+    Examples
+    --------
+    >>> directed_pair_map(np.array([0, 1]), np.array([3, 2]), 4).tolist()
+    [3, 2, 2, 3]
+    """
+    T = np.arange(n)
+    T[a] = b
+    return T
 
 
 def listed_vertices(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
@@ -116,6 +130,17 @@ def isometric_distortions(mappings: dict[str, np.ndarray], sources: np.ndarray, 
         errors = [np.abs(distances[int(x)] - geodesics.from_vertex(T[x])[T[targets]]).mean() for x in sources]
         result[name] = float(np.mean(errors) / scale)
     return result
+
+
+def mirror_distortions(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
+                       geodesics: GeodesicDistances, area: float, rng: np.random.Generator) -> dict[str, float]:
+    """``isometric_distortions`` of each named map and of the pairs' own map (``"ground_truth"``,
+    ``directed_pair_map``), from ``DISTORTION_SOURCES`` sources drawn with ``rng`` among the listed
+    sources ``a`` to every listed source (``mappings`` are maps of all vertices)."""
+    listed = np.unique(a)
+    chosen = rng.choice(listed, size=min(DISTORTION_SOURCES, len(listed)), replace=False)
+    truth = directed_pair_map(a, b, len(next(iter(mappings.values()))))
+    return isometric_distortions({**mappings, "ground_truth": truth}, chosen, listed, geodesics, area)
 
 
 def local_stretch(T: np.ndarray, ids: np.ndarray, shape, geodesics: GeodesicDistances,
@@ -193,7 +218,6 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
     from .orbits import neighbourhood_graph, symmetry_orbit
-    from .segmentation import segment_analysis
 
     shape, spectrum = analysis.shape, analysis.spectrum
     geodesics = GeodesicDistances(shape)
@@ -218,12 +242,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         a, b = pairs
         raw, refined = mirror_maps(analysis, refine_k, cache)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
-        truth = np.arange(shape.n_vertices)
-        truth[a] = b
-        listed = np.unique(a)
-        chosen = rng.choice(listed, size=min(DISTORTION_SOURCES, len(listed)), replace=False)
-        scores["mirror_distortion"] = isometric_distortions({"raw": raw, "refined": refined, "ground_truth": truth},
-                                                            chosen, listed, geodesics, area)
+        scores["mirror_distortion"] = mirror_distortions({"raw": raw, "refined": refined}, a, b, geodesics, area,
+                                                         rng)
     return scores
 
 

@@ -5,7 +5,7 @@ the mirror maps of ``--eps auto --select auto`` (``gisif.mirror.mirror_maps``) a
 as ``gisif evaluate`` scores them (``mirror_hit_rate``, over every ``--pair-step``-th
 pair), and the ground truth itself is measured with the same tools:
 
-* ``distortion_*``: ``gisif.evaluate.isometric_distortions``, the mean
+* ``distortion_*``: ``gisif.evaluate.mirror_distortions``, the mean
   ``|d(x, y) − d(T x, T y)| / √area`` from 200 seeded sources to every listed vertex,
   for the raw map, the refined map and the pairs' own map;
 * ``*_at_gt_jumps``: the fraction of the refined map's misses (and of its hits) at
@@ -27,7 +27,7 @@ import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
 from gisif.cache import SpectrumCache
-from gisif.evaluate import isometric_distortions, local_stretch, mirror_hits
+from gisif.evaluate import directed_pair_map, local_stretch, mirror_distortions, mirror_hits
 from gisif.geodesics import GeodesicDistances
 from gisif.io import read_shape, read_vts
 from gisif.mirror import mirror_maps
@@ -42,16 +42,13 @@ def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:
     area = analysis.spectrum.area
     raw, refined = mirror_maps(analysis, cache=cache)
     geodesics = GeodesicDistances(shape)
-    truth = np.arange(shape.n_vertices)
-    truth[a] = b
-    listed = np.zeros(shape.n_vertices, dtype=bool)
-    listed[a] = True
+    truth = directed_pair_map(a, b, shape.n_vertices)
+    sources_listed = np.isin(np.arange(shape.n_vertices), a)  # where the pairs' own map is defined
     counted, hits = mirror_hits({"refined": refined}, a[::pair_step], b[::pair_step], geodesics, area)
     hit = hits["refined"]
-    jumps = local_stretch(truth, a[::pair_step][counted], shape, geodesics, listed) > jump
-    sources = np.random.default_rng(0).choice(np.flatnonzero(listed), size=200, replace=False)
-    distortion = isometric_distortions({"raw": raw, "refined": refined, "ground_truth": truth},
-                                       sources, np.flatnonzero(listed), geodesics, area)
+    jumps = local_stretch(truth, a[::pair_step][counted], shape, geodesics, sources_listed) > jump
+    distortion = mirror_distortions({"raw": raw, "refined": refined}, a, b, geodesics, area,
+                                    np.random.default_rng(0))
     row = {"shape": path.stem, "pairs_scored": int(counted.sum()), "refined_hit_rate": round(float(hit.mean()), 4),
            **{f"distortion_{name}": round(value, 4) for name, value in distortion.items()},
            "misses_at_gt_jumps": round(float(jumps[~hit].mean()), 3) if (~hit).any() else None,
