@@ -3,9 +3,9 @@
 __version__ = "0.1.0"
 
 from .errors import GisifError, InvalidShapeError, OutputExistsError, ParameterError, ShapeFileError, SolverError
-from .shape import Shape
-from .io import read_shape
-from .pipeline import Analysis, analyze
+from .shapes.shape import Shape
+from .shapes.io import read_shape
+from .analysis.pipeline import Analysis, analyze
 
 __all__ = [
     "Analysis",

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from common import ROOT, shared_shapes, write_rows
-from gisif.batch import BatchParams, run
+from gisif.app.batch import BatchParams, run
 
 
 def main() -> None:

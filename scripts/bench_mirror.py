@@ -17,12 +17,12 @@ from pathlib import Path
 
 from bench_spectrum import SIZES, load_mesh
 from common import ROOT, SHARED, write_rows
-from gisif.evaluate import mirror_hit_rates
-from gisif.geodesics import GeodesicDistances
-from gisif.io import read_shape, read_vts
-from gisif.mirror import mirror_maps
-from gisif.pipeline import analyze
-from gisif.shape import Shape
+from gisif.experiments.evaluate import mirror_hit_rates
+from gisif.shapes.geodesics import GeodesicDistances
+from gisif.shapes.io import read_shape, read_vts
+from gisif.symmetry.mirror import mirror_maps
+from gisif.analysis.pipeline import analyze
+from gisif.shapes.shape import Shape
 
 
 def size_row(name: str, pair_step: int) -> dict:

@@ -33,13 +33,13 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
-from gisif.cache import SpectrumCache
-from gisif.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
-from gisif.groups import group_eigenvalues
-from gisif.multiplicity import auto_groups, coarse_self_map
-from gisif.operators import laplace_beltrami
-from gisif.perturb import gaussian_noise, mean_edge_length
-from gisif.spectrum import eigenpairs
+from gisif.spectral.cache import SpectrumCache
+from gisif.experiments.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
+from gisif.invariants.groups import group_eigenvalues
+from gisif.invariants.multiplicity import auto_groups, coarse_self_map
+from gisif.spectral.operators import laplace_beltrami
+from gisif.experiments.perturb import gaussian_noise, mean_edge_length
+from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star, wheel
 from gisif.synthetic.variants import remeshed
 
@@ -115,10 +115,10 @@ def mirror_rows(pair_step: int) -> list[dict]:
 
 
 def mirror_row(path: Path, pair_step: int, cache) -> dict:
-    from gisif.geodesics import GeodesicDistances
-    from gisif.io import read_shape, read_vts
-    from gisif.mirror import mirror_maps
-    from gisif.pipeline import analyze, regroup
+    from gisif.shapes.geodesics import GeodesicDistances
+    from gisif.shapes.io import read_shape, read_vts
+    from gisif.symmetry.mirror import mirror_maps
+    from gisif.analysis.pipeline import analyze, regroup
 
     truth = SHARED / "symmetry" / path.stem
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
@@ -141,8 +141,8 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
 def segmentation_rows(paper, auto, a, b) -> dict:
     """Segmentation symmetry (K = 6, over the vertices the pairs list) of both analyses, with the default
     SFE diffusion and without it (the paper's plain k-means)."""
-    from gisif.evaluate import listed_vertices, pair_maps, segmentation_symmetry
-    from gisif.segmentation import SMOOTHING, segment_analysis
+    from gisif.experiments.evaluate import listed_vertices, pair_maps, segmentation_symmetry
+    from gisif.symmetry.segmentation import SMOOTHING, segment_analysis
 
     n = paper.shape.n_vertices
     known, maps = listed_vertices(a, b, n), pair_maps(a, b, n)

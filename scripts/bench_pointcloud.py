@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from common import ROOT, write_rows
-from gisif.operators import point_cloud_laplacian, tufted_laplacian
+from gisif.spectral.operators import point_cloud_laplacian, tufted_laplacian
 from gisif.synthetic import creature, sampled_point_cloud
 
 

@@ -41,7 +41,7 @@ METHODS = ("gisif", "scipy", "pyfm", "lapy")
 def load_mesh(name: str):
     import igl
 
-    from gisif.io import read_shape
+    from gisif.shapes.io import read_shape
 
     if name == "bunny":
         shape = read_shape(SHARED / "bunny.obj")
@@ -64,9 +64,9 @@ def run_method(method: str, name: str, k: int) -> dict:
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
-    from gisif.operators import laplace_beltrami
-    from gisif.shape import Shape
-    from gisif.spectrum import eigenpairs
+    from gisif.spectral.operators import laplace_beltrami
+    from gisif.shapes.shape import Shape
+    from gisif.spectral.spectrum import eigenpairs
 
     V, F = load_mesh(name)
     L, mass = laplace_beltrami(Shape(V, F))

@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
-from gisif.cache import SpectrumCache
-from gisif.evaluate import directed_pair_map, local_stretch, mirror_distortions, mirror_hits
-from gisif.geodesics import GeodesicDistances
-from gisif.io import read_shape, read_vts
-from gisif.mirror import mirror_maps
-from gisif.pipeline import analyze
+from gisif.spectral.cache import SpectrumCache
+from gisif.experiments.evaluate import directed_pair_map, local_stretch, mirror_distortions, mirror_hits
+from gisif.shapes.geodesics import GeodesicDistances
+from gisif.shapes.io import read_shape, read_vts
+from gisif.symmetry.mirror import mirror_maps
+from gisif.analysis.pipeline import analyze
 
 
 def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:

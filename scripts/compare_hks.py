@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, shared_shapes
-from gisif.descriptors import hks
-from gisif.experiments import effective_rank, mean_abs_correlation
-from gisif.io import read_shape
-from gisif.pipeline import analyze
+from gisif.invariants.descriptors import hks
+from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation
+from gisif.shapes.io import read_shape
+from gisif.analysis.pipeline import analyze
 
 
 

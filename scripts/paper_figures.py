@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from gisif.fields import field
-from gisif.io import read_shape
-from gisif.orbits import neighbourhood_graph, symmetry_orbit
-from gisif.pipeline import analyze
+from gisif.app.fields import field
+from gisif.shapes.io import read_shape
+from gisif.symmetry.orbits import neighbourhood_graph, symmetry_orbit
+from gisif.analysis.pipeline import analyze
 from gisif.synthetic import as_point_cloud, cone, octopus, star, wheel
-from gisif.viewer import render
+from gisif.app.viewer import render
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data"

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from gisif.cli import main as gisif
+from gisif.app.cli import main as gisif
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, shared_shapes
-from gisif.experiments import matched_gisif_correlations
-from gisif.io import read_shape
-from gisif.perturb import gaussian_noise
-from gisif.pipeline import analyze
+from gisif.experiments.field_statistics import matched_gisif_correlations
+from gisif.shapes.io import read_shape
+from gisif.experiments.perturb import gaussian_noise
+from gisif.analysis.pipeline import analyze
 
 LEVELS = (0.05, 0.1, 0.2, 0.3)
 

@@ -17,10 +17,10 @@ from pathlib import Path
 from scipy.spatial import cKDTree
 
 from common import ROOT, shared_shapes
-from gisif.experiments import matched_gisif_correlations
-from gisif.io import read_shape
-from gisif.perturb import decimate, remesh
-from gisif.pipeline import analyze
+from gisif.experiments.field_statistics import matched_gisif_correlations
+from gisif.shapes.io import read_shape
+from gisif.experiments.perturb import decimate, remesh
+from gisif.analysis.pipeline import analyze
 
 VARIANTS = {"remesh": remesh, "decimate 50%": lambda s: decimate(s, 0.5), "decimate 25%": lambda s: decimate(s, 0.25)}
 

@@ -24,13 +24,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from common import ROOT, shared_shapes, write_rows
-from gisif.descriptors import agd
-from gisif.experiments import matched_gisif_correlations
-from gisif.geodesics import GeodesicDistances
-from gisif.io import read_shape
-from gisif.perturb import bridge, glue
-from gisif.pipeline import analyze
-from gisif.shape import euler_characteristic
+from gisif.invariants.descriptors import agd
+from gisif.experiments.field_statistics import matched_gisif_correlations
+from gisif.shapes.geodesics import GeodesicDistances
+from gisif.shapes.io import read_shape
+from gisif.experiments.perturb import bridge, glue
+from gisif.analysis.pipeline import analyze
+from gisif.shapes.shape import euler_characteristic
 
 
 METHODS = {"glue": glue, "bridge": bridge}

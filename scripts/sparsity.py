@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, shared_shapes
-from gisif.experiments import sparsity
-from gisif.io import read_shape
-from gisif.pipeline import analyze
+from gisif.experiments.field_statistics import sparsity
+from gisif.shapes.io import read_shape
+from gisif.analysis.pipeline import analyze
 
 COUNT = 30
 

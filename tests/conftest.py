@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from gisif.pipeline import analyze
+from gisif.analysis.pipeline import analyze
 from gisif.synthetic import sphere, star
 
 ROOT = Path(__file__).resolve().parents[1]

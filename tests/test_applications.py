@@ -5,18 +5,18 @@ import json
 import numpy as np
 import pytest
 
-from gisif.cli import main
-from gisif.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch, mirror_hit_rates,
+from gisif.app.cli import main
+from gisif.experiments.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch, mirror_hit_rates,
                             orbit_precision_recall, pair_maps, segmentation_symmetry)
-from gisif.geodesics import GeodesicDistances
-from gisif.io import read_shape, read_vts
-from gisif.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mirror_map, refine_mirror_map,
+from gisif.shapes.geodesics import GeodesicDistances
+from gisif.shapes.io import read_shape, read_vts
+from gisif.symmetry.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mirror_map, refine_mirror_map,
                           refinement_spectrum)
-from gisif.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
-from gisif.pipeline import analyze
+from gisif.symmetry.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
+from gisif.analysis.pipeline import analyze
 from gisif.errors import ParameterError
-from gisif.operators import laplace_beltrami
-from gisif.segmentation import segment, segment_analysis, smooth_embedding
+from gisif.spectral.operators import laplace_beltrami
+from gisif.symmetry.segmentation import segment, segment_analysis, smooth_embedding
 from gisif.synthetic import creature, octopus, wheel
 
 from .conftest import SYNTHETIC, shared_file
@@ -63,7 +63,7 @@ def test_orbit_scores_over_random_sources(make, settings):
 
 
 def test_local_minima_and_threshold():
-    from gisif.shape import Shape
+    from gisif.shapes.shape import Shape
 
     line = Shape(np.column_stack([np.arange(5.0), np.zeros(5), np.zeros(5)]))
     graph = neighbourhood_graph(line, k=2)
@@ -194,12 +194,12 @@ def test_nearest_rows_agrees_with_a_kd_tree():
 
 
 def test_refinement_of_a_mesh_larger_than_the_sample(monkeypatch):
-    import gisif.mirror
+    import gisif.symmetry.mirror
 
     c = creature(2)
     a = analyze(c.shape, k=40)
     full = mirror_maps(a, refine_k=60)[1]
-    monkeypatch.setattr(gisif.mirror, "SAMPLE", 600)  # iterate on 600 of 1442 vertices, map all at the end
+    monkeypatch.setattr(gisif.symmetry.mirror, "SAMPLE", 600)  # iterate on 600 of 1442 vertices, map all at the end
     sampled = mirror_maps(a, refine_k=60)[1]
     assert np.mean(sampled == c.perms[1]) > 0.95 and np.mean(full == c.perms[1]) > 0.99
 
@@ -207,7 +207,7 @@ def test_refinement_of_a_mesh_larger_than_the_sample(monkeypatch):
 @pytest.mark.slow
 def test_faust_refined_mirror_map():
     """FAUST 044: 0.736 before the involution constraint and the 200-eigenpair GPS refinement, now ≥ 0.95."""
-    from gisif.pipeline import regroup
+    from gisif.analysis.pipeline import regroup
 
     shape = read_shape(shared_file("meshes/faust_044.off"))
     a = read_vts(shared_file("symmetry/faust_044.vts"))[::10]

@@ -6,8 +6,8 @@ import shutil
 import numpy as np
 import pytest
 
-from gisif.batch import BatchParams, expand_inputs, run
-from gisif.cli import main
+from gisif.app.batch import BatchParams, expand_inputs, run
+from gisif.app.cli import main
 
 from .conftest import SHARED, SYNTHETIC
 

@@ -1,8 +1,8 @@
 import numpy as np
 
-from gisif.cache import SpectrumCache, spectrum_key
-from gisif.cli import main
-from gisif.pipeline import analyze
+from gisif.spectral.cache import SpectrumCache, spectrum_key
+from gisif.app.cli import main
+from gisif.analysis.pipeline import analyze
 from gisif.synthetic import star
 
 from .conftest import SYNTHETIC

@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from gisif.cli import main
-from gisif.io import read_ply_fields
+from gisif.app.cli import main
+from gisif.shapes.io import read_ply_fields
 
 from .conftest import SYNTHETIC, shared_file
 

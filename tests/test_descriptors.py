@@ -4,9 +4,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import ortho_group
 
-from gisif.descriptors import (adf, adf_from_gisifs, gisifs, hks, hks_from_gisifs, hks_times, wks,
+from gisif.invariants.descriptors import (adf, adf_from_gisifs, gisifs, hks, hks_from_gisifs, hks_times, wks,
                                wks_energies, wks_from_gisifs)
-from gisif.groups import multiplicities
+from gisif.invariants.groups import multiplicities
 
 
 def relative_l2(f, g, mass):
@@ -43,7 +43,7 @@ def test_star_gisifs_invariant_under_all_20_symmetries(exact_star, star_analysis
 
 
 def test_star_default_grouping_gisifs_are_invariant(exact_star):
-    from gisif.pipeline import analyze
+    from gisif.analysis.pipeline import analyze
 
     a = analyze(exact_star.shape)
     mass = a.spectrum.mass
@@ -106,7 +106,7 @@ def test_wks_is_normalized_over_energies(grouped):
     _, spec = grouped
     # a function with φ_j² = 1/area for all j would give WKS = 1/area everywhere; check the
     # normalization directly: Σ_j w_j(e) = 1 for each energy
-    from gisif.descriptors import wks_weights
+    from gisif.invariants.descriptors import wks_weights
 
     energies, sigma = wks_energies(spec.eigenvalues)
     W = wks_weights(spec.eigenvalues, np.ones(spec.k), energies, sigma)
@@ -114,9 +114,9 @@ def test_wks_is_normalized_over_energies(grouped):
 
 
 def test_agd_and_mgd_are_symmetric_on_the_exact_star(exact_star, star_analysis):
-    from gisif.descriptors import agd, mgd
-    from gisif.geodesics import GeodesicDistances
-    from gisif.orbits import neighbourhood_graph
+    from gisif.invariants.descriptors import agd, mgd
+    from gisif.shapes.geodesics import GeodesicDistances
+    from gisif.symmetry.orbits import neighbourhood_graph
 
     shape, mass = exact_star.shape, star_analysis.spectrum.mass
     geodesics = GeodesicDistances(shape)

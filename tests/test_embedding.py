@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from gisif.embedding import l2_norms, nonconstant_columns, select_sfe_columns, sfd, sfd_between, sfe
+from gisif.invariants.embedding import l2_norms, nonconstant_columns, select_sfe_columns, sfd, sfd_between, sfe
 from gisif.errors import ParameterError
 
 

@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from gisif.errors import ParameterError
-from gisif.groups import complete_groups, group_eigenvalues, multiplicities, weyl_spacing
+from gisif.invariants.groups import complete_groups, group_eigenvalues, multiplicities, weyl_spacing
 
 spectra = arrays(np.float64, st.integers(1, 60), elements=st.floats(0, 1e3)).map(np.sort)
 
@@ -56,7 +56,7 @@ def test_negative_eps():
 
 
 def test_analyze_drops_a_repeated_eigenvalue_cut_by_k():
-    from gisif.pipeline import analyze
+    from gisif.analysis.pipeline import analyze
     from gisif.synthetic import sphere
 
     a = analyze(sphere(3).shape, k=20, m=3)  # l = 4 occupies indices 16..24

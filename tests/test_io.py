@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from gisif.errors import OutputExistsError, ShapeFileError
-from gisif.io import (atomic_path, read_ply_fields, read_shape, read_symmetry, read_vts, refuse_existing,
+from gisif.shapes.io import (atomic_path, read_ply_fields, read_shape, read_symmetry, read_vts, refuse_existing,
                       write_mesh, write_ply, write_symmetry)
 from gisif.synthetic import star
 
@@ -55,7 +55,7 @@ def test_ply_fields_round_trip(tmp_path, mesh):
 
 
 def test_ply_without_faces_is_a_point_cloud(tmp_path, mesh):
-    from gisif.shape import Shape
+    from gisif.shapes.shape import Shape
 
     path = tmp_path / "cloud.ply"
     write_ply(path, Shape(mesh.V), {})

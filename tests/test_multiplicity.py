@@ -7,16 +7,16 @@ import json
 import numpy as np
 import pytest
 
-from gisif.cli import main
-from gisif.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
+from gisif.app.cli import main
+from gisif.invariants.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
 from gisif.errors import ParameterError
-from gisif.evaluate import exact_groups, grouping_scores, transferred_groups
-from gisif.groups import group_eigenvalues, parse_eps
-from gisif.multiplicity import auto_groups
-from gisif.operators import laplace_beltrami
-from gisif.perturb import gaussian_noise, mean_edge_length
-from gisif.pipeline import analyze, regroup
-from gisif.spectrum import eigenpairs
+from gisif.experiments.evaluate import exact_groups, grouping_scores, transferred_groups
+from gisif.invariants.groups import group_eigenvalues, parse_eps
+from gisif.invariants.multiplicity import auto_groups
+from gisif.spectral.operators import laplace_beltrami
+from gisif.experiments.perturb import gaussian_noise, mean_edge_length
+from gisif.analysis.pipeline import analyze, regroup
+from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star
 from gisif.synthetic.variants import remeshed
 
@@ -120,10 +120,10 @@ def test_bad_eps_on_the_command_line_is_a_usage_error(capsys):
 
 @pytest.mark.slow
 def test_faust_auto_raises_the_raw_mirror_hit_rate():
-    from gisif.evaluate import mirror_hit_rates
-    from gisif.geodesics import GeodesicDistances
-    from gisif.io import read_shape, read_vts
-    from gisif.mirror import raw_mirror_map
+    from gisif.experiments.evaluate import mirror_hit_rates
+    from gisif.shapes.geodesics import GeodesicDistances
+    from gisif.shapes.io import read_shape, read_vts
+    from gisif.symmetry.mirror import raw_mirror_map
 
     shape = read_shape(shared_file("meshes/faust_011.off"))
     a = read_vts(shared_file("symmetry/faust_011.vts"))[::10]
@@ -140,8 +140,8 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
 def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star):
     import igl
 
-    from gisif.mirror import SAMPLE
-    from gisif.shape import Shape
+    from gisif.symmetry.mirror import SAMPLE
+    from gisif.shapes.shape import Shape
 
     V, F = igl.loop(exact_star.shape.V, exact_star.shape.F)  # a symmetric refinement, > SAMPLE vertices
     fine = Shape(V, F, "star_loop")
@@ -152,7 +152,7 @@ def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star
 
 
 def test_evidence_survives_writing_and_reading(tmp_path, exact_star):
-    from gisif.pipeline import read_analysis, write_analysis
+    from gisif.analysis.pipeline import read_analysis, write_analysis
 
     a = analyze(exact_star.shape, k=30, eps="auto")
     paths = write_analysis(a, tmp_path)

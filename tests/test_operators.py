@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from gisif.errors import ParameterError
-from gisif.operators import cotangent_stiffness, laplace_beltrami, lumped_mass
+from gisif.spectral.operators import cotangent_stiffness, laplace_beltrami, lumped_mass
 from gisif.synthetic import sphere, star
 
 
@@ -39,7 +39,7 @@ def test_unknown_mass_is_a_parameter_error(mesh):
 
 
 def test_point_cloud_needs_a_point_operator():
-    from gisif.shape import Shape
+    from gisif.shapes.shape import Shape
 
     with pytest.raises(ParameterError, match="point cloud"):
         laplace_beltrami(Shape(sphere(1).shape.V), operator="cotangent")

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from gisif.cli import main
+from gisif.app.cli import main
 from gisif.errors import ParameterError
-from gisif.io import read_shape
-from gisif.perturb import decimate, gaussian_noise, mean_edge_length, remesh, sample_points
+from gisif.shapes.io import read_shape
+from gisif.experiments.perturb import decimate, gaussian_noise, mean_edge_length, remesh, sample_points
 from gisif.synthetic import creature
 
 from .conftest import SYNTHETIC
@@ -49,12 +49,12 @@ def test_perturb_command(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_glue_changes_the_topology_of_a_shared_shape():
-    from gisif.perturb import glue
+    from gisif.experiments.perturb import glue
 
     from .conftest import shared_file
 
     shape = read_shape(shared_file("meshes/tosca_cat0.off"))
-    from gisif.shape import euler_characteristic
+    from gisif.shapes.shape import euler_characteristic
 
     glued, back = glue(shape)
     assert euler_characteristic(glued) < 2  # genus > 0
@@ -62,8 +62,8 @@ def test_glue_changes_the_topology_of_a_shared_shape():
 
 
 def test_bridge_adds_one_handle_and_moves_nothing_else(tmp_path):
-    from gisif.perturb import bridge
-    from gisif.shape import euler_characteristic, validate
+    from gisif.experiments.perturb import bridge
+    from gisif.shapes.shape import euler_characteristic, validate
 
     shape = read_shape(SYNTHETIC / "creature.off")
     tube, back = bridge(shape)

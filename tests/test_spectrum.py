@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from gisif.errors import ParameterError
-from gisif.operators import laplace_beltrami
-from gisif.spectrum import eigenpairs
+from gisif.spectral.operators import laplace_beltrami
+from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import sphere
 
 

@@ -3,9 +3,9 @@ import filecmp
 import numpy as np
 import pytest
 
-from gisif.io import read_shape, read_symmetry
-from gisif.pipeline import analyze
-from gisif.shape import euler_characteristic
+from gisif.shapes.io import read_shape, read_symmetry
+from gisif.analysis.pipeline import analyze
+from gisif.shapes.shape import euler_characteristic
 from gisif.synthetic import (BUNDLED, SHAPES, as_point_cloud, remeshed, sampled_point_cloud, sphere, star, wheel,
                              write_symmetric_shape)
 
@@ -131,7 +131,7 @@ def test_remeshed_star_reproduces_the_exact_spectrum():
     b = analyze(rough.shape, k=21, m=5).spectrum.eigenvalues
     np.testing.assert_allclose(b[1:21], a[1:21], rtol=0.01)
     # its maps are near-symmetries: each vertex lands within one edge of its image
-    from gisif.perturb import mean_edge_length
+    from gisif.experiments.perturb import mean_edge_length
 
     for R, perm in zip(rough.matrices, rough.perms):
         assert np.linalg.norm(rough.shape.V @ R.T - rough.shape.V[perm], axis=1).max() < mean_edge_length(rough.shape)
@@ -149,7 +149,7 @@ def test_point_clouds_keep_exact_permutations():
 
 
 def test_synth_command(tmp_path, capsys):
-    from gisif.cli import main
+    from gisif.app.cli import main
 
     out = tmp_path / "wheel.off"
     assert main(["synth", "wheel", "--resolution", "1", "--out", str(out)]) == 0

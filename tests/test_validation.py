@@ -5,12 +5,12 @@ import hashlib
 import numpy as np
 import pytest
 
-from gisif.cli import main
+from gisif.app.cli import main
 from gisif.errors import GisifError, InvalidShapeError, ResourceError, ShapeFileError, SolverError
-from gisif.io import read_shape, write_mesh
-from gisif.pipeline import analyze, prepare
-from gisif.repair import repair
-from gisif.shape import Shape, check_analyzable, validate
+from gisif.shapes.io import read_shape, write_mesh
+from gisif.analysis.pipeline import analyze, prepare
+from gisif.shapes.repair import repair
+from gisif.shapes.shape import Shape, check_analyzable, validate
 from gisif.synthetic import sphere
 
 from .conftest import shared_file
@@ -206,9 +206,9 @@ def test_bad_files_give_typed_errors_before_allocating(tmp_path, name, content):
 
 
 def test_memory_estimate_refuses_before_solving(monkeypatch, ball, capsys, tmp_path):
-    import gisif.spectrum
+    import gisif.spectral.spectrum
 
-    monkeypatch.setattr(gisif.spectrum, "available_memory_bytes", lambda: 1000)
+    monkeypatch.setattr(gisif.spectral.spectrum, "available_memory_bytes", lambda: 1000)
     with pytest.raises(ResourceError, match="GiB.*lower --k"):
         analyze(sphere(3).shape, k=10)
     path = tmp_path / "s.off"
@@ -218,27 +218,27 @@ def test_memory_estimate_refuses_before_solving(monkeypatch, ball, capsys, tmp_p
 
 
 def test_solver_nan_is_reported(monkeypatch):
-    import gisif.spectrum
+    import gisif.spectral.spectrum
 
     def broken(L, mass, k, sigma):
         return np.full(k, np.nan), np.full((L.shape[0], k), np.nan)
 
-    monkeypatch.setattr(gisif.spectrum, "_shift_invert_eigenpairs", broken)
+    monkeypatch.setattr(gisif.spectral.spectrum, "_shift_invert_eigenpairs", broken)
     with pytest.raises(SolverError, match="NaN"):
         analyze(sphere(3).shape, k=10)
 
 
 def test_interrupted_write_leaves_no_file(monkeypatch, tmp_path):
-    import gisif.pipeline
+    import gisif.analysis.pipeline
 
     a = analyze(sphere(2).shape, k=10, m=3)
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gisif.pipeline, "write_ply", interrupted)
+    monkeypatch.setattr(gisif.analysis.pipeline, "write_ply", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        gisif.pipeline.write_analysis(a, tmp_path)
+        gisif.analysis.pipeline.write_analysis(a, tmp_path)
     assert list(tmp_path.iterdir()) == []
 
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from gisif.cli import main
-from gisif.fields import colors, field, field_names
-from gisif.pipeline import analyze
+from gisif.app.cli import main
+from gisif.app.fields import colors, field, field_names
+from gisif.analysis.pipeline import analyze
 from gisif.synthetic import star
 
 from .conftest import SYNTHETIC
@@ -17,7 +17,7 @@ def star_result():
 
 
 def egl_render(*args, **kwargs):
-    from gisif.viewer import RenderError, render
+    from gisif.app.viewer import RenderError, render
 
     try:
         return render(*args, **kwargs)
@@ -67,7 +67,7 @@ def test_fields_and_colours(star_result):
 
 
 def test_viewer_state_picking_regrouping_and_histogram(star_result):
-    from gisif.viewer import ViewerState
+    from gisif.app.viewer import ViewerState
 
     state = ViewerState(star_result)
     state.pick(100)
@@ -93,7 +93,7 @@ def test_viewer_state_picking_regrouping_and_histogram(star_result):
 def test_view_runs_a_frame_on_the_mock_backend(star_result, monkeypatch):
     import polyscope as ps
 
-    import gisif.viewer as viewer
+    import gisif.app.viewer as viewer
 
     def start(headless):
         if not ps.is_initialized():
@@ -109,8 +109,8 @@ def test_view_runs_a_frame_on_the_mock_backend(star_result, monkeypatch):
 
 
 def test_viewer_saves_screenshot_and_fields(star_result, tmp_path):
-    from gisif.io import read_ply_fields
-    from gisif.viewer import RenderError, ViewerState, screenshot
+    from gisif.shapes.io import read_ply_fields
+    from gisif.app.viewer import RenderError, ViewerState, screenshot
 
     try:
         screenshot(star_result.shape, field(star_result, "gisif:1"), tmp_path / "warm.png", size=(200, 200))
@@ -121,7 +121,7 @@ def test_viewer_saves_screenshot_and_fields(star_result, tmp_path):
 
 
 def test_viewer_computes_each_field_once(star_result, monkeypatch):
-    import gisif.viewer as viewer
+    import gisif.app.viewer as viewer
 
     calls = []
     real = viewer.field

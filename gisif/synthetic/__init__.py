@@ -8,7 +8,7 @@ cloud helpers turn them into realistic, non-symmetric tessellations.
 
 from pathlib import Path
 
-from ..io import write_mesh, write_symmetry
+from ..shapes.io import write_mesh, write_symmetry
 from .shapes import bird, cone, creature, cup, octopus, rounded_box, sphere, star, torus, wheel
 from .symmetry import SymmetricShape
 from .variants import as_point_cloud, remeshed, sampled_point_cloud

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..shape import Shape
+from ..shapes.shape import Shape
 from .meshing import extrude, icosahedron, icosphere, polar_domain, torus_grid, uv_grid
 from .symmetry import SymmetricShape, mirror, rotation_z, with_symmetry
 

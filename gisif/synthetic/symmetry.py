@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..shape import Shape
+from ..shapes.shape import Shape
 
 #: Largest allowed ‖R·V − V[perm]‖ relative to the shape's diameter for an exact symmetry.
 EXACT_TOLERANCE = 1e-12

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import igl
 
-from ..perturb import remesh
-from ..shape import Shape
+from ..experiments.perturb import remesh
+from ..shapes.shape import Shape
 from .symmetry import SymmetricShape, nearest_vertex_maps
 
 

@@ -11,8 +11,8 @@ import igl
 import numpy as np
 import scipy.sparse as sp
 
-from .errors import InvalidShapeError, ParameterError
-from .shape import Shape
+from ..errors import InvalidShapeError, ParameterError
+from ..shapes.shape import Shape
 
 MASS_TYPES = {"voronoi": igl.MASSMATRIX_TYPE_VORONOI, "barycentric": igl.MASSMATRIX_TYPE_BARYCENTRIC}
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 #: Default threshold, in units of the Weyl mean spacing 4π/area.
 DEFAULT_EPS = 0.1

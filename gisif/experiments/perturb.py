@@ -11,8 +11,8 @@ import numpy as np
 import pymeshlab
 from scipy.spatial import cKDTree
 
-from .errors import InvalidShapeError, ParameterError
-from .shape import Shape
+from ..errors import InvalidShapeError, ParameterError
+from ..shapes.shape import Shape
 
 
 def mean_edge_length(shape: Shape) -> float:
@@ -64,8 +64,8 @@ def _pymeshlab(shape: Shape, name: str, apply) -> tuple[Shape, np.ndarray]:
 
 def _valid(shape: Shape) -> Shape:
     """Repair what a pymeshlab filter may leave (non-manifold edges) and keep the largest component."""
-    from .repair import repair
-    from .shape import mesh_components, validate
+    from ..shapes.repair import repair
+    from ..shapes.shape import mesh_components, validate
 
     if any(f.severity == "error" for f in validate(shape)):
         shape, _ = repair(shape)
@@ -108,7 +108,7 @@ def closest_distant_pair(shape: Shape, separation: float = 0.3, sources: int = 1
     ``separation`` × diameter from them along the surface (heat-method geodesics),
     the pair with the smallest Euclidean distance; returns ``(i, j, distance)``.
     """
-    from .geodesics import GeodesicDistances
+    from ..shapes.geodesics import GeodesicDistances
 
     geodesics = GeodesicDistances(shape)
     rng = np.random.default_rng(seed)
@@ -133,7 +133,7 @@ def glue(shape: Shape, radius: float = 0.08, seed: int = 0) -> tuple[Shape, np.n
     and changes the genus while leaving the rest of the surface where it was. The
     map back is the nearest original vertex.
     """
-    from .geodesics import GeodesicDistances
+    from ..shapes.geodesics import GeodesicDistances
 
     i, j, gap = closest_distant_pair(shape, seed=seed)
     edge = mean_edge_length(shape)
@@ -161,7 +161,7 @@ def bridge(shape: Shape, seed: int = 0) -> tuple[Shape, np.ndarray]:
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.shape import euler_characteristic
+    >>> from gisif.shapes.shape import euler_characteristic
     >>> s = sphere(3).shape
     >>> tube, back = bridge(Shape(s.V * [1.0, 1.0, 0.3], s.F, "flat"))  # a flat disc: top and bottom are close
     >>> euler_characteristic(s), euler_characteristic(tube)

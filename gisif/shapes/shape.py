@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InvalidShapeError
+from ..errors import InvalidShapeError
 
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
@@ -45,7 +45,7 @@ class Shape:
     Examples
     --------
     >>> import numpy as np
-    >>> from gisif.shape import Shape
+    >>> from gisif.shapes.shape import Shape
     >>> V = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
     >>> F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     >>> Shape(V, F, "tetra").n_vertices

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .cache import SpectrumCache, default_cache_dir
-from .embedding import DEFAULT_M, SELECTIONS
-from .errors import GisifError, ParameterError
-from .groups import DEFAULT_EPS, parse_eps
-from .operators import OPERATORS
-from .io import read_shape, refuse_existing
-from .pipeline import COMPONENT_POLICIES, DEFAULT_K, Analysis, analyze, prepare, write_analysis
+from .. import __version__
+from ..spectral.cache import SpectrumCache, default_cache_dir
+from ..invariants.embedding import DEFAULT_M, SELECTIONS
+from ..errors import GisifError, ParameterError
+from ..invariants.groups import DEFAULT_EPS, parse_eps
+from ..spectral.operators import OPERATORS
+from ..shapes.io import read_shape, refuse_existing
+from ..analysis.pipeline import COMPONENT_POLICIES, DEFAULT_K, Analysis, analyze, prepare, write_analysis
 
 DEFAULT_OUT = Path("gisif-out")
 #: Spectral defaults of orbits, segment, mirror and evaluate: automatic multiplicities and GISIF selection,
@@ -239,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.set_defaults(run=_run_perturb)
 
-    from .synthetic import SHAPES
+    from ..synthetic import SHAPES
 
     p = commands.add_parser("synth", help="write a synthetic shape with its exact symmetry group",
                             description="Write a synthetic shape and the sidecar FILE.symmetry.npz with its "
@@ -276,7 +276,7 @@ def _cache(args) -> SpectrumCache | None:
 
 
 def _refine_k(args) -> int:
-    from .mirror import REFINE_START
+    from ..symmetry.mirror import REFINE_START
 
     if args.refine_k < REFINE_START:
         raise ParameterError(f"--refine-k must be >= {REFINE_START} (the refinement starts from "
@@ -311,8 +311,8 @@ def _run_analyze(args) -> None:
 
 
 def _run_repair(args) -> None:
-    from .io import write_json, write_mesh
-    from .repair import repair
+    from ..shapes.io import write_json, write_mesh
+    from ..shapes.repair import repair
 
     shape = read_shape(args.shape)
     report_path = args.out.with_name(args.out.name + ".repair.json")
@@ -328,7 +328,7 @@ def _run_repair(args) -> None:
 
 
 def _run_demo(args) -> None:
-    from .synthetic import sphere, star
+    from ..synthetic import sphere, star
 
     for symmetric in (star(), sphere(5)):
         _analyze_and_write(symmetric.shape, args)
@@ -337,7 +337,7 @@ def _run_demo(args) -> None:
 
 
 def _add_refine_option(p) -> None:
-    from .mirror import REFINE_K
+    from ..symmetry.mirror import REFINE_K
 
     p.add_argument("--refine-k", type=int, default=REFINE_K,
                    help=f"eigenpairs the mirror-map refinement grows to (default {REFINE_K}; more than --k "
@@ -345,7 +345,7 @@ def _add_refine_option(p) -> None:
 
 
 def _add_smoothing_option(p) -> None:
-    from .segmentation import SMOOTHING
+    from ..symmetry.segmentation import SMOOTHING
 
     p.add_argument("--smoothing", type=_smoothing_argument, default=SMOOTHING,
                    help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
@@ -368,8 +368,8 @@ def _analysis(args):
 
 
 def _run_orbits(args) -> None:
-    from .io import write_json
-    from .orbits import neighbourhood_graph, symmetry_orbit
+    from ..shapes.io import write_json
+    from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
 
     analysis = _analysis(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
@@ -389,8 +389,8 @@ def _run_orbits(args) -> None:
 
 
 def _run_segment(args) -> None:
-    from .io import atomic_paths, write_npz, write_ply
-    from .segmentation import segment_analysis
+    from ..shapes.io import atomic_paths, write_npz, write_ply
+    from ..symmetry.segmentation import segment_analysis
 
     analysis = _analysis(args)
     labels = segment_analysis(analysis, args.clusters, args.seed, args.smoothing)
@@ -404,8 +404,8 @@ def _run_segment(args) -> None:
 
 
 def _run_mirror(args) -> None:
-    from .io import atomic_path
-    from .mirror import mirror_maps
+    from ..shapes.io import atomic_path
+    from ..symmetry.mirror import mirror_maps
 
     analysis = _analysis(args)
     refuse_existing([args.out], args.force)
@@ -418,8 +418,8 @@ def _run_mirror(args) -> None:
 
 
 def _run_evaluate(args) -> None:
-    from .evaluate import evaluate, pair_maps
-    from .io import read_symmetry, read_vts, to_json, write_json
+    from ..experiments.evaluate import evaluate, pair_maps
+    from ..shapes.io import read_symmetry, read_vts, to_json, write_json
 
     analysis = _analysis(args)
     n = analysis.shape.n_vertices
@@ -445,7 +445,7 @@ def _run_evaluate(args) -> None:
 
 def _run_render(args) -> None:
     from .fields import field
-    from .orbits import neighbourhood_graph, symmetry_orbit
+    from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
     from .viewer import render
 
     analysis = _analysis(args)
@@ -459,7 +459,7 @@ def _run_render(args) -> None:
 
 
 def _run_view(args) -> None:
-    from .pipeline import read_analysis
+    from ..analysis.pipeline import read_analysis
     from .viewer import view
 
     if args.results is not None:
@@ -469,8 +469,8 @@ def _run_view(args) -> None:
 
 
 def _run_perturb(args) -> None:
-    from . import perturb
-    from .io import atomic_path, write_mesh
+    from ..experiments import perturb
+    from ..shapes.io import atomic_path, write_mesh
 
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
@@ -523,7 +523,7 @@ def _run_batch(args) -> int:
 
 
 def _run_synth(args) -> None:
-    from .synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
+    from ..synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
 
     make = SHAPES[args.name]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
@@ -540,7 +540,7 @@ def _run_synth(args) -> None:
 
 
 def _run_groups(args) -> None:
-    from .io import write_json
+    from ..shapes.io import write_json
 
     if args.json is not None:
         refuse_existing([args.json], args.force)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geodesics import GeodesicDistances
-from .mirror import REFINE_K, mirror_maps
-from .segmentation import SMOOTHING, segment_analysis
+from ..shapes.geodesics import GeodesicDistances
+from ..symmetry.mirror import REFINE_K, mirror_maps
+from ..symmetry.segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200
@@ -157,7 +157,7 @@ def local_stretch(T: np.ndarray, ids: np.ndarray, shape, geodesics: GeodesicDist
     >>> bool(np.all(np.abs(s - 1) < 0.15))
     True
     """
-    from .orbits import neighbourhood_graph
+    from ..symmetry.orbits import neighbourhood_graph
 
     graph = neighbourhood_graph(shape).tocsr()
     inside = np.ones(shape.n_vertices, bool) if domain is None else domain
@@ -217,7 +217,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map ``ground_truth``,
     from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
-    from .orbits import neighbourhood_graph, symmetry_orbit
+    from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
 
     shape, spectrum = analysis.shape, analysis.spectrum
     geodesics = GeodesicDistances(shape)

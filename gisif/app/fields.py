@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .descriptors import hks, hks_times, wks, wks_energies
-from .embedding import sfd
-from .errors import ParameterError
+from ..invariants.descriptors import hks, hks_times, wks, wks_energies
+from ..invariants.embedding import sfd
+from ..errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
     Examples
     --------
     >>> from gisif.synthetic import star
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> a = analyze(star(1).shape, k=20, m=4)
     >>> field(a, "gisif:1").label.startswith("f[1,3)")
     True
@@ -72,7 +72,7 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
         energies, sigma = wks_energies(spectrum.eigenvalues)
         return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}")
     if kind == "labels" and i is not None and i >= 1:
-        from .segmentation import segment_analysis
+        from ..symmetry.segmentation import segment_analysis
 
         return Field(segment_analysis(analysis, i, seed).astype(float), f"{i} segments", categorical=True)
     if kind == "sfd" and i is None:
@@ -80,9 +80,9 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
             raise ParameterError("field 'sfd' needs --source with a vertex id of the shape")
         return Field(sfd(analysis.sfe, source), f"SFD from vertex {source}")
     if kind in ("agd", "mgd") and i is None:
-        from .descriptors import agd, mgd
-        from .geodesics import GeodesicDistances
-        from .orbits import neighbourhood_graph
+        from ..invariants.descriptors import agd, mgd
+        from ..shapes.geodesics import GeodesicDistances
+        from ..symmetry.orbits import neighbourhood_graph
 
         geodesics = GeodesicDistances(analysis.shape)
         average = agd(geodesics, spectrum.mass, samples=200, seed=seed)

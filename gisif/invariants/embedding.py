@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 DEFAULT_M = 15
 
@@ -83,14 +83,14 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
 
     Examples
     --------
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> from gisif.synthetic import creature
     >>> a = analyze(creature(2).shape, k=40)
     >>> columns, errors = stable_columns(a.gisifs, a.spectrum.mass, a.shape.V)
     >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
     True
     """
-    from .mirror import raw_mirror_map, sample_vertices
+    from ..symmetry.mirror import raw_mirror_map, sample_vertices
 
     candidates = informative_columns(fields, mass)
     if len(candidates) == 0:

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .embedding import sfd
-from .shape import Shape
+from ..invariants.embedding import sfd
+from ..shapes.shape import Shape
 
 
 @dataclass(frozen=True)
@@ -104,7 +104,7 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     Examples
     --------
     >>> from gisif.synthetic import star
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> s = star(2)
     >>> a = analyze(s.shape, k=60)
     >>> tip = int(np.argmax(s.shape.V[:, 0]))

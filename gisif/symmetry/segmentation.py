@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
 SMOOTHING = 0.05
@@ -41,7 +41,7 @@ def smooth_embedding(embedding: np.ndarray, L, mass: np.ndarray, length: float) 
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.operators import laplace_beltrami
+    >>> from gisif.spectral.operators import laplace_beltrami
     >>> L, s = laplace_beltrami(sphere(2).shape)
     >>> bool(np.allclose(smooth_embedding(np.ones((len(s), 2)), L, s, 0.3), 1.0))
     True
@@ -65,7 +65,7 @@ def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = 
     Examples
     --------
     >>> from gisif.synthetic import star
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> s = star()
     >>> labels = segment_analysis(analyze(s.shape), 4)
     >>> bool(all(np.array_equal(labels, labels[p]) for p in s.perms))
@@ -74,7 +74,7 @@ def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = 
     if smoothing < 0:
         raise ParameterError(f"--smoothing must be at least 0 (a fraction of the square root of the area), "
                              f"got {smoothing}")
-    from .pipeline import analysis_operator
+    from ..analysis.pipeline import analysis_operator
 
     embedding = analysis.sfe
     if smoothing > 0:

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from .errors import ParameterError, ResourceError, SolverError
+from ..errors import ParameterError, ResourceError, SolverError
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -142,7 +142,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.operators import laplace_beltrami
+    >>> from gisif.spectral.operators import laplace_beltrami
     >>> spec = eigenpairs(*laplace_beltrami(sphere(3).shape), k=4)
     >>> np.round(spec.eigenvalues[1:], 1).tolist()  # l = 1: 2, three times
     [2.0, 2.0, 2.0]
@@ -207,7 +207,7 @@ def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.operators import laplace_beltrami
+    >>> from gisif.spectral.operators import laplace_beltrami
     >>> L, s = laplace_beltrami(sphere(2).shape)
     >>> solve = shifted_solver(L, s, -0.1)
     >>> b = np.ones(len(s))

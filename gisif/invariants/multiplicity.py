@@ -40,8 +40,8 @@ import numpy as np
 
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, weyl_spacing
-from .mirror import raw_mirror_map, sample_vertices
-from .spectrum import Spectrum
+from ..symmetry.mirror import raw_mirror_map, sample_vertices
+from ..spectral.spectrum import Spectrum
 
 #: Gap (Weyl units) above which neighbours are never one group; also the coarse grouping.
 MAX_GAP = 0.6
@@ -152,8 +152,8 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray,
     Examples
     --------
     >>> from gisif.synthetic import star
-    >>> from gisif.operators import laplace_beltrami
-    >>> from gisif.spectrum import eigenpairs
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> from gisif.spectral.spectrum import eigenpairs
     >>> s = star().shape
     >>> groups, evidence = auto_groups(eigenpairs(*laplace_beltrami(s), 12), s.V)
     >>> (groups[:, 1] - groups[:, 0]).tolist()

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import plyfile
 
-from .errors import InvalidShapeError, OutputExistsError, ShapeFileError
+from ..errors import InvalidShapeError, OutputExistsError, ShapeFileError
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")

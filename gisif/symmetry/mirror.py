@@ -7,8 +7,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .embedding import sfd_between
-from .spectrum import Spectrum
+from ..invariants.embedding import sfd_between
+from ..spectral.spectrum import Spectrum
 
 #: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
 SAMPLE = 6000
@@ -197,7 +197,7 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     Examples
     --------
     >>> from gisif.synthetic import creature
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> c = creature(2)
     >>> a = analyze(c.shape, k=40)
     >>> T = refine_mirror_map(a.spectrum, a.groups, c.perms[1])
@@ -227,12 +227,12 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> a = analyze(sphere(2).shape, k=10)
     >>> refinement_spectrum(a, 5).k, refinement_spectrum(a, 30).k
     (5, 30)
     """
-    from .pipeline import analysis_operator, cached_eigenpairs
+    from ..analysis.pipeline import analysis_operator, cached_eigenpairs
 
     shape, params = analysis.shape, analysis.params
     k = min(k, shape.n_vertices - 1)
@@ -263,7 +263,7 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
     Examples
     --------
     >>> from gisif.synthetic import creature
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> c = creature(2)
     >>> raw, refined = mirror_maps(analyze(c.shape, k=40), refine_k=60)
     >>> bool(np.mean(refined == c.perms[1]) > 0.95)

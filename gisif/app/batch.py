@@ -20,9 +20,9 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from . import __version__
-from .errors import GisifError, ParameterError
-from .io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
+from .. import __version__
+from ..errors import GisifError, ParameterError
+from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -122,9 +122,9 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
 def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
     import numpy as np
 
-    from .evaluate import invariance_scores, listed_vertices, pair_maps
-    from .io import read_shape, read_symmetry, read_vts
-    from .pipeline import analyze, prepare, write_analysis
+    from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
+    from ..shapes.io import read_shape, read_symmetry, read_vts
+    from ..analysis.pipeline import analyze, prepare, write_analysis
 
     shapes, notes, _ = prepare(read_shape(path), params.k, components="largest")
     shape = shapes[0]

@@ -72,7 +72,7 @@ def matched_gisif_correlations(original, perturbed, nearest: np.ndarray, count: 
     """
     from scipy.optimize import linear_sum_assignment
 
-    from .descriptors import gisifs
+    from ..invariants.descriptors import gisifs
 
     groups = original.groups[1:count + 1 + window]
     groups = groups[groups[:, 1] <= perturbed.spectrum.k]

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_path
-from .shape import Shape
+from ..shapes.io import atomic_path
+from ..shapes.shape import Shape
 from .spectrum import Spectrum
 
 #: Bump when a change to the operators or the solver changes results.
@@ -50,8 +50,8 @@ class SpectrumCache:
     --------
     >>> import tempfile
     >>> from gisif.synthetic import sphere
-    >>> from gisif.operators import laplace_beltrami
-    >>> from gisif.spectrum import eigenpairs
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> from gisif.spectral.spectrum import eigenpairs
     >>> cache = SpectrumCache(tempfile.mkdtemp())
     >>> spec = eigenpairs(*laplace_beltrami(sphere(1).shape), k=4)
     >>> cache.put("abc", spec)

@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .groups import multiplicities
-from .spectrum import Spectrum
+from ..spectral.spectrum import Spectrum
 
 LN10 = np.log(10.0)
 
@@ -111,7 +111,7 @@ def hks(spectrum: Spectrum, times: np.ndarray | None = None) -> np.ndarray:
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.pipeline import analyze
+    >>> from gisif.analysis.pipeline import analyze
     >>> a = analyze(sphere(2).shape, k=20)
     >>> hks(a.spectrum).shape
     (162, 100)
@@ -171,8 +171,8 @@ def agd(geodesics, mass: np.ndarray, samples: int | None = 500, seed: int = 0) -
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.geodesics import GeodesicDistances
-    >>> from gisif.operators import lumped_mass
+    >>> from gisif.shapes.geodesics import GeodesicDistances
+    >>> from gisif.spectral.operators import lumped_mass
     >>> s = sphere(2).shape
     >>> d = agd(GeodesicDistances(s), lumped_mass(s.V, s.F), samples=None)
     >>> bool(abs(d.mean() - np.pi / 2) < 0.05)  # π/2 on the unit sphere, up to the heat method's error
@@ -193,6 +193,6 @@ def agd(geodesics, mass: np.ndarray, samples: int | None = 500, seed: int = 0) -
 
 def mgd(geodesics, agd_values: np.ndarray, graph) -> np.ndarray:
     """Minimal geodesic distance to the AGD's local maxima (Kim et al.'s symmetry-invariant points), (n,)."""
-    from .orbits import local_minima
+    from ..symmetry.orbits import local_minima
 
     return geodesics.from_set(local_minima(-agd_values, graph))

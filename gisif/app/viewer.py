@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import GisifError, ParameterError
+from ..errors import GisifError, ParameterError
 from .fields import Field, colors, field, field_names, gisif_label
 
 #: Camera directions (from the target towards the camera) of the view presets; y is up.
@@ -92,7 +92,7 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_path
+    from ..shapes.io import atomic_path
 
     images = []
     with tempfile.TemporaryDirectory() as folder:
@@ -170,7 +170,7 @@ class ViewerState:
 
     def orbits(self):
         """The detected orbit of every source."""
-        from .orbits import neighbourhood_graph, symmetry_orbit
+        from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
 
         graph = neighbourhood_graph(self.analysis.shape)
         return [symmetry_orbit(self.analysis.sfe, graph, s) for s in self.sources]
@@ -178,7 +178,7 @@ class ViewerState:
     def regroup(self, eps: float, m: int, auto_eps: bool = False, auto_select: bool = False) -> None:
         """New ε (or automatic grouping), m and selection: regroup and rebuild GISIFs and SFE from the
         stored spectrum (no new solve)."""
-        from .pipeline import regroup
+        from ..analysis.pipeline import regroup
 
         self.analysis = regroup(self.analysis, "auto" if auto_eps else eps, m, "auto" if auto_select else "first")
         self.eps, self.m, self.auto_eps, self.auto_select = eps, m, auto_eps, auto_select
@@ -193,7 +193,7 @@ class ViewerState:
         """Screenshot ``STEM_view.png`` and ``STEM_view.ply`` with the selected field, GISIFs and SFE."""
         import polyscope as ps
 
-        from .io import write_ply
+        from ..shapes.io import write_ply
 
         name = self.analysis.shape.name
         png, ply = Path(folder) / f"{name}_view.png", Path(folder) / f"{name}_view.ply"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pymeshlab
 
-from .errors import InvalidShapeError
+from ..errors import InvalidShapeError
 from .shape import Shape, validate
 
 #: pymeshlab filters applied in order, with what each one fixes.

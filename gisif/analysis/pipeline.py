@@ -14,16 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .cache import SpectrumCache, spectrum_key
-from .descriptors import gisifs
-from .embedding import DEFAULT_M, SELECTIONS, select_sfe_columns, sfe, stable_columns
-from .errors import InvalidShapeError, ParameterError, SolverError
-from .groups import AUTO, DEFAULT_EPS, complete_groups, group_eigenvalues, group_means, multiplicities, parse_eps
-from .io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
-from .operators import default_operator, laplace_beltrami
-from .shape import Shape, check_analyzable, mesh_components, validate
-from .spectrum import Spectrum, eigenpairs
+from .. import __version__
+from ..spectral.cache import SpectrumCache, spectrum_key
+from ..invariants.descriptors import gisifs
+from ..invariants.embedding import DEFAULT_M, SELECTIONS, select_sfe_columns, sfe, stable_columns
+from ..errors import InvalidShapeError, ParameterError, SolverError
+from ..invariants.groups import AUTO, DEFAULT_EPS, complete_groups, group_eigenvalues, group_means, multiplicities, parse_eps
+from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
+from ..spectral.operators import default_operator, laplace_beltrami
+from ..shapes.shape import Shape, check_analyzable, mesh_components, validate
+from ..spectral.spectrum import Spectrum, eigenpairs
 
 COMPONENT_POLICIES = ("largest", "all")
 
@@ -97,7 +97,7 @@ def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -
     """
     eps = parse_eps(eps)
     if eps == AUTO:
-        from .multiplicity import auto_groups
+        from ..invariants.multiplicity import auto_groups
 
         groups, evidence = auto_groups(extended, V)
     else:
@@ -250,8 +250,8 @@ def regroup(analysis: Analysis, eps: float | str, m: int, select: str = "first")
     """
     from dataclasses import replace
 
-    from .groups import weyl_spacing
-    from .multiplicity import MAX_GAP, auto_groups
+    from ..invariants.groups import weyl_spacing
+    from ..invariants.multiplicity import MAX_GAP, auto_groups
 
     spectrum = analysis.spectrum
     following = analysis.params["next_eigenvalue"]
@@ -307,7 +307,7 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
         raise ParameterError(f"unknown component policy '{components}'; use one of {', '.join(COMPONENT_POLICIES)}")
     notes, report = [], None
     if repair and not shape.is_point_cloud:
-        from .repair import repair as repair_mesh
+        from ..shapes.repair import repair as repair_mesh
 
         shape, report = repair_mesh(shape)
         for step in report["steps"]:
@@ -381,7 +381,7 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
     """An analysis saved by ``write_analysis`` (``STEM.npz`` and ``STEM.json`` beside it), for ``shape``."""
     import json
 
-    from .errors import ShapeFileError
+    from ..errors import ShapeFileError
 
     npz_path = Path(npz_path)
     try:

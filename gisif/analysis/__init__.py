@@ -1,0 +1,1 @@
+"""Analysis: the pipeline (``analyze``), its parameters, its result and its files."""

@@ -1,0 +1,1 @@
+"""Applications: the command line, the viewer and renderer, named fields, batch runs."""

@@ -1,0 +1,1 @@
+"""Experiments: scores against ground truth, perturbations, statistics of fields."""

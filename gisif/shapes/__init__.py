@@ -1,0 +1,1 @@
+"""Shapes: the Shape value, reading and writing files, validation, repair, geodesic distances."""

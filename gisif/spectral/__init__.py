@@ -1,0 +1,1 @@
+"""Spectral: Laplace-Beltrami operators, certified eigenpairs (Spectrum) and the on-disk cache."""

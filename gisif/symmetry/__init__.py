@@ -1,0 +1,1 @@
+"""Symmetry: orbits, mirror maps and symmetry-aware segmentation."""
