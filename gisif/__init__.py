@@ -1,6 +1,6 @@
 """gisif: spectral Global Intrinsic Symmetry Invariant Functions for 3D shapes."""
 
-__version__ = "0.1.0"
+from .version import __version__
 
 from .errors import GisifError, InvalidShapeError, OutputExistsError, ParameterError, ShapeFileError, SolverError
 from .shapes.shape import Shape

@@ -7,7 +7,15 @@ traceback for these (``--debug`` does).
 
 
 class GisifError(Exception):
-    """Base class of every error gisif raises on purpose."""
+    """Base class of every error gisif raises on purpose.
+
+    ``arguments`` names the Python arguments the message mentions (e.g. ``("k",)``),
+    so that the command line can say its own option names instead.
+    """
+
+    def __init__(self, message: str = "", arguments: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.arguments = tuple(arguments)
 
 
 class ShapeFileError(GisifError):
@@ -17,11 +25,11 @@ class ShapeFileError(GisifError):
 class InvalidShapeError(GisifError):
     """The shape was read but is not a valid input for the method (NaN, bad faces, too few vertices).
 
-    ``findings`` lists each problem (see ``gisif.shape.Finding``); the message has one line per problem.
+    ``findings`` lists each problem (see ``gisif.shapes.shape.Finding``); the message has one line per problem.
     """
 
-    def __init__(self, message: str, findings: list | None = None):
-        super().__init__(message)
+    def __init__(self, message: str, findings: list | None = None, arguments: tuple[str, ...] = ()):
+        super().__init__(message, arguments)
         self.findings = list(findings or [])
 
 

@@ -1,4 +1,4 @@
-"""Benchmark: mirror maps of large meshes (``gisif.mirror.mirror_maps``), time and hit rate.
+"""Benchmark: mirror maps of large meshes (``gisif.symmetry.mirror.mirror_maps``), time and hit rate.
 
 FAUST shape 000 (5k vertices) and its Loop subdivisions to ~20k and ~80k vertices
 (Loop keeps the original vertices first, so the shared ground-truth pairs still

@@ -6,7 +6,7 @@ remeshed (pymeshlab, 0.8 × the mean edge length) and with 5% edge-length normal
 noise (three seeds). Truth: analytic for the sphere, all simple for the box
 (D2h has only one-dimensional representations), the exact mesh's numerically
 equal groups for the star and wheel, carried to the perturbed meshes by
-eigenvector overlap (``gisif.evaluate.transferred_groups``). A case is right
+eigenvector overlap (``gisif.experiments.evaluate.transferred_groups``). A case is right
 when the groups of its first 50 eigenvalues are exactly the true ones; the
 per-eigenvalue rate is reported too, for ``auto`` and for every fixed ε, and
 for ``auto_exact_maps``: the same decisions tested against the shape's true
@@ -15,10 +15,10 @@ symmetry, ``mixed_symmetry_map``), which bounds what a better self-map could giv
 
 Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
 ``--pair-step``-th ground-truth pair) of the raw SFD map and of the refined map
-(``gisif.mirror.mirror_maps``: ZoomOut restricted to involutions, grown to
+(``gisif.symmetry.mirror.mirror_maps``: ZoomOut restricted to involutions, grown to
 200 eigenpairs), with the paper's defaults (k = 100,
 ε = 0.1, first m = 15) and with ``--eps auto --select auto``, and the
-segmentation symmetry of K = 6 segments (``gisif.segmentation.segment_analysis``,
+segmentation symmetry of K = 6 segments (``gisif.symmetry.segmentation.segment_analysis``,
 with and without the SFE diffusion) over the vertices the pairs list.
 
 Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both

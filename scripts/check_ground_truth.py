@@ -1,16 +1,16 @@
 """Experiment: how far the shared left-right ground truth is from an isometry, and where the mirror maps miss it.
 
 For every shared FAUST/TOSCA shape with ground-truth pairs (../shared/data/symmetry),
-the mirror maps of ``--eps auto --select auto`` (``gisif.mirror.mirror_maps``) are scored
+the mirror maps of ``--eps auto --select auto`` (``gisif.symmetry.mirror.mirror_maps``) are scored
 as ``gisif evaluate`` scores them (``mirror_hit_rate``, over every ``--pair-step``-th
 pair), and the ground truth itself is measured with the same tools:
 
-* ``distortion_*``: ``gisif.evaluate.mirror_distortions``, the mean
+* ``distortion_*``: ``gisif.experiments.evaluate.mirror_distortions``, the mean
   ``|d(x, y) − d(T x, T y)| / √area`` from 200 seeded sources to every listed vertex,
   for the raw map, the refined map and the pairs' own map;
 * ``*_at_gt_jumps``: the fraction of the refined map's misses (and of its hits) at
   sources where the ground truth jumps, i.e. sends the mesh neighbours of the source
-  more than ``--jump`` times their distance apart (``gisif.evaluate.local_stretch``);
+  more than ``--jump`` times their distance apart (``gisif.experiments.evaluate.local_stretch``);
 * ``hit_rate_away_from_gt_jumps``: the refined hit rate over the other sources.
 
 Writes ``benchmarks/ground_truth.csv`` and ``.json`` and prints them; nothing is

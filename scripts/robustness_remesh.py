@@ -1,7 +1,7 @@
 """Experiment: GISIFs survive remeshing and decimation (transferred by the nearest vertex).
 
 For every shared FAUST/TOSCA shape: isotropic remeshing at the mean edge length and
-quadric decimation to 50% and 25% of the faces (``gisif.perturb``, pymeshlab). Each
+quadric decimation to 50% and 25% of the faces (``gisif.experiments.perturb``, pymeshlab). Each
 of the first 20 non-constant GISIFs of the original is correlated with its
 counterpart on the new tessellation (summed groups, swap-aware matching, values
 taken at the new vertex nearest to each original vertex).

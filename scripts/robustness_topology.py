@@ -1,10 +1,10 @@
 """Experiment (paper Figure 8): under topological noise AGD breaks, GISIFs do not.
 
 Each shared FAUST/TOSCA shape is joined where two geodesically distant parts come
-close, by one of two perturbations (``--method``): ``glue`` (``gisif.perturb.glue``:
+close, by one of two perturbations (``--method``): ``glue`` (``gisif.experiments.perturb.glue``:
 the surface around one of them is moved into contact with the other and the shape
 is alpha-wrapped with a small offset, so they fuse as a hand touching a thigh) or
-``bridge`` (``gisif.perturb.bridge``: a thin tube between the two, every other vertex
+``bridge`` (``gisif.experiments.perturb.bridge``: a thin tube between the two, every other vertex
 unmoved, so only the topology changes). For AGD (Kim et al. 2010) and for each
 of the first 10 non-constant GISIFs: change = 1 − correlation between the
 original and the glued shape (values carried to the original vertices by the
@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from common import ROOT, shared_shapes, write_rows
-from gisif.invariants.descriptors import agd
+from gisif.experiments.baselines import agd
 from gisif.experiments.field_statistics import matched_gisif_correlations
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape

@@ -10,7 +10,8 @@ from gisif.experiments.evaluate import (evaluate, invariance_errors, isometric_d
                             orbit_precision_recall, pair_maps, segmentation_symmetry)
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
-from gisif.symmetry.mirror import (mirror_maps, nearest_involution, nearest_rows, raw_mirror_map, refine_mirror_map,
+from gisif.invariants.selfmap import sfd_self_map
+from gisif.symmetry.mirror import (mirror_maps, nearest_involution, nearest_rows, refine_mirror_map,
                           refinement_spectrum)
 from gisif.symmetry.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.analysis.pipeline import analyze
@@ -104,7 +105,7 @@ def test_segmentation_symmetry_counts_only_vertices_with_a_known_partner():
 def test_refined_mirror_map_of_the_exact_creature():
     c = creature(2)
     a = analyze(c.shape)
-    raw = raw_mirror_map(a.sfe, c.shape.V, 0.1 * np.sqrt(a.spectrum.area))
+    raw = sfd_self_map(a.sfe, c.shape.V, 0.1 * np.sqrt(a.spectrum.area))
     refined = refine_mirror_map(a.spectrum, a.groups, raw)
     geodesics = GeodesicDistances(c.shape)
     far = np.flatnonzero(np.linalg.norm(c.shape.V - c.shape.V[c.perms[1]], axis=1) > 0.3)[::5]
@@ -193,14 +194,11 @@ def test_nearest_rows_agrees_with_a_kd_tree():
     assert np.array_equal(nearest_rows(queries, points, block=256), cKDTree(points).query(queries)[1])
 
 
-def test_refinement_of_a_mesh_larger_than_the_sample(monkeypatch):
-    import gisif.symmetry.mirror
-
+def test_refinement_of_a_mesh_larger_than_the_sample():
     c = creature(2)
     a = analyze(c.shape, k=40)
     full = mirror_maps(a, refine_k=60)[1]
-    monkeypatch.setattr(gisif.symmetry.mirror, "SAMPLE", 600)  # iterate on 600 of 1442 vertices, map all at the end
-    sampled = mirror_maps(a, refine_k=60)[1]
+    sampled = mirror_maps(a, refine_k=60, sample=600)[1]  # iterate on 600 of 1442 vertices, map all at the end
     assert np.mean(sampled == c.perms[1]) > 0.95 and np.mean(full == c.perms[1]) > 0.99
 
 

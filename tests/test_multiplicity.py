@@ -123,7 +123,7 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
     from gisif.experiments.evaluate import mirror_hit_rates
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
-    from gisif.symmetry.mirror import raw_mirror_map
+    from gisif.invariants.selfmap import sfd_self_map
 
     shape = read_shape(shared_file("meshes/faust_011.off"))
     a = read_vts(shared_file("symmetry/faust_011.vts"))[::10]
@@ -131,8 +131,8 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
     paper = analyze(shape)
     auto = regroup(paper, "auto", 15, "auto")
     radius = 0.1 * np.sqrt(paper.spectrum.area)
-    rates = mirror_hit_rates({"paper": raw_mirror_map(paper.sfe, shape.V, radius),
-                              "auto": raw_mirror_map(auto.sfe, shape.V, radius)},
+    rates = mirror_hit_rates({"paper": sfd_self_map(paper.sfe, shape.V, radius),
+                              "auto": sfd_self_map(auto.sfe, shape.V, radius)},
                              a, b, GeodesicDistances(shape), paper.spectrum.area)
     assert rates["auto"] > rates["paper"] + 0.1
 
@@ -140,7 +140,7 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
 def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star):
     import igl
 
-    from gisif.symmetry.mirror import SAMPLE
+    from gisif.invariants.selfmap import SAMPLE
     from gisif.shapes.shape import Shape
 
     V, F = igl.loop(exact_star.shape.V, exact_star.shape.F)  # a symmetric refinement, > SAMPLE vertices

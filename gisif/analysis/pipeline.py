@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
-from ..spectral.cache import SpectrumCache, spectrum_key
+from ..version import __version__
+from ..spectral.cache import SpectrumCache, cached_eigenpairs
 from ..invariants.descriptors import gisifs
 from ..invariants.embedding import DEFAULT_M, SELECTIONS, select_sfe_columns, sfe, stable_columns
 from ..errors import InvalidShapeError, ParameterError, SolverError
@@ -23,7 +23,7 @@ from ..invariants.groups import AUTO, DEFAULT_EPS, complete_groups, group_eigenv
 from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
 from ..spectral.operators import default_operator, laplace_beltrami
 from ..shapes.shape import Shape, check_analyzable, mesh_components, validate
-from ..spectral.spectrum import Spectrum, eigenpairs
+from ..spectral.spectrum import Spectrum
 
 COMPONENT_POLICIES = ("largest", "all")
 
@@ -53,7 +53,7 @@ class Analysis:
         Seconds per stage.
     evidence : list of dict
         Per group, why it was formed (``--eps auto``: gaps, invariance, confidence;
-        see ``gisif.multiplicity``) and, with ``--select auto``, its invariance error
+        see ``gisif.invariants.multiplicity``) and, with ``--select auto``, its invariance error
         ``sfe_error``; empty for the paper's fixed ε and first-m choice.
     """
 
@@ -91,7 +91,7 @@ class Analysis:
 def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -> tuple[np.ndarray, list]:
     """Groups of the first ``k`` eigenpairs, from a spectrum with at least one more, and their evidence.
 
-    ``eps="auto"`` decides from the eigenfunctions (``gisif.multiplicity.auto_groups``);
+    ``eps="auto"`` decides from the eigenfunctions (``gisif.invariants.multiplicity.auto_groups``);
     a number is the paper's fixed threshold in Weyl units. A group that the k-th
     eigenpair would cut is left out.
     """
@@ -121,18 +121,6 @@ def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, 
     return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
 
 
-def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mass: str,
-                      cache: SpectrumCache | None = None) -> Spectrum:
-    """``eigenpairs(L, s, k)``, read from and stored in ``cache`` (keyed by shape, operator, mass, k) when given."""
-    key = spectrum_key(shape, operator=operator, mass=mass, k=k)
-    found = cache.get(key) if cache is not None else None
-    if found is None:
-        found = eigenpairs(L, s, k)
-        if cache is not None:
-            cache.put(key, found)
-    return found
-
-
 def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m: int = DEFAULT_M,
             mass: str = "voronoi", operator: str | None = None, cache: SpectrumCache | None = None,
             progress: Callable[[str], None] | None = None, select: str = "first") -> Analysis:
@@ -146,20 +134,20 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m:
         the last group is complete; a group cut by ``k`` is left out.
     eps : float or "auto"
         Grouping threshold in units of the Weyl mean spacing ``4π/area``, or
-        ``"auto"`` to decide multiplicities from the eigenfunctions (``gisif.multiplicity``).
+        ``"auto"`` to decide multiplicities from the eigenfunctions (``gisif.invariants.multiplicity``).
     m : int
         Number of non-constant GISIFs in the SFE (with ``select="auto"``, the number
         that defines the self-map and the least number used).
     mass : {"voronoi", "barycentric"}
     operator : {"cotangent", "pbmh", "tufted"}, optional
-        See ``gisif.operators.laplace_beltrami``; cotangent for meshes, pbmh for point clouds by default.
+        See ``gisif.spectral.operators.laplace_beltrami``; cotangent for meshes, pbmh for point clouds by default.
     cache : SpectrumCache, optional
         Reuse a spectrum computed before for the same vertices, faces and settings.
     progress : callable, optional
         Called with the name of each stage as it starts (the CLI prints them for large meshes).
     select : {"first", "auto"}
         Which GISIFs make the SFE: the first m non-constant ones (the paper), or the
-        informative, measurably invariant ones (``gisif.embedding.stable_columns``).
+        informative, measurably invariant ones (``gisif.invariants.embedding.stable_columns``).
 
     Returns
     -------
@@ -169,7 +157,7 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m:
     Raises
     ------
     InvalidShapeError
-        Listing every defect that makes the operator undefined (see ``gisif.shape.validate``);
+        Listing every defect that makes the operator undefined (see ``gisif.shapes.shape.validate``);
         ``prepare`` repairs or splits such shapes.
 
     Examples
@@ -227,26 +215,12 @@ def analyze(shape: Shape, k: int = DEFAULT_K, eps: float | str = DEFAULT_EPS, m:
     return Analysis(shape, spectrum, groups, fields, columns, embedding, params, timings, evidence)
 
 
-def analysis_operator(analysis: Analysis):
-    """The stiffness and mass ``(L, s)`` the analysis was computed with, rebuilt from its shape and parameters.
-
-    Examples
-    --------
-    >>> from gisif.synthetic import sphere
-    >>> a = analyze(sphere(2).shape, k=10)
-    >>> L, s = analysis_operator(a)
-    >>> bool(np.allclose(s, a.spectrum.mass))
-    True
-    """
-    return laplace_beltrami(analysis.shape, mass=analysis.params["mass"], operator=analysis.params["operator"])
-
-
 def regroup(analysis: Analysis, eps: float | str, m: int, select: str = "first") -> Analysis:
     """The same spectrum grouped with another ε and embedded with another m (no new eigensolve).
 
     Only the eigenvalue after the k-th is stored, not its eigenvector; with
     ``eps="auto"`` the last group is dropped when that eigenvalue is close enough
-    (``gisif.multiplicity.MAX_GAP``) that it might have belonged to it.
+    (``gisif.invariants.multiplicity.MAX_GAP``) that it might have belonged to it.
     """
     from dataclasses import replace
 
@@ -279,7 +253,7 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
     k : int
         Components with too few vertices for ``k`` eigenpairs are left out (and said so).
     repair : bool
-        Run ``gisif.repair.repair`` first (pymeshlab).
+        Run ``gisif.shapes.repair.repair`` first (pymeshlab).
     components : {"largest", "all"}
         A shape of several connected components has one zero eigenvalue per
         component, so each is analyzed on its own: ``"largest"`` keeps the largest

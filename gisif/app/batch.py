@@ -20,7 +20,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from .. import __version__
+from ..version import __version__
 from ..errors import GisifError, ParameterError
 from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..spectral.cache import SpectrumCache, default_cache_dir
 from ..invariants.embedding import DEFAULT_M, SELECTIONS
 from ..errors import GisifError, ParameterError

@@ -80,7 +80,7 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
             raise ParameterError("field 'sfd' needs --source with a vertex id of the shape")
         return Field(sfd(analysis.sfe, source), f"SFD from vertex {source}")
     if kind in ("agd", "mgd") and i is None:
-        from ..invariants.descriptors import agd, mgd
+        from ..experiments.baselines import agd, mgd
         from ..shapes.geodesics import GeodesicDistances
         from ..symmetry.orbits import neighbourhood_graph
 

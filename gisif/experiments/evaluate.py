@@ -193,7 +193,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
 
     Parameters
     ----------
-    analysis : gisif.pipeline.Analysis
+    analysis : gisif.analysis.pipeline.Analysis
     maps : (|G|, n) symmetry maps (from a ``.symmetry.npz`` or ``pair_maps``)
     pairs : (a, b), optional
         ``.vts`` pairs; enables ``mirror_hit_rate`` and ``mirror_distortion``. The other scores
@@ -204,11 +204,11 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     clusters : int
         K of the segmentation scored by ``segmentation_symmetry``.
     refine_k : int
-        Eigenpairs the mirror-map refinement grows to (``gisif.mirror.mirror_maps``).
-    cache : gisif.cache.SpectrumCache, optional
+        Eigenpairs the mirror-map refinement grows to (``gisif.symmetry.mirror.mirror_maps``).
+    cache : gisif.spectral.cache.SpectrumCache, optional
         Where the refinement's spectrum is looked up and stored.
     smoothing : float
-        Diffusion of the SFE before the segmentation (``gisif.segmentation.segment_analysis``).
+        Diffusion of the SFE before the segmentation (``gisif.symmetry.segmentation.segment_analysis``).
 
     Returns
     -------

@@ -16,8 +16,6 @@ MIN_VARIATION = 0.05
 MIN_SUPPORT = 0.05
 #: Largest relative invariance error under the shape's SFD self-map of a GISIF that ``--select auto`` keeps.
 STABLE = 0.5
-#: Neighbourhood excluded around each vertex by the self-map, as a fraction of √area (as ``gisif mirror``).
-SELF_MAP_EXCLUDE = 0.1
 
 
 def l2_norms(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -66,8 +64,8 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     """``--select auto``: the informative GISIFs that are measurably invariant on this shape.
 
     The first ``m`` informative GISIFs define an SFD self-map (each vertex to its
-    best match farther than ``SELF_MAP_EXCLUDE``·√area, its likely symmetric
-    partner), on an area-weighted sample of at most ``gisif.mirror.SAMPLE``
+    best match farther than ``gisif.invariants.selfmap.EXCLUDE``·√area, its likely symmetric
+    partner), on an area-weighted sample of at most ``gisif.invariants.selfmap.SAMPLE``
     vertices; every informative GISIF whose relative error under that map
     ``‖f − f∘M‖/‖f‖`` is below ``STABLE`` is kept, so the number of GISIFs follows
     from the shape: high-frequency GISIFs that noise or asymmetry have broken drop
@@ -90,13 +88,13 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
     True
     """
-    from ..symmetry.mirror import raw_mirror_map, sample_vertices
+    from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
 
     candidates = informative_columns(fields, mass)
     if len(candidates) == 0:
         raise ParameterError("no informative GISIF is available for the SFE; raise --k")
     ids = sample_vertices(mass)
-    M = raw_mirror_map(sfe(fields, mass, candidates[:m])[ids], V[ids], SELF_MAP_EXCLUDE * np.sqrt(mass.sum()))
+    M = sfd_self_map(sfe(fields, mass, candidates[:m])[ids], V[ids], EXCLUDE * np.sqrt(mass.sum()))
     errors = np.full(fields.shape[1], np.nan)
     chosen = fields[np.ix_(ids, candidates)]
     errors[candidates] = l2_norms(chosen - chosen[M], mass[ids]) / l2_norms(chosen, mass[ids])

@@ -18,7 +18,7 @@ from ..errors import ParameterError
 #: Default threshold, in units of the Weyl mean spacing 4π/area.
 DEFAULT_EPS = 0.1
 
-#: The ``eps`` value that decides multiplicities from the eigenfunctions (``gisif.multiplicity``).
+#: The ``eps`` value that decides multiplicities from the eigenfunctions (``gisif.invariants.multiplicity``).
 AUTO = "auto"
 
 

@@ -14,7 +14,7 @@ itself points to:
   vertex to its best match in a coarse symmetry-factored embedding (groups
   ``ε = MAX_GAP``, which may over-merge but never splits a repeated eigenvalue,
   so its GISIFs are invariant) outside its own neighbourhood, on an area-weighted
-  sample of at most ``gisif.mirror.SAMPLE`` vertices (all of a smaller shape);
+  sample of at most ``gisif.invariants.selfmap.SAMPLE`` vertices (all of a smaller shape);
 * with ``D_j = φ_j² − φ_j²∘M``, two neighbouring groups A and B are one when
   both are clearly not invariant, ``‖D_A‖/‖f_A‖ > NON_INVARIANT``, and their
   defects cancel, ``‖D_A + D_B‖² / (‖D_A‖² + ‖D_B‖²) ≤ CANCELLATION``
@@ -40,7 +40,7 @@ import numpy as np
 
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, weyl_spacing
-from ..symmetry.mirror import raw_mirror_map, sample_vertices
+from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..spectral.spectrum import Spectrum
 
 #: Gap (Weyl units) above which neighbours are never one group; also the coarse grouping.
@@ -51,8 +51,9 @@ NON_INVARIANT = 0.5
 CANCELLATION = 0.5
 #: Relative eigenvalue difference treated as exact equality.
 NUMERICAL = 1e-8
-#: Self-map neighbourhood excluded around each vertex, as a fraction of √area.
-EXCLUDE = 0.2
+#: Self-map neighbourhood excluded around each vertex, as a fraction of √area: twice the SFE's, because the
+#: coarse embedding is smoother and a vertex's near matches reach farther.
+COARSE_EXCLUDE = 2 * EXCLUDE
 #: Number of coarse GISIFs in the embedding that defines the self-map.
 MAP_COLUMNS = 15
 
@@ -109,7 +110,7 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
     """The self-map from the coarse GISIFs (``ε = MAX_GAP``) on a vertex sample, or None when all are
     nearly constant.
 
-    Returns ``(ids, M)``: the sampled vertex ids (``gisif.mirror.sample_vertices``) and, for each,
+    Returns ``(ids, M)``: the sampled vertex ids (``gisif.invariants.selfmap.sample_vertices``) and, for each,
     the position in ``ids`` of its partner.
     """
     ids = sample_vertices(spectrum.mass)
@@ -122,7 +123,7 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
         return None
     chosen = fields[:, informative[:MAP_COLUMNS]]
     embedding = chosen / l2_norms(chosen, mass)
-    return ids, raw_mirror_map(embedding, V[ids], EXCLUDE * np.sqrt(spectrum.area))
+    return ids, sfd_self_map(embedding, V[ids], COARSE_EXCLUDE * np.sqrt(spectrum.area))
 
 
 def auto_groups(spectrum: Spectrum, V: np.ndarray,

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..shapes.io import atomic_path
 from ..shapes.shape import Shape
-from .spectrum import Spectrum
+from .spectrum import Spectrum, eigenpairs
 
 #: Bump when a change to the operators or the solver changes results.
 CACHE_VERSION = 1
@@ -82,3 +82,27 @@ class SpectrumCache:
         with atomic_path(self.path(key)) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, eigenvalues=spectrum.eigenvalues, eigenvectors=spectrum.eigenvectors,
                      mass=spectrum.mass, info=json.dumps(spectrum.info))
+
+
+def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mass: str,
+                      cache: SpectrumCache | None = None) -> Spectrum:
+    """``eigenpairs(L, s, k)``, read from and stored in ``cache`` (keyed by shape, operator, mass, k) when given.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> s = sphere(1).shape
+    >>> cache = SpectrumCache(tempfile.mkdtemp())
+    >>> first = cached_eigenpairs(s, *laplace_beltrami(s), 4, "cotangent", "voronoi", cache)
+    >>> cached_eigenpairs(s, *laplace_beltrami(s), 4, "cotangent", "voronoi", cache).info["cached"]
+    True
+    """
+    key = spectrum_key(shape, operator=operator, mass=mass, k=k)
+    found = cache.get(key) if cache is not None else None
+    if found is None:
+        found = eigenpairs(L, s, k)
+        if cache is not None:
+            cache.put(key, found)
+    return found

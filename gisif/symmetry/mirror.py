@@ -7,11 +7,11 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..invariants.embedding import sfd_between
+from ..errors import ParameterError
+from ..invariants.selfmap import EXCLUDE, SAMPLE, sample_vertices, sfd_self_map
+from ..spectral.cache import cached_eigenpairs
+from ..spectral.operators import laplace_beltrami
 from ..spectral.spectrum import Spectrum
-
-#: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
-SAMPLE = 6000
 
 #: Eigenpairs the refinement of a mirror map grows its basis to (``gisif mirror --refine-k``).
 REFINE_K = 200
@@ -19,54 +19,8 @@ REFINE_K = 200
 #: Eigenfunctions the refinement starts from.
 REFINE_START = 6
 
-
-def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
-    """All vertex ids, or ``count`` of them drawn without replacement with probability ∝ area (seeded), sorted.
-
-    Invariance statistics are integrals over the surface; an area-weighted sample
-    estimates them at a cost independent of the mesh size.
-
-    Examples
-    --------
-    >>> sample_vertices(np.ones(5)).tolist()
-    [0, 1, 2, 3, 4]
-    >>> len(sample_vertices(np.ones(10000), count=100))
-    100
-    """
-    n = len(mass)
-    if n <= count:
-        return np.arange(n)
-    rng = np.random.default_rng(seed)
-    return np.sort(rng.choice(n, size=count, replace=False, p=mass / mass.sum()))
-
-
-def raw_mirror_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, candidates: int = 32) -> np.ndarray:
-    """For every vertex, its best SFD match farther than ``exclude_radius`` (Euclidean) from itself.
-
-    SFD is zero at the vertex and small around it; the best match outside that
-    neighbourhood is the symmetric partner (or a nearby point, for vertices on
-    the symmetry plane).
-
-    Examples
-    --------
-    >>> V = np.array([[-1.0, 0, 0], [-0.9, 0, 0], [0.9, 0, 0], [1.0, 0, 0]])
-    >>> E = np.abs(V[:, :1])  # a reflection-invariant embedding
-    >>> raw_mirror_map(E, V, 0.5).tolist()
-    [3, 2, 1, 0]
-    """
-    n = len(V)
-    candidates = min(candidates, n)
-    _, nearest = cKDTree(embedding).query(embedding, candidates)
-    far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
-    has = far.any(axis=1)
-    result = nearest[np.arange(n), far.argmax(axis=1)]
-    missing = np.flatnonzero(~has)  # all candidates nearby (dense meshes): search every vertex, in blocks
-    everything = np.arange(n)
-    for block in np.array_split(missing, max(1, len(missing) // 256)):
-        distance = sfd_between(embedding, block, everything)
-        distance[sfd_between(V, block, everything) <= exclude_radius] = np.inf
-        result[block] = np.argmin(distance, axis=1)
-    return result
+#: Largest vertex set whose spectral nearest neighbours a k-d tree finds (beyond it, blocked matrix products).
+KD_TREE_LIMIT = 6000
 
 
 def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | None = None) -> np.ndarray:
@@ -128,7 +82,7 @@ def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) 
     ids = np.arange(len(spectrum.mass)) if ids is None else ids
     Phi = spectrum.eigenvectors[ids, :K]
     w = spectral_weights(spectrum.eigenvalues[:K])
-    if len(ids) <= SAMPLE:  # a k-d tree prunes well at this size (GPS weights shrink the high dimensions)
+    if len(ids) <= KD_TREE_LIMIT:  # a k-d tree prunes well at this size (GPS weights shrink the high dimensions)
         return ids[cKDTree(Phi * w).query((Phi @ C) * w)[1]]
     return ids[nearest_rows((Phi @ C) * w, Phi * w)]
 
@@ -175,7 +129,8 @@ def nearest_involution(C: np.ndarray) -> np.ndarray:
 
 
 def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, start: int = REFINE_START,
-                      stop: int | None = None, step: int = 2, constrained: int = 30) -> np.ndarray:
+                      stop: int | None = None, step: int = 2, constrained: int = 30, sample: int = SAMPLE
+                      ) -> np.ndarray:
     """Refine a mirror map by a ZoomOut-style iteration (Melzi et al. 2019) restricted to involutions.
 
     Alternates between a functional map of the current point map and the point
@@ -187,7 +142,7 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     (``symmetry_functional_map``), which keeps the map a symmetry of each
     eigenspace; beyond that the higher eigenfunctions of a shape that is only
     nearly symmetric may mix across groups. Point maps are nearest neighbours in the
-    Global Point Signature (``point_map``). On meshes of more than ``SAMPLE`` vertices
+    Global Point Signature (``point_map``). On meshes of more than ``sample`` vertices
     the iteration runs on an area-weighted vertex sample, and only the last
     functional map is turned into a map of every vertex. On the ten shared FAUST/TOSCA shapes
     (raw maps from ``--eps auto --select auto``, basis grown to 200) this raised the hit
@@ -205,7 +160,7 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     True
     """
     stop = spectrum.k if stop is None else min(stop, spectrum.k)
-    ids = sample_vertices(spectrum.mass, SAMPLE)
+    ids = sample_vertices(spectrum.mass, sample)
     T = T.copy()
     for K in range(start, stop + 1, step):
         if K <= constrained:
@@ -232,29 +187,30 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     >>> refinement_spectrum(a, 5).k, refinement_spectrum(a, 30).k
     (5, 30)
     """
-    from ..analysis.pipeline import analysis_operator, cached_eigenpairs
-
     shape, params = analysis.shape, analysis.params
     k = min(k, shape.n_vertices - 1)
     if analysis.spectrum.k >= k:
         return analysis.spectrum.head(k)
-    L, s = analysis_operator(analysis)
+    L, s = laplace_beltrami(shape, mass=params["mass"], operator=params["operator"])
     return cached_eigenpairs(shape, L, s, k, params["operator"], params["mass"], cache)
 
 
 def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
-                progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The raw mirror map of an analysis (SFD matches beyond 0.1·√area) and its refinement to ``refine_k`` eigenpairs.
+                progress: Callable[[str], None] | None = None, sample: int = SAMPLE) -> tuple[np.ndarray, np.ndarray]:
+    """The raw mirror map of an analysis (SFD matches beyond ``EXCLUDE``·√area) and its refinement to ``refine_k``
+    eigenpairs.
 
     Parameters
     ----------
-    analysis : gisif.pipeline.Analysis
+    analysis : gisif.analysis.pipeline.Analysis
     refine_k : int
         Eigenpairs the refinement grows its basis to (``REFINE_K``; more than the
         analysis has costs one more solve, through ``cache`` when given).
-    cache : gisif.cache.SpectrumCache, optional
+    cache : gisif.spectral.cache.SpectrumCache, optional
     progress : callable, optional
         Called with the name of each stage as it starts.
+    sample : int
+        Meshes of more vertices refine on an area-weighted sample of this many (``refine_mirror_map``).
 
     Returns
     -------
@@ -269,10 +225,13 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
     >>> bool(np.mean(refined == c.perms[1]) > 0.95)
     True
     """
+    if refine_k < REFINE_START:
+        raise ParameterError(f"refine_k = {refine_k} must be at least {REFINE_START} (the refinement starts from "
+                             f"{REFINE_START} eigenfunctions); pass a larger refine_k", arguments=("refine_k",))
     report = progress or (lambda stage: None)
     report("raw mirror map")
-    raw = raw_mirror_map(analysis.sfe, analysis.shape.V, 0.1 * np.sqrt(analysis.spectrum.area))
+    raw = sfd_self_map(analysis.sfe, analysis.shape.V, EXCLUDE * np.sqrt(analysis.spectrum.area))
     report(f"spectrum for the refinement (k = {refine_k})")
     spectrum = refinement_spectrum(analysis, refine_k, cache)
     report("refinement")
-    return raw, refine_mirror_map(spectrum, analysis.groups, raw)
+    return raw, refine_mirror_map(spectrum, analysis.groups, raw, sample=sample)

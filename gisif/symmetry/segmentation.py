@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..spectral.operators import laplace_beltrami
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
 SMOOTHING = 0.05
@@ -74,10 +75,8 @@ def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = 
     if smoothing < 0:
         raise ParameterError(f"--smoothing must be at least 0 (a fraction of the square root of the area), "
                              f"got {smoothing}")
-    from ..analysis.pipeline import analysis_operator
-
     embedding = analysis.sfe
     if smoothing > 0:
-        L, s = analysis_operator(analysis)
+        L, s = laplace_beltrami(analysis.shape, mass=analysis.params["mass"], operator=analysis.params["operator"])
         embedding = smooth_embedding(embedding, L, s, smoothing * np.sqrt(analysis.spectrum.area))
     return segment(embedding, clusters, seed)

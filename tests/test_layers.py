@@ -1,0 +1,77 @@
+"""The package's layers: every import inside gisif points down (or stays in its own layer)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "gisif"
+
+#: Lowest first; a module may import from its own layer and the ones before it.
+LAYERS = ("version", "errors", "shapes", "spectral", "invariants", "symmetry", "analysis", "experiments",
+          "synthetic", "app")
+#: The package's front door and entry point sit above every layer.
+TOP = ("__init__", "__main__")
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def package_of(path: Path) -> str:
+    """The package that relative imports in ``path`` start from."""
+    name = module_name(path)
+    return name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+
+
+def imported_modules(source: str, package: str):
+    """(line, absolute module name) of every gisif import in ``source``, lazy ones included.
+
+    ``from X import a`` counts as an import of ``X.a``: ``a`` is a submodule or a name of ``X``,
+    in ``X``'s layer either way (``from .. import x`` reaches the front door's ``gisif.x``).
+    """
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            yield from ((node.lineno, alias.name) for alias in node.names if alias.name.split(".")[0] == "gisif")
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".")
+                target = ".".join(parts[:len(parts) - node.level + 1] + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] == "gisif":
+                yield from ((node.lineno, f"{target}.{alias.name}") for alias in node.names)
+
+
+def layer(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def rank(module: str) -> int:
+    name = layer(module)
+    return len(LAYERS) if name in TOP or name not in LAYERS else LAYERS.index(name)
+
+
+MODULES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def test_every_module_is_in_a_layer():
+    assert [p.name for p in MODULES if layer(module_name(p)) not in LAYERS + TOP] == []
+
+
+@pytest.mark.parametrize("path", [p for p in MODULES if layer(module_name(p)) not in TOP],
+                         ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_imports_point_down(path):
+    own = rank(module_name(path))
+    upward = [f"line {line}: {target}" for line, target in imported_modules(path.read_text(), package_of(path))
+              if rank(target) > own]
+    assert upward == [], f"{path.relative_to(PACKAGE.parent)} imports from a higher layer"
+
+
+def test_the_check_sees_relative_and_lazy_imports():
+    source = "import numpy\nfrom .groups import a\ndef f():\n    from ..symmetry.mirror import x\n    from .. import version\n"
+    found = list(imported_modules(source, "gisif.invariants"))
+    assert found == [(2, "gisif.invariants.groups.a"), (4, "gisif.symmetry.mirror.x"), (5, "gisif.version")]
+    assert [rank(name) > rank("gisif.invariants.embedding") for _, name in found] == [False, True, False]
