@@ -47,3 +47,7 @@ class ResourceError(GisifError):
 
 class OutputExistsError(GisifError):
     """An output file exists and ``force`` was not given; nothing was written."""
+
+
+class GisifWarning(UserWarning):
+    """Something validation reported but allowed (a boundary, duplicate vertex positions, …)."""

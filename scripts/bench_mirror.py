@@ -21,7 +21,7 @@ from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.symmetry.mirror import mirror_maps
-from gisif.analysis.pipeline import analyze
+from gisif import analyze
 from gisif.shapes.shape import Shape
 
 

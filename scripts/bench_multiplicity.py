@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
+from gisif import Params
 from gisif.spectral.cache import SpectrumCache
 from gisif.experiments.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
 from gisif.invariants.groups import group_eigenvalues
@@ -42,6 +43,9 @@ from gisif.experiments.perturb import gaussian_noise, mean_edge_length
 from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star, wheel
 from gisif.synthetic.variants import remeshed
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs), compared with the defaults.
+PAPER = Params.paper()
 
 FIXED = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0)
 COUNT = 50
@@ -118,13 +122,13 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
     from gisif.symmetry.mirror import mirror_maps
-    from gisif.analysis.pipeline import analyze, regroup
+    from gisif import analyze, regroup
 
     truth = SHARED / "symmetry" / path.stem
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
     shape = read_shape(path)
-    paper = analyze(shape)
-    auto = regroup(paper, "auto", paper.params["m"], "auto")
+    paper = analyze(shape, params=PAPER)
+    auto = regroup(paper, eps="auto", select="auto")
     maps = {}
     for label, result in (("paper", paper), ("auto", auto)):
         maps[f"{label}_raw"], maps[f"{label}_refined"] = mirror_maps(result, cache=cache)

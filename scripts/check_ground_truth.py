@@ -31,7 +31,7 @@ from gisif.experiments.evaluate import directed_pair_map, local_stretch, mirror_
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.symmetry.mirror import mirror_maps
-from gisif.analysis.pipeline import analyze
+from gisif import analyze
 
 
 def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:

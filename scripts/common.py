@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
 from pathlib import Path
@@ -16,6 +17,18 @@ def shared_shapes() -> list[Path]:
     if not paths:
         raise SystemExit(f"no shared FAUST/TOSCA shapes under {SHARED / 'meshes'}")
     return paths
+
+
+def experiment_parser(doc: str, out: Path) -> argparse.ArgumentParser:
+    """The parser of an experiment script: its docstring's first line and ``--out`` (default ``out``)."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=out, help=f"output folder (default {out})")
+    return parser
+
+
+def per_gisif(values) -> dict:
+    """``{"gisif_1": v₁, …}``: one column per GISIF, numbered from the first non-constant one."""
+    return {f"gisif_{g + 1}": float(v) for g, v in enumerate(values)}
 
 
 def write_rows(rows: list[dict], out: Path, stem: str) -> None:

@@ -10,16 +10,17 @@ independent functions it carries). Writes ``OUT/compare_hks.csv`` and ``.md``.
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
 
 import numpy as np
 
-from common import ROOT, shared_shapes
+from common import ROOT, experiment_parser, shared_shapes, write_rows
 from gisif.invariants.descriptors import hks
 from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation
 from gisif.shapes.io import read_shape
-from gisif.analysis.pipeline import analyze
+from gisif import Params, analyze
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
+PAPER = Params.paper()
 
 
 
@@ -30,24 +31,17 @@ def families(analysis) -> dict[str, np.ndarray]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "compare_hks")
-    args = parser.parse_args()
+    args = experiment_parser(__doc__, ROOT / "experiments" / "compare_hks").parse_args()
     paths = shared_shapes()
     rows = []
     for path in paths:
-        a = analyze(read_shape(path))
+        a = analyze(read_shape(path), params=PAPER)
         for name, F in families(a).items():
             rows.append({"shape": path.stem, "family": name, "functions": F.shape[1],
                          "mean_abs_correlation": mean_abs_correlation(F, a.spectrum.mass),
                          "effective_rank": effective_rank(F, a.spectrum.mass)})
             print(rows[-1], flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "compare_hks.csv", "w") as fh:
-        fh.write("shape,family,functions,mean_abs_correlation,effective_rank\n")
-        for r in rows:
-            fh.write(f"{r['shape']},{r['family']},{r['functions']},{r['mean_abs_correlation']:.4f},"
-                     f"{r['effective_rank']:.2f}\n")
+    write_rows(rows, args.out, "compare_hks")
     lines = ["| shape | HKS corr | HKS rank | GISIF corr | GISIF rank | difference rank |", "|---|---|---|---|---|---|"]
     for shape in dict.fromkeys(r["shape"] for r in rows):
         by = {r["family"]: r for r in rows if r["shape"] == shape}
@@ -55,7 +49,7 @@ def main() -> None:
                      f"{by['gisif']['mean_abs_correlation']:.3f} | {by['gisif']['effective_rank']:.1f} | "
                      f"{by['gisif_differences']['effective_rank']:.1f} |")
     (args.out / "compare_hks.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {args.out}/compare_hks.csv and .md")
+    print(f"wrote {args.out}/compare_hks.md")
 
 
 if __name__ == "__main__":

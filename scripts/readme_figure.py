@@ -1,4 +1,4 @@
-"""Draw the README picture with ``gisif render``: four GISIFs of the synthetic five-point star.
+"""Draw the README picture with ``gisif render``: four GISIFs of the synthetic five-point star (the paper's grouping, ``--paper``).
 
 ``python scripts/readme_figure.py [--out docs/star_gisifs.png]`` (headless, polyscope EGL).
 """
@@ -19,7 +19,7 @@ def main() -> None:
     args = parser.parse_args()
     fields = [arg for g in (1, 2, 3, 6) for arg in ("--field", f"gisif:{g}")]
     status = gisif(["render", str(ROOT / "data_synthetic" / "star.off"), *fields, "--grid", "--width", "360",
-                    "--height", "360", "--no-cache", "--force", "--out", str(args.out)])
+                    "--height", "360", "--paper", "--no-cache", "--force", "--out", str(args.out)])
     raise SystemExit(status)
 
 

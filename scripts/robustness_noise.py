@@ -15,16 +15,18 @@ Writes ``OUT/robustness_noise.csv``, ``OUT/robustness_noise.md`` and
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 
-from common import ROOT, shared_shapes
+from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
 from gisif.experiments.field_statistics import matched_gisif_correlations
 from gisif.shapes.io import read_shape
 from gisif.experiments.perturb import gaussian_noise
-from gisif.analysis.pipeline import analyze
+from gisif import Params, analyze
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
+PAPER = Params.paper()
 
 LEVELS = (0.05, 0.1, 0.2, 0.3)
 
@@ -32,13 +34,11 @@ LEVELS = (0.05, 0.1, 0.2, 0.3)
 def noise_correlations(shape, level: float, count: int = 20, seed: int = 0) -> np.ndarray:
     """Correlation of the first ``count`` non-constant GISIFs of ``shape`` with those of a noisy copy."""
     noisy_shape, _ = gaussian_noise(shape, level, seed)  # same vertices, same ids
-    return matched_gisif_correlations(analyze(shape), analyze(noisy_shape), np.arange(shape.n_vertices), count)
+    return matched_gisif_correlations(analyze(shape, params=PAPER), analyze(noisy_shape, params=PAPER), np.arange(shape.n_vertices), count)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "robustness_noise")
-    args = parser.parse_args()
+    args = experiment_parser(__doc__, ROOT / "experiments" / "robustness_noise").parse_args()
     paths = shared_shapes()
     rows = []
     for path in paths:
@@ -57,11 +57,8 @@ def write_outputs(rows, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / "robustness_noise.csv", "w") as fh:
-        fh.write("shape,noise," + ",".join(f"gisif_{g + 1}" for g in range(20)) + "\n")
-        for name, level, corr in rows:
-            fh.write(f"{name},{level}," + ",".join(f"{c:.4f}" for c in corr) + "\n")
+    write_rows([{"shape": name, "noise": level, **per_gisif(corr)} for name, level, corr in rows], out,
+               "robustness_noise")
     lines = ["| shape | " + " | ".join(f"{lv:.0%}" for lv in LEVELS) + " |",
              "|---|" + "---|" * len(LEVELS)]
     for name in dict.fromkeys(r[0] for r in rows):
@@ -80,7 +77,7 @@ def write_outputs(rows, out: Path) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "robustness_noise.png", dpi=100)
-    print(f"wrote {out}/robustness_noise.csv, .md and .png")
+    print(f"wrote {out}/robustness_noise.md and .png")
 
 
 if __name__ == "__main__":

@@ -11,46 +11,42 @@ Writes ``OUT/robustness_remesh.csv`` and ``.md``. ``python scripts/robustness_re
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
 
 from scipy.spatial import cKDTree
 
-from common import ROOT, shared_shapes
+from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
 from gisif.experiments.field_statistics import matched_gisif_correlations
 from gisif.shapes.io import read_shape
 from gisif.experiments.perturb import decimate, remesh
-from gisif.analysis.pipeline import analyze
+from gisif import Params, analyze
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
+PAPER = Params.paper()
 
 VARIANTS = {"remesh": remesh, "decimate 50%": lambda s: decimate(s, 0.5), "decimate 25%": lambda s: decimate(s, 0.25)}
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "robustness_remesh")
-    args = parser.parse_args()
+    args = experiment_parser(__doc__, ROOT / "experiments" / "robustness_remesh").parse_args()
     rows = []
     for path in shared_shapes():
         shape = read_shape(path)
-        original = analyze(shape)
+        original = analyze(shape, params=PAPER)
         for variant, make in VARIANTS.items():
             new, _ = make(shape)
             nearest = cKDTree(new.V).query(shape.V)[1]
-            corr = matched_gisif_correlations(original, analyze(new), nearest, count=20)
+            corr = matched_gisif_correlations(original, analyze(new, params=PAPER), nearest, count=20)
             rows.append((path.stem, variant, new.n_vertices, corr))
             print(f"{path.stem:16s} {variant:13s} {new.n_vertices:5d} vertices: first 10 min {corr[:10].min():.3f}, "
                   f"20 mean {corr.mean():.3f}", flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "robustness_remesh.csv", "w") as fh:
-        fh.write("shape,variant,vertices," + ",".join(f"gisif_{g + 1}" for g in range(20)) + "\n")
-        for name, variant, n, corr in rows:
-            fh.write(f"{name},{variant},{n}," + ",".join(f"{c:.4f}" for c in corr) + "\n")
+    write_rows([{"shape": name, "variant": variant, "vertices": n, **per_gisif(corr)} for name, variant, n, corr in rows],
+               args.out, "robustness_remesh")
     lines = ["| shape | " + " | ".join(VARIANTS) + " |", "|---|" + "---|" * len(VARIANTS)]
     for name in dict.fromkeys(r[0] for r in rows):
         lines.append(f"| {name} | " + " | ".join(f"{min(c[:10]):.3f}" for n, _, _, c in rows if n == name) + " |")
     (args.out / "robustness_remesh.md").write_text(
         "Minimum correlation of the first 10 GISIFs with the original's\n\n" + "\n".join(lines) + "\n")
-    print(f"wrote {args.out}/robustness_remesh.csv and .md")
+    print(f"wrote {args.out}/robustness_remesh.md")
 
 
 if __name__ == "__main__":

@@ -29,8 +29,11 @@ from gisif.experiments.field_statistics import matched_gisif_correlations
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape
 from gisif.experiments.perturb import bridge, glue
-from gisif.analysis.pipeline import analyze
+from gisif import Params, analyze
 from gisif.shapes.shape import euler_characteristic
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
+PAPER = Params.paper()
 
 
 METHODS = {"glue": glue, "bridge": bridge}
@@ -39,7 +42,7 @@ METHODS = {"glue": glue, "bridge": bridge}
 def changes(shape, method: str) -> dict:
     glued, _ = METHODS[method](shape)
     nearest = cKDTree(glued.V).query(shape.V)[1]  # original vertex -> glued vertex
-    a, b = analyze(shape), analyze(glued)
+    a, b = analyze(shape, params=PAPER), analyze(glued, params=PAPER)
     agd_a = agd(GeodesicDistances(shape), a.spectrum.mass, samples=200)
     agd_b = agd(GeodesicDistances(glued), b.spectrum.mass, samples=200)
     gisif_change = 1 - matched_gisif_correlations(a, b, nearest, count=10)

@@ -9,15 +9,16 @@ shape and the sparsity per index over all shapes). ``python scripts/sparsity.py 
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
 
 import numpy as np
 
-from common import ROOT, shared_shapes
+from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
 from gisif.experiments.field_statistics import sparsity
 from gisif.shapes.io import read_shape
-from gisif.analysis.pipeline import analyze
+from gisif import Params, analyze
+
+#: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
+PAPER = Params.paper()
 
 COUNT = 30
 
@@ -28,22 +29,16 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "experiments" / "sparsity")
-    args = parser.parse_args()
+    args = experiment_parser(__doc__, ROOT / "experiments" / "sparsity").parse_args()
     paths = shared_shapes()
     table, first = {}, None
     for path in paths:
-        a = analyze(read_shape(path))
+        a = analyze(read_shape(path), params=PAPER)
         fields = a.gisifs[:, 1:COUNT + 1]
         table[path.stem] = sparsity(fields)
         first = first if first is not None else (path.stem, fields)
         print(f"{path.stem}: median sparsity {np.median(table[path.stem]):.2f}", flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "sparsity.csv", "w") as fh:
-        fh.write("shape," + ",".join(f"gisif_{i + 1}" for i in range(COUNT)) + "\n")
-        for name, values in table.items():
-            fh.write(name + "," + ",".join(f"{v:.4f}" for v in values) + "\n")
+    write_rows([{"shape": name, **per_gisif(values)} for name, values in table.items()], args.out, "sparsity")
     all_values = np.concatenate(list(table.values()))
     (args.out / "sparsity.md").write_text(
         f"Fraction of vertices below 5% of the maximum, first {COUNT} non-constant GISIFs of "
@@ -59,7 +54,7 @@ def main() -> None:
     axes[4].set_xticks(range(1, COUNT + 1, 5), [str(i) for i in range(1, COUNT + 1, 5)])
     fig.tight_layout()
     fig.savefig(args.out / "sparsity.png", dpi=90)
-    print(f"wrote {args.out}/sparsity.csv, .md and .png")
+    print(f"wrote {args.out}/sparsity.md and .png")
 
 
 if __name__ == "__main__":

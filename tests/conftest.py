@@ -35,8 +35,8 @@ def exact_star():
 
 @pytest.fixture(scope="session")
 def star_analysis(exact_star):
-    """The exact D5h star, grouped at exact degeneracy (eps far below any discretization split)."""
-    return analyze(exact_star.shape, k=100, eps=1e-6)
+    """The exact D5h star, grouped at exact degeneracy (eps far below any discretization split), first 15 GISIFs."""
+    return analyze(exact_star.shape, k=100, eps=1e-6, select="first")
 
 
 @pytest.fixture(autouse=True, scope="session")

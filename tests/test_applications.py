@@ -210,7 +210,7 @@ def test_faust_refined_mirror_map():
     shape = read_shape(shared_file("meshes/faust_044.off"))
     a = read_vts(shared_file("symmetry/faust_044.vts"))[::10]
     b = read_vts(shared_file("symmetry/faust_044.sym.vts"))[::10]
-    auto = regroup(analyze(shape), "auto", 15, "auto")
+    auto = regroup(analyze(shape, eps=0.1, select="first"), eps="auto", select="auto")
     raw, refined = mirror_maps(auto)
     rates = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, GeodesicDistances(shape), auto.spectrum.area)
     assert rates["refined"] >= 0.95 > rates["raw"]

@@ -6,12 +6,13 @@ import shutil
 import numpy as np
 import pytest
 
+from gisif import Params
 from gisif.app.batch import BatchParams, expand_inputs, run
 from gisif.app.cli import main
 
 from .conftest import SHARED, SYNTHETIC
 
-PARAMS = BatchParams(k=30, m=8, evaluate=True)
+PARAMS = BatchParams(Params(k=30, m=8), evaluate=True)
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +77,7 @@ def test_rerun_skips_and_interrupted_run_resumes(collection, tmp_path):
     assert all(r["status"] == "skipped" for r in run(shapes, out, PARAMS, jobs=2))
     (out / f"{rows[0]['name']}.ply").unlink()  # a result set left incomplete is redone
     assert run(shapes[:1], out, PARAMS, jobs=1)[0]["status"] == "done"
-    changed = run(shapes[:1], out, BatchParams(k=31, m=8), jobs=1)  # other parameters: redone
+    changed = run(shapes[:1], out, BatchParams(Params(k=31, m=8)), jobs=1)  # other parameters: redone
     assert changed[0]["status"] == "done"
 
 

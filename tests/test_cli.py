@@ -38,7 +38,8 @@ def check_outputs(out_dir, stem, n, k):
 
 
 def test_analyze_writes_npz_ply_json(tmp_path, capsys):
-    status, out, _ = run(capsys, "analyze", SYNTHETIC / "star.off", "--k", 40, "--m", 10, "--out", tmp_path)
+    status, out, _ = run(capsys, "analyze", SYNTHETIC / "star.off", "--k", 40, "--m", 10, "--select", "first",
+                          "--out", tmp_path)
     assert status == 0
     assert "eigenvalue" in out and "timings:" in out
     summary = check_outputs(tmp_path, "star", 1982, 40)
@@ -73,7 +74,7 @@ def test_debug_shows_the_traceback(tmp_path):
 
 def test_too_large_k_is_a_clear_error(capsys, tmp_path):
     status, _, err = run(capsys, "analyze", SYNTHETIC / "sphere.off", "--k", 5000, "--out", tmp_path)
-    assert status == 2 and "lower --k" in err
+    assert status == 2 and "pass --k below" in err
 
 
 @pytest.mark.slow
@@ -82,7 +83,7 @@ def test_analyze_shared_faust(tmp_path, capsys):
     status, _, _ = run(capsys, "analyze", path, "--out", tmp_path)
     assert status == 0
     summary = check_outputs(tmp_path, "faust_000", 4999, 100)
-    assert summary["parameters"]["m_used"] == 15
+    assert summary["parameters"]["m_used"] >= 15 and summary["parameters"]["eps"] == "auto"
 
 
 def test_demo(tmp_path, capsys):

@@ -38,11 +38,11 @@ def test_sfd_vanishes_on_the_symmetry_orbit(exact_star, star_analysis):
 def test_fewer_groups_than_m_uses_all(sphere_analysis):
     a = sphere_analysis
     assert len(a.sfe_columns) == len(a.groups) - 1 < 15
-    assert a.params["m_used"] == len(a.sfe_columns)
+    assert a.record()["m_used"] == len(a.sfe_columns)
 
 
 def test_m_must_be_positive(star_analysis):
-    with pytest.raises(ParameterError, match="m must be"):
+    with pytest.raises(ParameterError, match="m = 0 must be at least 1"):
         select_sfe_columns(star_analysis.gisifs, star_analysis.spectrum.mass, 0)
 
 

@@ -61,5 +61,5 @@ def test_analyze_drops_a_repeated_eigenvalue_cut_by_k():
 
     a = analyze(sphere(3).shape, k=20, m=3)  # l = 4 occupies indices 16..24
     assert a.groups[-1, 1] == 16
-    assert a.params["dropped_incomplete_group"] is True
+    assert a.dropped_incomplete_group is True
     assert a.spectrum.k == 20

@@ -123,6 +123,6 @@ def test_refuse_existing(tmp_path):
     p = tmp_path / "a"
     refuse_existing([p], force=False)
     p.write_text("x")
-    with pytest.raises(OutputExistsError, match="--force"):
+    with pytest.raises(OutputExistsError, match="force=True"):
         refuse_existing([p], force=False)
     refuse_existing([p], force=True)

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from gisif import Params
 from gisif.app.cli import main
 from gisif.invariants.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
 from gisif.errors import ParameterError
@@ -87,10 +88,10 @@ def test_parse_eps():
 
 def test_analyze_auto_records_evidence_and_regroup_agrees(exact_star):
     a = analyze(exact_star.shape, k=40, eps="auto", select="auto")
-    assert a.params["eps"] == "auto" and a.params["select"] == "auto"
+    assert a.params.eps == "auto" and a.params.select == "auto"
     rows = a.group_table()
     assert {"gap_before", "invariance", "confidence", "basis", "sfe_error"} <= set(rows[1])
-    again = regroup(analyze(exact_star.shape, k=40), "auto", 15, "auto")
+    again = regroup(analyze(exact_star.shape, k=40, eps=0.1, select="first"), eps="auto", select="auto")
     assert np.array_equal(again.groups, a.groups[:len(again.groups)])
 
 
@@ -115,7 +116,7 @@ def test_groups_command_prints_and_writes_the_table(tmp_path, capsys):
 def test_bad_eps_on_the_command_line_is_a_usage_error(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["analyze", str(SYNTHETIC / "star.off"), "--eps", "often"])
-    assert stop.value.code == 2 and "eps must be" in capsys.readouterr().err
+    assert stop.value.code == 2 and "--eps 'often' must be a number" in capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -128,8 +129,8 @@ def test_faust_auto_raises_the_raw_mirror_hit_rate():
     shape = read_shape(shared_file("meshes/faust_011.off"))
     a = read_vts(shared_file("symmetry/faust_011.vts"))[::10]
     b = read_vts(shared_file("symmetry/faust_011.sym.vts"))[::10]
-    paper = analyze(shape)
-    auto = regroup(paper, "auto", 15, "auto")
+    paper = analyze(shape, params=Params.paper())
+    auto = regroup(paper, eps="auto", select="auto")
     radius = 0.1 * np.sqrt(paper.spectrum.area)
     rates = mirror_hit_rates({"paper": sfd_self_map(paper.sfe, shape.V, radius),
                               "auto": sfd_self_map(auto.sfe, shape.V, radius)},
@@ -152,9 +153,9 @@ def test_large_mesh_uses_a_vertex_sample_and_keeps_exact_degeneracies(exact_star
 
 
 def test_evidence_survives_writing_and_reading(tmp_path, exact_star):
-    from gisif.analysis.pipeline import read_analysis, write_analysis
+    from gisif.analysis.saved import read_analysis, write_analysis
 
     a = analyze(exact_star.shape, k=30, eps="auto")
     paths = write_analysis(a, tmp_path)
     again = read_analysis(exact_star.shape, paths["npz"])
-    assert again.params["eps"] == "auto" and again.evidence == json.loads(json.dumps(a.evidence))
+    assert again.params.eps == "auto" and again.evidence == json.loads(json.dumps(a.evidence))

@@ -34,7 +34,7 @@ def test_voronoi_and_barycentric_differ_on_irregular_mesh(mesh):
 
 
 def test_unknown_mass_is_a_parameter_error(mesh):
-    with pytest.raises(ParameterError, match="unknown mass"):
+    with pytest.raises(ParameterError, match="mass = 'full' is not one of"):
         lumped_mass(mesh.V, mesh.F, "full")
 
 
@@ -43,5 +43,5 @@ def test_point_cloud_needs_a_point_operator():
 
     with pytest.raises(ParameterError, match="point cloud"):
         laplace_beltrami(Shape(sphere(1).shape.V), operator="cotangent")
-    with pytest.raises(ParameterError, match="unknown operator"):
+    with pytest.raises(ParameterError, match="operator = 'fem' is not one of"):
         laplace_beltrami(sphere(1).shape, operator="fem")

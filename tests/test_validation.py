@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gisif.app.cli import main
-from gisif.errors import GisifError, InvalidShapeError, ResourceError, ShapeFileError, SolverError
+from gisif.errors import GisifError, GisifWarning, InvalidShapeError, ResourceError, ShapeFileError, SolverError
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.shapes.repair import repair
@@ -93,7 +93,7 @@ def test_inconsistent_orientation_is_a_warning(ball):
 def test_components_are_an_error_and_the_policy_splits_them(ball):
     two = Shape(np.vstack([ball.V, ball.V + 3]), np.vstack([ball.F, ball.F + len(ball.V)]), "two")
     assert codes(two)["components"].count == 2
-    with pytest.raises(InvalidShapeError, match="--components"):
+    with pytest.raises(InvalidShapeError, match="components="):
         analyze(two, k=10)
     shapes, notes, _ = prepare(two, k=10, components="largest")
     assert len(shapes) == 1 and "largest" in notes[0]
@@ -105,12 +105,13 @@ def test_components_are_an_error_and_the_policy_splits_them(ball):
 
 def test_boundary_is_allowed_and_reported(ball):
     open_ball = with_faces(ball, ball.F[1:])
-    a = analyze(open_ball, k=10, m=3)
-    assert any("boundary edges" in w for w in a.params["warnings"])
+    with pytest.warns(GisifWarning, match="boundary edges"):
+        a = analyze(open_ball, k=10, m=3)
+    assert any("boundary edges" in w for w in a.warnings)
 
 
 def test_too_few_vertices(ball):
-    with pytest.raises(InvalidShapeError, match="lower --k"):
+    with pytest.raises(InvalidShapeError, match="pass k below"):
         check_analyzable(ball, k=500)
 
 
@@ -229,16 +230,16 @@ def test_solver_nan_is_reported(monkeypatch):
 
 
 def test_interrupted_write_leaves_no_file(monkeypatch, tmp_path):
-    import gisif.analysis.pipeline
+    import gisif.analysis.saved
 
     a = analyze(sphere(2).shape, k=10, m=3)
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gisif.analysis.pipeline, "write_ply", interrupted)
+    monkeypatch.setattr(gisif.analysis.saved, "write_ply", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        gisif.analysis.pipeline.write_analysis(a, tmp_path)
+        gisif.analysis.saved.write_analysis(a, tmp_path)
     assert list(tmp_path.iterdir()) == []
 
 

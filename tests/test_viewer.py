@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gisif.app.cli import main
-from gisif.app.fields import colors, field, field_names
+from gisif.app.fields import colors, field_names, named_field
 from gisif.analysis.pipeline import analyze
 from gisif.synthetic import star
 
@@ -30,7 +30,7 @@ def test_render_size_foreground_and_field_colours(star_result, tmp_path):
 
     images = {}
     for name in ("gisif:1", "gisif:5"):
-        out = egl_render(star_result.shape, [field(star_result, name)], tmp_path / f"{name[-1]}.png", size=(320, 240))
+        out = egl_render(star_result.shape, [named_field(star_result, name)], tmp_path / f"{name[-1]}.png", size=(320, 240))
         images[name] = plt.imread(out)[..., :3]
         assert images[name].shape == (240, 320, 3)
     image = images["gisif:1"]
@@ -40,9 +40,10 @@ def test_render_size_foreground_and_field_colours(star_result, tmp_path):
     assert np.abs(images["gisif:1"] - images["gisif:5"]).mean() > 0.01  # another field, another picture
 
 
-def test_render_command_grid_with_colour_bars(tmp_path, capsys):
+def test_render_command_grid_with_colour_bars(tmp_path, capsys, monkeypatch):
     import matplotlib.pyplot as plt
 
+    monkeypatch.chdir(tmp_path)
     out = tmp_path / "grid.png"
     status = main(["render", str(SYNTHETIC / "star.off"), "--field", "gisif:1", "--field", "sfd", "--source", "100",
                    "--grid", "--colorbar", "--width", "300", "--height", "300", "--out", str(out)])
@@ -50,20 +51,21 @@ def test_render_command_grid_with_colour_bars(tmp_path, capsys):
         pytest.skip("no EGL")
     assert status == 0
     assert plt.imread(out).shape[1] >= 600
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.png"]  # no imgui.ini or .polyscope.ini
 
 
 def test_fields_and_colours(star_result):
     names = field_names(star_result)
     assert "gisif:0" in names and "sfe:14" in names and "labels:6" in names
     for name in ("hks:0", "wks:99", "labels:4", "x", "sfe:3"):
-        f = field(star_result, name)
+        f = named_field(star_result, name)
         assert f.values.shape == (star_result.shape.n_vertices,) and np.isfinite(f.values).all()
         assert colors(f).shape == (star_result.shape.n_vertices, 3)
     from gisif.errors import ParameterError
 
     for bad in ("gisif:999", "nope", "sfd", "hks:x"):
         with pytest.raises(ParameterError):
-            field(star_result, bad)
+            named_field(star_result, bad)
 
 
 def test_viewer_state_picking_regrouping_and_histogram(star_result):
@@ -74,6 +76,7 @@ def test_viewer_state_picking_regrouping_and_histogram(star_result):
     state.pick(300, add=True)
     assert state.sources == [100, 300] and state.selected == "sfd"
     assert [len(o.ids) for o in state.orbits()] == [20, 20]
+    assert state.orbits()[0] is state.orbits()[0]  # found once per pick, not on every frame
     assert state.current().label == "SFD from vertex 300"
     state.pick(5)
     assert state.sources == [5]
@@ -85,7 +88,7 @@ def test_viewer_state_picking_regrouping_and_histogram(star_result):
     assert state.histogram().sum() == star_result.shape.n_vertices
     assert len(state.group_table()) == len(state.analysis.groups)
     state.regroup(0.0, 15, auto_eps=True, auto_select=True)
-    assert state.analysis.spectrum is spectrum and state.analysis.params["eps"] == "auto"
+    assert state.analysis.spectrum is spectrum and state.analysis.params.eps == "auto"
     assert state.analysis.multiplicities.max() == 2 and "conf" in state.group_table()[1]
     assert ViewerState(state.analysis).auto_eps  # a result grouped automatically opens that way
 
@@ -113,7 +116,7 @@ def test_viewer_saves_screenshot_and_fields(star_result, tmp_path):
     from gisif.app.viewer import RenderError, ViewerState, screenshot
 
     try:
-        screenshot(star_result.shape, field(star_result, "gisif:1"), tmp_path / "warm.png", size=(200, 200))
+        screenshot(star_result.shape, named_field(star_result, "gisif:1"), tmp_path / "warm.png", size=(200, 200))
     except RenderError as exc:
         pytest.skip(str(exc))
     png, ply = ViewerState(star_result).save(tmp_path)
@@ -124,8 +127,8 @@ def test_viewer_computes_each_field_once(star_result, monkeypatch):
     import gisif.app.viewer as viewer
 
     calls = []
-    real = viewer.field
-    monkeypatch.setattr(viewer, "field", lambda *a, **k: calls.append(a[1]) or real(*a, **k))
+    real = viewer.named_field
+    monkeypatch.setattr(viewer, "named_field", lambda *a, **k: calls.append(a[1]) or real(*a, **k))
     state = viewer.ViewerState(star_result)
     state.selected = "hks"
     state.current()

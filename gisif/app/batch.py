@@ -14,14 +14,16 @@ import json
 import os
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
+from ..analysis.params import Params
 from ..version import __version__
-from ..errors import GisifError, ParameterError
+from ..errors import GisifError, GisifWarning, ParameterError
 from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -29,21 +31,21 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 
 @dataclass(frozen=True)
 class BatchParams:
-    """The analysis parameters every shape of a batch shares."""
+    """What every shape of a batch shares: the analysis parameters, whether to score, BLAS threads per worker.
 
-    k: int = 100
-    eps: float | str = 0.1
-    m: int = 15
-    select: str = "first"
-    mass: str = "voronoi"
-    operator: str | None = None
+    Examples
+    --------
+    >>> BatchParams(Params(k=30)).digest() == BatchParams(Params(k=30), threads=2).digest()
+    True
+    """
+
+    analysis: Params = Params()
     evaluate: bool = False
     threads: int = 1
 
     def digest(self) -> str:
         """Hash of the parameters that change results (not ``threads``)."""
-        settings = {**asdict(self), "version": __version__}
-        settings.pop("threads")
+        settings = {**self.analysis.to_json(), "evaluate": self.evaluate, "version": __version__}
         return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -124,12 +126,14 @@ def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
 
     from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
     from ..shapes.io import read_shape, read_symmetry, read_vts
-    from ..analysis.pipeline import analyze, prepare, write_analysis
+    from ..analysis.pipeline import analyze, prepare
+    from ..analysis.saved import write_analysis
 
-    shapes, notes, _ = prepare(read_shape(path), params.k, components="largest")
+    shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
     shape = shapes[0]
-    analysis = analyze(shape, k=params.k, eps=params.eps, m=params.m, mass=params.mass, operator=params.operator,
-                       select=params.select)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
+        analysis = analyze(shape, params=params.analysis)
     row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
            "notes": notes}
     truth = ground_truth(path) if params.evaluate else None

@@ -1,8 +1,8 @@
 """Named scalar fields of an analysis, as the viewer and the renderer show them.
 
 Names: ``gisif:G`` (the GISIF of group G, the paper's f_{a,b}), ``sfe:J`` (SFE
-component J), ``hks:T`` (HKS at the T-th of Sun et al.'s 100 times), ``wks:E``
-(WKS at the E-th of Aubry et al.'s 100 energies), ``sfd`` (SFD from a source),
+component J), ``hks:T`` (HKS at the T-th of Sun et al.'s ``SCALES`` times), ``wks:E``
+(WKS at the E-th of Aubry et al.'s ``SCALES`` energies), ``sfd`` (SFD from a source),
 ``labels:K`` (k-means segmentation into K parts; categorical), ``agd`` and
 ``mgd`` (geodesic baselines of Kim et al. 2010, heat method), and ``x``, ``y``,
 ``z`` (coordinates).
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..invariants.descriptors import hks, hks_times, wks, wks_energies
+from ..invariants.descriptors import SCALES, hks, hks_times, wks, wks_energies
 from ..invariants.embedding import sfd
 from ..errors import ParameterError
 
@@ -41,10 +41,10 @@ def field_names(analysis) -> list[str]:
     """Every field name available for ``analysis`` (without ``sfd``, which needs a source)."""
     return ([f"gisif:{g}" for g in range(len(analysis.groups))] +
             [f"sfe:{j}" for j in range(analysis.sfe.shape[1])] +
-            ["hks:50", "wks:50", "labels:6", "agd", "mgd", "x", "y", "z"])
+            [f"hks:{SCALES // 2}", f"wks:{SCALES // 2}", "labels:6", "agd", "mgd", "x", "y", "z"])
 
 
-def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Field:
+def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -> Field:
     """The field called ``name`` (see the module docstring).
 
     Examples
@@ -52,7 +52,7 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
     >>> from gisif.synthetic import star
     >>> from gisif.analysis.pipeline import analyze
     >>> a = analyze(star(1).shape, k=20, m=4)
-    >>> field(a, "gisif:1").label.startswith("f[1,3)")
+    >>> named_field(a, "gisif:1").label.startswith("f[1,3)")
     True
     """
     kind, _, index = name.partition(":")
@@ -65,10 +65,10 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
         return Field(analysis.gisifs[:, i], gisif_label(analysis, i))
     if kind == "sfe" and i is not None and 0 <= i < analysis.sfe.shape[1]:
         return Field(analysis.sfe[:, i], f"SFE {i} ({gisif_label(analysis, analysis.sfe_columns[i])})")
-    if kind == "hks" and i is not None and 0 <= i < 100:
+    if kind == "hks" and i is not None and 0 <= i < SCALES:
         t = hks_times(spectrum.eigenvalues)[i]
         return Field(hks(spectrum, np.array([t]))[:, 0], f"HKS t={t:.3g}")
-    if kind == "wks" and i is not None and 0 <= i < 100:
+    if kind == "wks" and i is not None and 0 <= i < SCALES:
         energies, sigma = wks_energies(spectrum.eigenvalues)
         return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}")
     if kind == "labels" and i is not None and i >= 1:
@@ -92,7 +92,7 @@ def field(analysis, name: str, source: int | None = None, seed: int = 0) -> Fiel
     if kind in ("x", "y", "z") and i is None:
         return Field(analysis.shape.V[:, "xyz".index(kind)].copy(), kind)
     raise ParameterError(f"unknown field '{name}'; use gisif:G (0..{len(analysis.groups) - 1}), "
-                         f"sfe:J (0..{analysis.sfe.shape[1] - 1}), hks:T, wks:E (0..99), labels:K, sfd, agd, mgd, x, y or z")
+                         f"sfe:J (0..{analysis.sfe.shape[1] - 1}), hks:T, wks:E (0..{SCALES - 1}), labels:K, sfd, agd, mgd, x, y or z")
 
 
 def colors(f: Field, cmap: str = "jet") -> np.ndarray:

@@ -13,12 +13,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GisifError, ParameterError
-from .fields import Field, colors, field, field_names, gisif_label
+from ..analysis.params import Params
+from ..analysis.pipeline import regroup
+from ..invariants.descriptors import SCALES
+from ..invariants.groups import AUTO, PAPER_EPS
+from .fields import Field, colors, field_names, gisif_label, named_field
 
 #: Camera directions (from the target towards the camera) of the view presets; y is up.
 VIEWS = {"front": (0.0, 0.0, 1.0), "back": (0.0, 0.0, -1.0), "side": (1.0, 0.0, 0.0),
          "top": (0.0, 1.0, 1e-3), "iso": (1.0, 0.8, 1.0)}
 
+
+#: ImGui's ini file name: empty, so it neither reads nor writes one (the empty string lives as long as the process).
+NO_FILE = ""
 
 #: Fields the viewer computes only when they are first selected.
 LAZY_FIELDS = ("agd", "mgd")
@@ -30,10 +37,12 @@ class RenderError(GisifError):
 
 def _start(headless: bool) -> None:
     import polyscope as ps
+    import polyscope.imgui as psim
 
     if ps.is_initialized():
         ps.remove_all_structures()
         return
+    ps.set_use_prefs_file(False)  # no .polyscope.ini (window size and position) in the working folder
     if headless:
         ps.set_allow_headless_backends(True)
         try:
@@ -42,6 +51,7 @@ def _start(headless: bool) -> None:
             raise RenderError(f"headless rendering needs EGL (libEGL and a GL driver such as Mesa): {exc}") from exc
     else:
         ps.init()
+    psim.GetIO().IniFilename = NO_FILE  # ImGui's window layout stays out of the user's folder
     ps.set_ground_plane_mode("none")
 
 
@@ -127,27 +137,42 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
 
 @dataclass
 class ViewerState:
-    """What the side panel shows and changes; every change goes through a method (tested without a GUI)."""
+    """What the side panel shows and changes; every change goes through a method (tested without a GUI).
+
+    ``eps`` is the number in the ε field; with ``auto_eps`` the groups are decided automatically
+    and the field keeps the last number (``PAPER_EPS`` at first).
+    """
 
     analysis: object
     selected: str = "gisif:1"
     sources: list = dataclass_field(default_factory=list)
-    eps: float = 0.1
-    m: int = 15
-    auto_eps: bool = False
-    auto_select: bool = False
-    hks_index: int = 50
-    wks_index: int = 50
+    eps: float = PAPER_EPS
+    hks_index: int = SCALES // 2
+    wks_index: int = SCALES // 2
     clusters: int = 6
     isolines: bool = False
     computed: dict = dataclass_field(default_factory=dict, repr=False)
+    found_orbits: list = dataclass_field(default_factory=list, repr=False)
 
     def __post_init__(self):
-        eps = self.analysis.params.get("eps", self.eps)
-        self.auto_eps = eps == "auto"
-        self.eps = eps if isinstance(eps, (int, float)) else self.eps  # "auto": the field keeps the default
-        self.auto_select = self.analysis.params.get("select") == "auto"
-        self.m = int(self.analysis.params.get("m", self.m))
+        if self.analysis.params.eps != AUTO:
+            self.eps = self.analysis.params.eps
+
+    @property
+    def params(self) -> Params:
+        return self.analysis.params
+
+    @property
+    def auto_eps(self) -> bool:
+        return self.params.eps == AUTO
+
+    @property
+    def auto_select(self) -> bool:
+        return self.params.select == AUTO
+
+    @property
+    def m(self) -> int:
+        return self.params.m
 
     def names(self) -> list[str]:
         return field_names(self.analysis)
@@ -158,31 +183,32 @@ class ViewerState:
         name = {"hks": f"hks:{self.hks_index}", "wks": f"wks:{self.wks_index}",
                 "labels": f"labels:{self.clusters}"}.get(name.split(":")[0], name)
         if name == "sfd":
-            return field(self.analysis, name, self.sources[-1] if self.sources else None)
+            return named_field(self.analysis, name, self.sources[-1] if self.sources else None)
         if name not in self.computed:  # each field is computed once (AGD costs many geodesic solves)
-            self.computed[name] = field(self.analysis, name)
+            self.computed[name] = named_field(self.analysis, name)
         return self.computed[name]
 
     def pick(self, vertex: int, add: bool = False) -> None:
         """A click on ``vertex``: it becomes the source (shift-click adds it)."""
         self.sources = [*self.sources, int(vertex)] if add else [int(vertex)]
         self.selected = "sfd"
+        self._find_orbits()
 
-    def orbits(self):
-        """The detected orbit of every source."""
-        from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
+    def orbits(self) -> list:
+        """The detected orbit of every source (found when the sources or the embedding change)."""
+        return self.found_orbits
 
-        graph = neighbourhood_graph(self.analysis.shape)
-        return [symmetry_orbit(self.analysis.sfe, graph, s) for s in self.sources]
+    def _find_orbits(self) -> None:
+        self.found_orbits = [self.analysis.orbit(s) for s in self.sources]
 
     def regroup(self, eps: float, m: int, auto_eps: bool = False, auto_select: bool = False) -> None:
         """New ε (or automatic grouping), m and selection: regroup and rebuild GISIFs and SFE from the
         stored spectrum (no new solve)."""
-        from ..analysis.pipeline import regroup
-
-        self.analysis = regroup(self.analysis, "auto" if auto_eps else eps, m, "auto" if auto_select else "first")
-        self.eps, self.m, self.auto_eps, self.auto_select = eps, m, auto_eps, auto_select
+        self.analysis = regroup(self.analysis, eps=AUTO if auto_eps else eps, m=m,
+                                select=AUTO if auto_select else "first")
+        self.eps = eps
         self.computed.clear()
+        self._find_orbits()
         if self.selected.startswith("gisif:") and int(self.selected[6:]) >= len(self.analysis.groups):
             self.selected = "gisif:1"
 
@@ -218,7 +244,7 @@ def view(analysis) -> None:
     for name in state.names():
         if name in LAZY_FIELDS:  # computed when first selected
             continue
-        f = field(analysis, name)
+        f = named_field(analysis, name)
         if f.categorical:
             structure.add_scalar_quantity(name, f.values, datatype="categorical")
         else:
@@ -255,8 +281,8 @@ def view(analysis) -> None:
             state.regroup(max(eps, 0.0), m, auto_eps, auto_select)
             show_current()
         _, state.isolines = psim.Checkbox("isolines", state.isolines)
-        changed_t, state.hks_index = psim.SliderInt("HKS time index", state.hks_index, 0, 99)
-        changed_e, state.wks_index = psim.SliderInt("WKS energy index", state.wks_index, 0, 99)
+        changed_t, state.hks_index = psim.SliderInt("HKS time index", state.hks_index, 0, SCALES - 1)
+        changed_e, state.wks_index = psim.SliderInt("WKS energy index", state.wks_index, 0, SCALES - 1)
         changed_k, state.clusters = psim.SliderInt("segments K", state.clusters, 2, 20)
         if changed_t or changed_e or changed_k:
             show_current()

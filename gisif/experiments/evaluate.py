@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..invariants.groups import ranges
 from ..shapes.geodesics import GeodesicDistances
 from ..symmetry.mirror import REFINE_K, mirror_maps
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200
+#: Pairs whose partners lie closer than this fraction of √area (on or near the symmetry plane) are not scored.
+PAIR_SEPARATION = 0.2
+#: A mapped or detected point counts when it lies within this fraction of √area (geodesic) of the truth.
+HIT_RADIUS = 0.05
 
 
 def invariance_errors(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) -> np.ndarray:
@@ -83,8 +88,9 @@ def invariance_scores(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) ->
 
 def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
                 area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Which pairs count (``b[i]`` farther than 0.2·√area from ``a[i]``) and, per named vertex map, whether
-    it sends each counted ``a[i]`` within 0.05·√area (geodesic) of ``b[i]``. One heat solve per pair serves all maps.
+    """Which pairs count (``b[i]`` farther than ``PAIR_SEPARATION``·√area from ``a[i]``) and, per named vertex map,
+    whether it sends each counted ``a[i]`` within ``HIT_RADIUS``·√area (geodesic) of ``b[i]``. One heat solve
+    per pair serves all maps.
 
     Returns ``(counted, hits)``: a (len(a),) bool mask and, per map, a bool array over the counted pairs.
     """
@@ -93,17 +99,17 @@ def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, g
     hits = {name: [] for name in mappings}
     for i, (source, partner) in enumerate(zip(a, b)):
         d = geodesics.from_vertex(partner)
-        if d[source] > 0.2 * scale:
+        if d[source] > PAIR_SEPARATION * scale:
             counted[i] = True
             for name, mapping in mappings.items():
-                hits[name].append(d[mapping[source]] <= 0.05 * scale)
+                hits[name].append(d[mapping[source]] <= HIT_RADIUS * scale)
     return counted, {name: np.array(h, dtype=bool) for name, h in hits.items()}
 
 
 def mirror_hit_rates(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
                      geodesics: GeodesicDistances, area: float) -> dict[str, float]:
     """For each named vertex map: the fraction of sources ``a[i]`` (whose true mirror ``b[i]`` is farther
-    than 0.2·√area) mapped within 0.05·√area (geodesic) of ``b[i]`` (``mirror_hits``)."""
+    than ``PAIR_SEPARATION``·√area) mapped within ``HIT_RADIUS``·√area (geodesic) of ``b[i]`` (``mirror_hits``)."""
     _, hits = mirror_hits(mappings, a, b, geodesics, area)
     return {name: float(h.mean()) if len(h) else float("nan") for name, h in hits.items()}
 
@@ -172,8 +178,8 @@ def local_stretch(T: np.ndarray, ids: np.ndarray, shape, geodesics: GeodesicDist
 
 def orbit_precision_recall(found: np.ndarray, truth: np.ndarray, geodesics: GeodesicDistances,
                            area: float) -> tuple[float, float]:
-    """Precision (found points within 0.05·√area of a true orbit point) and recall (the converse)."""
-    tolerance = 0.05 * np.sqrt(area)
+    """Precision (found points within ``HIT_RADIUS``·√area of a true orbit point) and recall (the converse)."""
+    tolerance = HIT_RADIUS * np.sqrt(area)
     D = np.array([geodesics.from_vertex(t)[found] for t in np.unique(truth)])  # (|truth|, |found|)
     close = D <= tolerance
     return float(close.any(axis=0).mean()), float(close.any(axis=1).mean())
@@ -255,9 +261,7 @@ def exact_groups(eigenvalues: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     >>> exact_groups(np.array([0.0, 2.0, 2.0 + 1e-12, 3.0])).tolist()
     [[0, 1], [1, 3], [3, 4]]
     """
-    breaks = np.flatnonzero(np.diff(eigenvalues) > rtol * max(abs(eigenvalues[-1]), 1.0)) + 1
-    edges = np.concatenate([[0], breaks, [len(eigenvalues)]])
-    return np.column_stack([edges[:-1], edges[1:]]).astype(np.int64)
+    return ranges(np.flatnonzero(np.diff(eigenvalues) > rtol * max(abs(eigenvalues[-1]), 1.0)) + 1, len(eigenvalues))
 
 
 def transferred_groups(reference, reference_V: np.ndarray, spectrum, V: np.ndarray) -> np.ndarray:

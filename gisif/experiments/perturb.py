@@ -86,7 +86,7 @@ def remesh(shape: Shape, edge_length: float | None = None, iterations: int = 10)
 def decimate(shape: Shape, fraction: float) -> tuple[Shape, np.ndarray]:
     """Quadric edge-collapse decimation (pymeshlab) to ``fraction`` of the faces, topology preserved."""
     if not 0 < fraction < 1:
-        raise ParameterError(f"--decimate takes a fraction of faces in (0, 1), got {fraction}")
+        raise ParameterError(f"fraction = {fraction} must lie in (0, 1) (the fraction of faces kept)")
     return _pymeshlab(shape, f"{shape.name}_decimated", lambda ms: ms.meshing_decimation_quadric_edge_collapse(
         targetperc=fraction, preservetopology=True, preservenormal=True))
 

@@ -20,6 +20,9 @@ from ..spectral.spectrum import Spectrum
 
 LN10 = np.log(10.0)
 
+#: Number of HKS times and WKS energies by default (Sun et al.'s and Aubry et al.'s choice).
+SCALES = 100
+
 
 def group_indicator(groups: np.ndarray, k: int) -> sp.csr_matrix:
     """(k, g) 0/1 matrix whose column g marks the eigenpairs of group g."""
@@ -55,7 +58,7 @@ def gisifs(eigenvectors: np.ndarray, groups: np.ndarray) -> np.ndarray:
 # -- weights w(λ) --------------------------------------------------------------------------
 
 
-def hks_times(eigenvalues: np.ndarray, count: int = 100) -> np.ndarray:
+def hks_times(eigenvalues: np.ndarray, count: int = SCALES) -> np.ndarray:
     """Sun et al. 2009: ``count`` log-spaced times from ``4 ln10/λ_max`` to ``4 ln10/λ₁``."""
     return np.geomspace(4 * LN10 / eigenvalues[-1], 4 * LN10 / eigenvalues[1], count)
 
@@ -65,7 +68,7 @@ def hks_weights(eigenvalues: np.ndarray, times: np.ndarray) -> np.ndarray:
     return np.exp(-np.outer(eigenvalues, times))
 
 
-def wks_energies(eigenvalues: np.ndarray, count: int = 100, variance: float = 6.0) -> tuple[np.ndarray, float]:
+def wks_energies(eigenvalues: np.ndarray, count: int = SCALES, variance: float = 6.0) -> tuple[np.ndarray, float]:
     """Aubry et al. 2011 released defaults: log-energies and the Gaussian width ``σ = variance × step``.
 
     The energies run from ``log λ₁`` to ``max(log λ)/1.02`` as in the authors' code,

@@ -23,12 +23,23 @@ def l2_norms(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
     return np.sqrt(mass @ fields**2)
 
 
-def nonconstant_columns(fields: np.ndarray, mass: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
-    """Indices of the columns that are not constant: area-weighted std > ``rtol`` × L² norm."""
+def weighted_mean_std(fields: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Area-weighted mean and standard deviation of each column.
+
+    Examples
+    --------
+    >>> [x.tolist() for x in weighted_mean_std(np.array([[1.0], [3.0]]), np.array([1.0, 1.0]))]
+    [[2.0], [1.0]]
+    """
     area = mass.sum()
     mean = (mass @ fields) / area
-    std = np.sqrt(np.maximum(mass @ (fields - mean) ** 2 / area, 0.0))
-    return np.flatnonzero(std > rtol * l2_norms(fields, mass) / np.sqrt(area))
+    return mean, np.sqrt(np.maximum(mass @ (fields - mean) ** 2 / area, 0.0))
+
+
+def nonconstant_columns(fields: np.ndarray, mass: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
+    """Indices of the columns that are not constant: area-weighted std > ``rtol`` × L² norm."""
+    _, std = weighted_mean_std(fields, mass)
+    return np.flatnonzero(std > rtol * l2_norms(fields, mass) / np.sqrt(mass.sum()))
 
 
 def coefficient_of_variation(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -39,9 +50,7 @@ def coefficient_of_variation(fields: np.ndarray, mass: np.ndarray) -> np.ndarray
     >>> coefficient_of_variation(np.array([[1.0, 1.0], [1.0, 3.0]]), np.ones(2)).tolist()
     [0.0, 0.5]
     """
-    area = mass.sum()
-    mean = (mass @ fields) / area
-    std = np.sqrt(np.maximum(mass @ (fields - mean) ** 2 / area, 0.0))
+    mean, std = weighted_mean_std(fields, mass)
     return std / np.maximum(np.abs(mean), np.finfo(float).tiny)
 
 
@@ -75,7 +84,9 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     -------
     columns : int array
         Chosen GISIF indices, ascending (the ``m`` informative ones with the smallest
-        errors when fewer pass, so the SFE never becomes empty or shorter than the paper's).
+        errors when fewer pass, so the SFE never becomes empty or shorter than the paper's; the
+        first ``m`` non-constant ones, as ``select_sfe_columns``, when no GISIF is informative,
+        as on a sphere, whose eigenspace sums are all constant).
     errors : float array
         The invariance error of every GISIF (NaN for the uninformative ones).
 
@@ -90,12 +101,12 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     """
     from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
 
+    errors = np.full(fields.shape[1], np.nan)
     candidates = informative_columns(fields, mass)
-    if len(candidates) == 0:
-        raise ParameterError("no informative GISIF is available for the SFE; raise --k")
+    if len(candidates) == 0:  # nothing varies enough to define a self-map (a sphere): the paper's choice
+        return select_sfe_columns(fields, mass, m), errors
     ids = sample_vertices(mass)
     M = sfd_self_map(sfe(fields, mass, candidates[:m])[ids], V[ids], EXCLUDE * np.sqrt(mass.sum()))
-    errors = np.full(fields.shape[1], np.nan)
     chosen = fields[np.ix_(ids, candidates)]
     errors[candidates] = l2_norms(chosen - chosen[M], mass[ids]) / l2_norms(chosen, mass[ids])
     stable = candidates[errors[candidates] < STABLE]
@@ -112,10 +123,10 @@ def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M)
     the result is shorter than ``m``.
     """
     if m < 1:
-        raise ParameterError(f"m must be >= 1, got {m}")
+        raise ParameterError(f"m = {m} must be at least 1; pass a larger m", arguments=("m",))
     columns = nonconstant_columns(fields, mass)
     if len(columns) == 0:
-        raise ParameterError("no non-constant GISIF is available for the SFE; raise --k")
+        raise ParameterError("no non-constant GISIF is available for the SFE; pass a larger k", arguments=("k",))
     return columns[:m]
 
 

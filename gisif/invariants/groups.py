@@ -15,8 +15,8 @@ import numpy as np
 
 from ..errors import ParameterError
 
-#: Default threshold, in units of the Weyl mean spacing 4π/area.
-DEFAULT_EPS = 0.1
+#: The paper's threshold, in units of the Weyl mean spacing 4π/area (``gisif.Params.paper()``).
+PAPER_EPS = 0.1
 
 #: The ``eps`` value that decides multiplicities from the eigenfunctions (``gisif.invariants.multiplicity``).
 AUTO = "auto"
@@ -35,9 +35,10 @@ def parse_eps(value) -> float | str:
     try:
         eps = float(value)
     except (TypeError, ValueError):
-        raise ParameterError(f"eps must be a number >= 0 (Weyl units) or 'auto', got '{value}'") from None
+        raise ParameterError(f"eps = {value!r} must be a number >= 0 (Weyl units) or 'auto'",
+                             arguments=("eps",)) from None
     if not eps >= 0:
-        raise ParameterError(f"eps must be >= 0 (Weyl units) or 'auto', got {value}")
+        raise ParameterError(f"eps = {value!r} must be a number >= 0 (Weyl units) or 'auto'", arguments=("eps",))
     return eps
 
 
@@ -82,9 +83,19 @@ def group_eigenvalues(eigenvalues: np.ndarray, eps: float, area: float) -> np.nd
         raise ParameterError("eigenvalues must be a non-empty 1-D array")
     if np.any(np.diff(eigenvalues) < 0):
         raise ParameterError("eigenvalues must be sorted ascending")
-    breaks = np.flatnonzero(np.diff(eigenvalues) >= eps * weyl_spacing(area)) + 1
-    edges = np.concatenate([[0], breaks, [len(eigenvalues)]])
-    return np.column_stack([edges[:-1], edges[1:]]).astype(np.int64)
+    return ranges(np.flatnonzero(np.diff(eigenvalues) >= eps * weyl_spacing(area)) + 1, len(eigenvalues))
+
+
+def ranges(breaks, k: int) -> np.ndarray:
+    """(g, 2) int64 half-open groups ``[start, stop)`` covering ``0..k``, split before each index in ``breaks``.
+
+    Examples
+    --------
+    >>> ranges([1, 4], 5).tolist()
+    [[0, 1], [1, 4], [4, 5]]
+    """
+    bounds = np.concatenate([[0], np.asarray(breaks, dtype=np.int64), [k]])
+    return np.column_stack([bounds[:-1], bounds[1:]]).astype(np.int64)
 
 
 def complete_groups(groups: np.ndarray, k: int) -> np.ndarray:

@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
-from .groups import group_eigenvalues, weyl_spacing
+from .groups import group_eigenvalues, ranges, weyl_spacing
 from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..spectral.spectrum import Spectrum
 
@@ -182,7 +182,7 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray,
             break
         merges[(bounds[i], bounds[i + 2])] = ratio
         del bounds[i + 1]
-    groups = np.column_stack([bounds[:-1], bounds[1:]]).astype(np.int64)
+    groups = ranges(bounds[1:-1], len(values))
     return groups, _evidence(groups, gaps, equal, test, merges)
 
 

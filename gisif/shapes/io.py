@@ -278,7 +278,7 @@ def atomic_paths(targets: list[Path]):
         temporaries = [stack.enter_context(_pending(Path(t))) for t in targets]
         yield [tmp for tmp, _ in temporaries]
         for tmp, target in temporaries:
-            os.chmod(tmp, 0o666 & ~_umask())
+            os.chmod(tmp, 0o666 & ~UMASK)
         for tmp, target in temporaries:
             os.replace(tmp, target)
 
@@ -295,10 +295,19 @@ def _pending(target: Path):
         tmp.unlink(missing_ok=True)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _read_umask() -> int:
+    """The process's file-creation mask, read without changing it where Linux says it (else set and reset once)."""
+    try:
+        status = Path("/proc/self/status").read_text()
+        return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Umask:")), 8)
+    except (OSError, StopIteration, ValueError):
+        mask = os.umask(0)
+        os.umask(mask)
+        return mask
+
+
+#: Read once at import, so that writing files never touches the process umask (threads write concurrently).
+UMASK = _read_umask()
 
 
 def refuse_existing(paths, force: bool) -> None:
@@ -307,14 +316,31 @@ def refuse_existing(paths, force: bool) -> None:
     if existing and not force:
         raise OutputExistsError(
             f"{existing[0]} exists ({len(existing)} output file(s) in the way); "
-            "pass --force to overwrite or choose another --out"
+            "pass force=True to overwrite, or another path"
         )
 
 
-def write_npz(path: Path, arrays: dict) -> None:
-    """Write arrays to ``path`` as an uncompressed ``.npz`` (not atomic; see ``atomic_paths``)."""
+def write_npz(path: Path, arrays: dict, atomic: bool = True, compressed: bool = False) -> None:
+    """Write arrays to ``path`` as an ``.npz`` (compressed when asked).
+
+    Written to a temporary name and renamed when complete; ``atomic=False`` writes
+    straight to ``path`` (for use inside ``atomic_paths``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
+    >>> write_npz(path, {"x": np.arange(3)})
+    >>> np.load(path)["x"].tolist()
+    [0, 1, 2]
+    """
+    if atomic:
+        with atomic_path(Path(path)) as tmp:
+            write_npz(tmp, arrays, atomic=False, compressed=compressed)
+        return
+    save = np.savez_compressed if compressed else np.savez
     with open(path, "wb") as fh:
-        np.savez(fh, **arrays)
+        save(fh, **arrays)
 
 
 def to_json(data: dict) -> str:
@@ -422,9 +448,7 @@ def write_mesh(path: Path, shape: Shape) -> None:
 
 def write_symmetry(path: Path, perms: np.ndarray, matrices: np.ndarray, names: list[str]) -> None:
     """Write a symmetry sidecar ``.symmetry.npz``: ``perms`` (|G|, n), ``matrices`` (|G|, 3, 3), ``names``."""
-    with atomic_path(Path(path)) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, perms=perms.astype(np.int32), matrices=matrices, names=np.array(names))
+    write_npz(path, {"perms": perms.astype(np.int32), "matrices": matrices, "names": np.array(names)}, compressed=True)
 
 
 def read_symmetry(path: str | os.PathLike) -> dict[str, np.ndarray]:

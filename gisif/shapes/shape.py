@@ -174,6 +174,8 @@ class Finding:
         The first offending vertex or face ids.
     message : str
         What was found, where, and what to do.
+    arguments : tuple of str
+        The Python arguments the advice names (see ``GisifError.arguments``).
     """
 
     code: str
@@ -181,6 +183,7 @@ class Finding:
     count: int
     ids: tuple
     message: str
+    arguments: tuple = ()
 
 
 def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
@@ -192,13 +195,23 @@ def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
                    f"{name}: {len(ids)} {what} (first: {first}); {advice}")
 
 
-REPAIR = "run with --repair (or `gisif repair`) to fix it"
+REPAIR = "pass repair=True to gisif.prepare to fix it"
+
+
+def directed_edges(F: np.ndarray) -> np.ndarray:
+    """(3m, 2) the edges of every face in its orientation: all edges 0→1, then 1→2, then 2→0.
+
+    Examples
+    --------
+    >>> directed_edges(np.array([[0, 1, 2]])).tolist()
+    [[0, 1], [1, 2], [2, 0]]
+    """
+    return np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
 
 
 def edge_face_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique undirected edges (sorted pairs) and how many faces use each."""
-    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    return np.unique(edges, axis=0, return_counts=True)
+    return np.unique(np.sort(directed_edges(F), axis=1), axis=0, return_counts=True)
 
 
 def euler_characteristic(shape: Shape) -> int:
@@ -222,9 +235,7 @@ def vertex_components(shape: Shape) -> np.ndarray:
     n = shape.n_vertices
     if shape.F is None:
         return np.arange(n)
-    F = shape.F
-    rows = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
-    cols = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
+    rows, cols = directed_edges(shape.F).T
     graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
     return connected_components(graph, directed=False)[1]
 
@@ -261,11 +272,11 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
     if k is not None and shape.n_vertices <= k + 1:
         found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
                              f"{name}: {shape.n_vertices} vertices cannot give k = {k} eigenpairs; "
-                             f"lower --k below {max(shape.n_vertices - 2, 1)}"))
+                             f"pass k below {max(shape.n_vertices - 2, 1)}", ("k",)))
     _, first, counts = np.unique(shape.V, axis=0, return_index=True, return_counts=True)
     duplicate = np.ones(shape.n_vertices, dtype=bool)
     duplicate[first] = False
-    advice = ("unwelded, they cut the surface open (--repair welds them; a split pinch vertex stays doubled "
+    advice = ("unwelded, they cut the surface open (repair=True welds them; a split pinch vertex stays doubled "
               "on purpose)" if shape.F is not None else "remove the duplicate points")
     found.append(_finding("duplicate_vertex", "warning" if shape.F is not None else "error", duplicate,
                           "vertices repeat the position of another vertex", advice, name))
@@ -299,8 +310,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     if len(over) == 0 and not repeated.any():
         found.append(_finding("non_manifold_vertex", "error", _pinch_vertices(F, shape.n_vertices),
                               "non-manifold (pinch) vertices where separate sheets of faces touch", REPAIR, name))
-        directed = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-        _, dcounts = np.unique(directed, axis=0, return_counts=True)
+        _, dcounts = np.unique(directed_edges(F), axis=0, return_counts=True)
         flipped = int((dcounts > 1).sum())
         if flipped:
             found.append(Finding("inconsistent_orientation", "warning", flipped, (),
@@ -319,7 +329,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
         sizes = ", ".join(str(len(p)) for p in parts[:5])
         found.append(Finding("components", "error", len(parts), tuple(int(p[0]) for p in parts[:5]),
                              f"{name}: {len(parts)} connected components (vertices: {sizes}{', …' if len(parts) > 5 else ''}); "
-                             "each adds a zero eigenvalue; use --components largest or --components all"))
+                             "each adds a zero eigenvalue; pass components='largest' or components='all' to gisif.prepare"))
     return found
 
 
@@ -347,5 +357,6 @@ def check_analyzable(shape: Shape, k: int | None = None) -> list[Finding]:
     found = validate(shape, k)
     errors = [f for f in found if f.severity == "error"]
     if errors:
-        raise InvalidShapeError("\n".join(f.message for f in errors), findings=errors)
+        raise InvalidShapeError("\n".join(f.message for f in errors), findings=errors,
+                                arguments=tuple(a for f in errors for a in f.arguments))
     return found

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..shapes.io import atomic_path
+from ..shapes.io import write_npz
 from ..shapes.shape import Shape
 from .spectrum import Spectrum, eigenpairs
 
@@ -79,9 +79,8 @@ class SpectrumCache:
 
     def put(self, key: str, spectrum: Spectrum) -> None:
         """Save ``spectrum`` under ``key`` (atomically)."""
-        with atomic_path(self.path(key)) as tmp, open(tmp, "wb") as fh:
-            np.savez(fh, eigenvalues=spectrum.eigenvalues, eigenvectors=spectrum.eigenvectors,
-                     mass=spectrum.mass, info=json.dumps(spectrum.info))
+        write_npz(self.path(key), {"eigenvalues": spectrum.eigenvalues, "eigenvectors": spectrum.eigenvectors,
+                                   "mass": spectrum.mass, "info": json.dumps(spectrum.info)})
 
 
 def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mass: str,

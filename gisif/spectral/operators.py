@@ -57,7 +57,7 @@ def lumped_mass(V: np.ndarray, F: np.ndarray, kind: str = "voronoi") -> np.ndarr
     12.51
     """
     if kind not in MASS_TYPES:
-        raise ParameterError(f"unknown mass '{kind}'; use one of {', '.join(MASS_TYPES)}")
+        raise ParameterError(f"mass = {kind!r} is not one of {', '.join(MASS_TYPES)}", arguments=("mass",))
     return np.asarray(igl.massmatrix(V, F, MASS_TYPES[kind]).diagonal(), dtype=np.float64)
 
 
@@ -92,10 +92,11 @@ def laplace_beltrami(shape: Shape, mass: str = "voronoi", operator: str | None =
     """
     operator = operator or default_operator(shape)
     if operator not in OPERATORS:
-        raise ParameterError(f"unknown operator '{operator}'; use one of {', '.join(OPERATORS)}")
+        raise ParameterError(f"operator = {operator!r} is not one of {', '.join(OPERATORS)}", arguments=("operator",))
     if operator == "cotangent":
         if shape.is_point_cloud:
-            raise ParameterError(f"{shape.name}: a point cloud has no faces; use --operator pbmh or tufted")
+            raise ParameterError(f"{shape.name}: a point cloud has no faces; pass operator='pbmh' or operator='tufted'",
+                                 arguments=("operator",))
         return cotangent_stiffness(shape.V, shape.F), lumped_mass(shape.V, shape.F, mass)
     if operator == "tufted" and not shape.is_point_cloud:
         import robust_laplacian

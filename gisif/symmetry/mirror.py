@@ -174,6 +174,22 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
     return point_map(spectrum, C)  # every vertex, from the last functional map
 
 
+def check_refine_k(refine_k: int) -> None:
+    """Raise ``ParameterError`` unless ``refine_k`` reaches ``REFINE_START``, where the refinement starts.
+
+    Examples
+    --------
+    >>> check_refine_k(200)
+    >>> check_refine_k(4)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: refine_k = 4 must be at least 6 (the refinement starts from 6 eigenfunctions); pass a larger refine_k
+    """
+    if refine_k < REFINE_START:
+        raise ParameterError(f"refine_k = {refine_k} must be at least {REFINE_START} (the refinement starts from "
+                             f"{REFINE_START} eigenfunctions); pass a larger refine_k", arguments=("refine_k",))
+
+
 def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     """The first ``k`` eigenpairs of the analysis's operator: its own spectrum when it has them, else a new solve.
 
@@ -191,8 +207,8 @@ def refinement_spectrum(analysis, k: int = REFINE_K, cache=None) -> Spectrum:
     k = min(k, shape.n_vertices - 1)
     if analysis.spectrum.k >= k:
         return analysis.spectrum.head(k)
-    L, s = laplace_beltrami(shape, mass=params["mass"], operator=params["operator"])
-    return cached_eigenpairs(shape, L, s, k, params["operator"], params["mass"], cache)
+    L, s = laplace_beltrami(shape, mass=params.mass, operator=params.operator)
+    return cached_eigenpairs(shape, L, s, k, params.operator, params.mass, cache)
 
 
 def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
@@ -225,9 +241,7 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
     >>> bool(np.mean(refined == c.perms[1]) > 0.95)
     True
     """
-    if refine_k < REFINE_START:
-        raise ParameterError(f"refine_k = {refine_k} must be at least {REFINE_START} (the refinement starts from "
-                             f"{REFINE_START} eigenfunctions); pass a larger refine_k", arguments=("refine_k",))
+    check_refine_k(refine_k)
     report = progress or (lambda stage: None)
     report("raw mirror map")
     raw = sfd_self_map(analysis.sfe, analysis.shape.V, EXCLUDE * np.sqrt(analysis.spectrum.area))

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..invariants.embedding import sfd
-from ..shapes.shape import Shape
+from ..shapes.shape import Shape, directed_edges
 
 
 @dataclass(frozen=True)
@@ -39,9 +39,7 @@ def neighbourhood_graph(shape: Shape, k: int = 8) -> sp.csr_matrix:
     """Vertex adjacency: mesh edges, or the symmetric k-nearest-neighbour graph of a point cloud."""
     n = shape.n_vertices
     if shape.F is not None:
-        F = shape.F
-        rows = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
-        cols = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
+        rows, cols = directed_edges(shape.F).T
     else:
         from scipy.spatial import cKDTree
 

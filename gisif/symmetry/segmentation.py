@@ -27,7 +27,8 @@ def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int =
     from sklearn.cluster import KMeans
 
     if not 1 <= clusters <= len(embedding):
-        raise ParameterError(f"--clusters must be between 1 and the number of vertices, got {clusters}")
+        raise ParameterError(f"clusters = {clusters} must be between 1 and the number of vertices ({len(embedding)})",
+                             arguments=("clusters",))
     model = KMeans(n_clusters=clusters, n_init=restarts, random_state=seed)
     return model.fit_predict(embedding).astype(np.int64)
 
@@ -73,10 +74,10 @@ def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = 
     True
     """
     if smoothing < 0:
-        raise ParameterError(f"--smoothing must be at least 0 (a fraction of the square root of the area), "
-                             f"got {smoothing}")
+        raise ParameterError(f"smoothing = {smoothing} must be at least 0 (a fraction of the square root of the area)",
+                             arguments=("smoothing",))
     embedding = analysis.sfe
     if smoothing > 0:
-        L, s = laplace_beltrami(analysis.shape, mass=analysis.params["mass"], operator=analysis.params["operator"])
+        L, s = laplace_beltrami(analysis.shape, mass=analysis.params.mass, operator=analysis.params.operator)
         embedding = smooth_embedding(embedding, L, s, smoothing * np.sqrt(analysis.spectrum.area))
     return segment(embedding, clusters, seed)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..shapes.shape import directed_edges
+
 
 def icosahedron() -> tuple[np.ndarray, np.ndarray]:
     """Regular icosahedron on the unit sphere, outward-oriented."""
@@ -18,7 +20,7 @@ def icosahedron() -> tuple[np.ndarray, np.ndarray]:
 
 def subdivide_on_sphere(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One 1-to-4 midpoint subdivision, new vertices projected onto the unit sphere."""
-    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    edges = np.sort(directed_edges(F), axis=1)
     unique, inverse = np.unique(edges, axis=0, return_inverse=True)
     mid = V[unique].mean(axis=1)
     mid /= np.linalg.norm(mid, axis=1, keepdims=True)
@@ -157,7 +159,7 @@ def extrude(P: np.ndarray, F: np.ndarray, half_thickness: float, layers: int) ->
     the mirror ``z → −z``. A region with ``h`` holes gives a surface of genus ``h``.
     """
     p = len(P)
-    directed = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    directed = directed_edges(F)
     present = {tuple(e) for e in directed.tolist()}
     boundary = np.array([e for e in directed.tolist() if (e[1], e[0]) not in present], dtype=np.int64)
     z = np.linspace(half_thickness, -half_thickness, layers + 1)

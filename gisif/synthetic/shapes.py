@@ -6,7 +6,7 @@ import numpy as np
 
 from ..shapes.shape import Shape
 from .meshing import extrude, icosahedron, icosphere, polar_domain, torus_grid, uv_grid
-from .symmetry import SymmetricShape, mirror, rotation_z, with_symmetry
+from .symmetry import SymmetricShape, reflection, rotation_z, with_symmetry
 
 
 def sphere(resolution: int = 4) -> SymmetricShape:
@@ -53,7 +53,7 @@ def star(resolution: int = 3, arms: int = 5, inner: float = 0.45, thickness: flo
     rim = _snap(np.sin(phi)) ** 0.8
     height = np.sign(_snap(np.cos(phi))) * np.abs(_snap(np.cos(phi))) ** 0.8
     V = np.column_stack([radius * rim * np.cos(theta), radius * rim * np.sin(theta), thickness * height])
-    generators = [rotation_z(2 * np.pi / arms), mirror([0, 1, 0]), mirror([0, 0, 1])]
+    generators = [rotation_z(2 * np.pi / arms), reflection([0, 1, 0]), reflection([0, 0, 1])]
     return with_symmetry(Shape(V, F, name="star"), generators)
 
 
@@ -81,7 +81,7 @@ def wheel(resolution: int = 1, spokes: int = 6) -> SymmetricShape:
 
     P, F = polar_domain(np.linspace(0, 1, rings + 1), sectors, keep)
     V, F = extrude(P, F, 0.1, 2 * resolution)
-    generators = [rotation_z(period), mirror([0, 1, 0]), mirror([0, 0, 1])]
+    generators = [rotation_z(period), reflection([0, 1, 0]), reflection([0, 0, 1])]
     return with_symmetry(Shape(V, F, name="wheel"), generators)
 
 
@@ -97,7 +97,7 @@ def torus(resolution: int = 2, major: float = 1.0, minor: float = 0.4) -> Symmet
     u, v, F = torus_grid(n_u, 4 * resolution)
     ring = major + minor * np.cos(v)
     V = np.column_stack([ring * np.cos(u), ring * np.sin(u), minor * _snap(np.sin(v))])
-    generators = [rotation_z(2 * np.pi / n_u), mirror([0, 1, 0]), mirror([0, 0, 1])]
+    generators = [rotation_z(2 * np.pi / n_u), reflection([0, 1, 0]), reflection([0, 0, 1])]
     return with_symmetry(Shape(V, F, name="torus"), generators)
 
 
@@ -118,7 +118,7 @@ def rounded_box(resolution: int = 3, size=(1.0, 0.7, 0.45), roundness: float = 0
     V = np.column_stack([size[0] * power(np.sin(phi)) * power(np.cos(theta)),
                          size[1] * power(np.sin(phi)) * power(np.sin(theta)),
                          size[2] * power(np.cos(phi))])
-    generators = [mirror([1, 0, 0]), mirror([0, 1, 0]), mirror([0, 0, 1])]
+    generators = [reflection([1, 0, 0]), reflection([0, 1, 0]), reflection([0, 0, 1])]
     return with_symmetry(Shape(V, F, name="rounded_box"), generators)
 
 
@@ -141,7 +141,7 @@ def cup(resolution: int = 2) -> SymmetricShape:
     bulge = 1 + 0.25 * np.sin(v)  # wider at the top than at the bottom
     ring = 0.7 + width * np.cos(v) * bulge
     V = np.column_stack([ring * np.cos(u), ring * np.sin(u), height * _snap(np.sin(v))])
-    return with_symmetry(Shape(V, F, name="cup"), [mirror([0, 1, 0])])
+    return with_symmetry(Shape(V, F, name="cup"), [reflection([0, 1, 0])])
 
 
 def octopus(resolution: int = 2, arms: int = 8) -> SymmetricShape:
@@ -158,7 +158,7 @@ def octopus(resolution: int = 2, arms: int = 8) -> SymmetricShape:
     radius = 0.5 + 1.6 * lobes * np.sin(phi) ** 2 * lower
     z = np.where(np.cos(phi) > 0, 0.8 * np.cos(phi), 0.35 * np.cos(phi))
     V = np.column_stack([radius * _snap(np.sin(phi)) * np.cos(theta), radius * _snap(np.sin(phi)) * np.sin(theta), z])
-    generators = [rotation_z(2 * np.pi / arms), mirror([0, 1, 0])]
+    generators = [rotation_z(2 * np.pi / arms), reflection([0, 1, 0])]
     return with_symmetry(Shape(V, F, name="octopus"), generators)
 
 
@@ -179,7 +179,7 @@ def creature(resolution: int = 2) -> SymmetricShape:
     bumps += [((sx, sy, -1.0), 1.4, 0.06) for sx in (0.8, -0.8) for sy in (0.6, -0.6)]  # legs
     radius = 1.0 + sum(height * _bump(d, direction, width) for direction, height, width in bumps)
     V = d * radius[:, None] * np.array([1.0, 0.55, 0.5])
-    return with_symmetry(Shape(V, F, name="creature"), [mirror([0, 1, 0])])
+    return with_symmetry(Shape(V, F, name="creature"), [reflection([0, 1, 0])])
 
 
 def bird(resolution: int = 2) -> SymmetricShape:
@@ -196,7 +196,7 @@ def bird(resolution: int = 2) -> SymmetricShape:
              ((1, 0, 0.3), 0.6, 0.2), ((-1, 0, 0), 0.7, 0.1)]  # head, tail
     radius = 1.0 + sum(height * _bump(d, direction, width) for direction, height, width in bumps)
     V = d * radius[:, None] * np.array([0.9, 0.5, 0.35])
-    return with_symmetry(Shape(V, F, name="bird"), [mirror([0, 1, 0])])
+    return with_symmetry(Shape(V, F, name="bird"), [reflection([0, 1, 0])])
 
 
 def cone(resolution: int = 2, sides: int = 16) -> SymmetricShape:
@@ -214,7 +214,7 @@ def cone(resolution: int = 2, sides: int = 16) -> SymmetricShape:
     r = np.where(t < slant, t / slant, (1 - t) / (1 - slant))
     z = np.where(t < slant, 1.5 * (1 - t / slant), 0.0)
     V = np.column_stack([_snap(r) * np.cos(theta), _snap(r) * np.sin(theta), z])
-    generators = [rotation_z(2 * np.pi / n_theta), mirror([0, 1, 0])]
+    generators = [rotation_z(2 * np.pi / n_theta), reflection([0, 1, 0])]
     return with_symmetry(Shape(V, F, name="cone"), generators)
 
 

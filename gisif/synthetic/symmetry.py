@@ -130,7 +130,7 @@ def rotation_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def mirror(normal) -> np.ndarray:
+def reflection(normal) -> np.ndarray:
     """Reflection across the plane through the origin with the given normal."""
     n = np.asarray(normal, dtype=float)
     n = n / np.linalg.norm(n)

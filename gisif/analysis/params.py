@@ -1,0 +1,105 @@
+"""The analysis parameters: one frozen value with the defaults, their validation and their JSON form.
+
+``analyze``, ``regroup``, the command line, batch runs and the viewer all take a
+``Params``; the defaults live here and nowhere else. ``Params()`` gives the
+measured best choices (automatic multiplicities and GISIF selection, see the
+README's "Defaults"), ``Params.paper()`` the paper's fixed ε = 0.1 and first m GISIFs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+from dataclasses import dataclass
+
+from ..errors import ParameterError
+from ..invariants.embedding import DEFAULT_M, SELECTIONS
+from ..invariants.groups import AUTO, PAPER_EPS, parse_eps
+from ..spectral.operators import MASS_TYPES, OPERATORS
+
+#: Eigenpairs computed by default.
+DEFAULT_K = 100
+
+
+@dataclass(frozen=True)
+class Params:
+    """What an analysis is computed with.
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenpairs (one more is computed to tell whether the last group is complete).
+    eps : float or "auto"
+        Grouping threshold in units of the Weyl mean spacing ``4π/area``, or ``"auto"``
+        to decide multiplicities from the eigenfunctions (``gisif.invariants.multiplicity``).
+    m : int
+        Number of non-constant GISIFs in the SFE (with ``select="auto"``, the number that
+        defines the self-map and the least number used).
+    select : {"auto", "first"}
+        The SFE's GISIFs: the informative, measurably invariant ones, or the first m (the paper).
+    mass : {"voronoi", "barycentric"}
+        Lumped mass of the cotangent operator.
+    operator : {"cotangent", "pbmh", "tufted"} or None
+        None: cotangent for meshes, pbmh for point clouds.
+
+    Examples
+    --------
+    >>> Params()
+    Params(k=100, eps='auto', m=15, select='auto', mass='voronoi', operator=None)
+    >>> Params.paper(k=60).eps, Params.paper().select
+    (0.1, 'first')
+    >>> Params(eps="0.2").replace(m=8).to_json()["eps"]
+    0.2
+    >>> Params(k=0)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: k = 0 must be an integer >= 1; pass a larger k
+    """
+
+    k: int = DEFAULT_K
+    eps: float | str = AUTO
+    m: int = DEFAULT_M
+    select: str = AUTO
+    mass: str = "voronoi"
+    operator: str | None = None
+
+    def __post_init__(self):
+        for name in ("k", "m"):
+            _check_count(name, getattr(self, name))
+        object.__setattr__(self, "eps", parse_eps(self.eps))
+        _check_choice("select", self.select, SELECTIONS)
+        _check_choice("mass", self.mass, tuple(MASS_TYPES))
+        if self.operator is not None:
+            _check_choice("operator", self.operator, OPERATORS)
+
+    @classmethod
+    def paper(cls, **changes) -> Params:
+        """The paper's choices: fixed ε = 0.1 Weyl spacings and the first m GISIFs (other fields as given)."""
+        return cls(**{"eps": PAPER_EPS, "select": "first", **changes})
+
+    def replace(self, **changes) -> Params:
+        """A copy with some fields changed (validated again)."""
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise ParameterError(f"unknown analysis parameter(s) {', '.join(unknown)}; use "
+                                 f"{', '.join(f.name for f in dataclasses.fields(self))}", arguments=tuple(unknown))
+        return dataclasses.replace(self, **changes)
+
+    def to_json(self) -> dict:
+        """The fields as a JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict) -> Params:
+        """The parameters stored in a result's JSON (other keys, such as results, are ignored)."""
+        return cls(**{f.name: data[f.name] for f in dataclasses.fields(cls) if f.name in data})
+
+
+def _check_count(name: str, value) -> None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ParameterError(f"{name} = {value!r} must be an integer >= 1; pass a larger {name}", arguments=(name,))
+
+
+def _check_choice(name: str, value, options: tuple) -> None:
+    if value not in options:
+        raise ParameterError(f"{name} = {value!r} is not one of {', '.join(options)}", arguments=(name,))

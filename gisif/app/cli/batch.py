@@ -1,0 +1,54 @@
+"""``gisif batch``: many shapes on local processes or a Dask cluster."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .options import add_analysis_options, command, params_from
+
+
+def register(commands) -> None:
+    p = command(commands, run_batch, "batch", "analyze many shapes on local processes or a Dask cluster",
+                "Run analyze on every shape in INPUTS (files, folders, globs) into "
+                "DIR, skipping shapes whose results exist with the same parameters. "
+                "Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when "
+                "every shape succeeded, 1 otherwise. Shapes of several components "
+                "are analyzed on their largest one.")
+    p.add_argument("inputs", nargs="+", help="shape files, folders (searched recursively) or glob patterns")
+    add_analysis_options(p)
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--jobs", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, tcp://host:port")
+    p.add_argument("--dask-workers", type=int, default=None, help="start a local Dask cluster with N workers")
+    p.add_argument("--threads", type=int, default=1, help="BLAS threads per worker (default 1)")
+    p.add_argument("--evaluate", action="store_true",
+                   help="score GISIF invariance against ground truth found beside each shape "
+                        "(NAME.vts + NAME.sym.vts, or FILE.symmetry.npz)")
+    p.add_argument("--force", action="store_true", help="redo shapes whose results exist")
+
+
+def run_batch(args) -> int:
+    from tqdm import tqdm
+
+    from ..batch import BatchParams, run
+
+    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=args.threads)
+    bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=None)
+    failures = 0
+
+    def progress(row: dict) -> None:
+        nonlocal failures
+        failures += row["status"] == "failed"
+        bar.update(1)
+        bar.set_postfix(failed=failures)
+        if row["status"] == "failed":
+            bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
+
+    rows = run(args.inputs, args.out, params, jobs=args.jobs, scheduler=args.scheduler,
+               dask_workers=args.dask_workers, force=args.force, progress=progress)
+    bar.close()
+    counts = {status: sum(r["status"] == status for r in rows) for status in ("done", "skipped", "failed")}
+    print(f"{len(rows)} shapes: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed")
+    print(f"wrote {args.out / 'summary.csv'} and {args.out / 'summary.json'}")
+    return 1 if counts["failed"] else 0

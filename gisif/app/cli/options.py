@@ -1,0 +1,152 @@
+"""Option blocks shared by the commands, and turning parsed options into library calls."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+
+from ...analysis.params import Params
+from ...analysis.pipeline import analyze, prepare
+from ...analysis.result import Analysis
+from ...errors import GisifWarning, ParameterError
+from ...invariants.embedding import SELECTIONS
+from ...invariants.groups import PAPER_EPS, parse_eps
+from ...shapes.io import read_shape
+from ...spectral.cache import SpectrumCache, default_cache_dir
+from ...spectral.operators import MASS_TYPES, OPERATORS
+from ...symmetry.mirror import REFINE_K, check_refine_k
+from ...symmetry.segmentation import SMOOTHING
+from .messages import for_cli
+
+DEFAULT_OUT = Path("gisif-out")
+#: The analysis options and the ``Params`` field each sets.
+ANALYSIS_FIELDS = ("k", "eps", "m", "select", "mass", "operator")
+#: Meshes at least this large print each stage as it starts.
+PROGRESS_VERTICES = 20_000
+
+
+def _eps_argument(text: str) -> float | str:
+    try:
+        return parse_eps(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(for_cli(str(exc), exc.arguments)) from None
+
+
+def _smoothing_argument(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a number >= 0 (a fraction of sqrt(area)), got {text!r}")
+    return value
+
+
+def command(commands, run, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    """A sub-command parser of ``commands`` whose options ``run`` carries out."""
+    parser = commands.add_parser(name, help=help, description=description)
+    parser.set_defaults(run=run)
+    return parser
+
+
+def add_analysis_options(parser: argparse.ArgumentParser) -> None:
+    """``--k --eps --m --select --mass --operator --paper --no-cache``; defaults from ``Params()``."""
+    default = Params()
+    parser.add_argument("--k", type=int, default=None, help=f"number of eigenpairs (default {default.k})")
+    parser.add_argument("--eps", type=_eps_argument, default=None,
+                        help="grouping threshold for repeated eigenvalues, in units of the Weyl mean "
+                             "spacing 4*pi/area, or 'auto' to decide multiplicities from the eigenfunctions "
+                             f"(their invariance; see 'gisif groups') (default {default.eps})")
+    parser.add_argument("--m", type=int, default=None,
+                        help=f"number of non-constant GISIFs in the symmetry-factored embedding (default {default.m}; "
+                             "with --select auto the number that defines the self-map and the least number used)")
+    parser.add_argument("--select", choices=SELECTIONS, default=None,
+                        help="GISIFs of the embedding: 'first' m non-constant ones (the paper) or "
+                             "'auto': the informative ones (not nearly constant, not concentrated) whose "
+                             f"invariance error under the shape's SFD self-map is below 0.5 (default {default.select})")
+    parser.add_argument("--paper", action="store_true",
+                        help=f"the paper's choices, --eps {PAPER_EPS} --select first (an explicit --eps or "
+                             "--select still wins)")
+    parser.add_argument("--mass", choices=tuple(MASS_TYPES), default=None,
+                        help=f"lumped mass matrix (default {default.mass})")
+    parser.add_argument("--operator", choices=OPERATORS, default=None,
+                        help="Laplace-Beltrami operator: cotangent (meshes, default), pbmh (point-based "
+                             "manifold harmonics, default for point clouds) or tufted (robust Laplacian)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="do not reuse or store spectra in the cache ($GISIF_CACHE_DIR, default "
+                             "~/.cache/gisif/spectra)")
+
+
+def add_shape_options(parser: argparse.ArgumentParser) -> None:
+    """The shape argument, the analysis options, ``--as-points`` and ``--force``."""
+    parser.add_argument("shape", type=Path, help="mesh or point cloud file")
+    add_analysis_options(parser)
+    parser.add_argument("--as-points", action="store_true",
+                        help="treat a mesh file as the point cloud of its vertices")
+    parser.add_argument("--force", action="store_true", help="overwrite existing output")
+
+
+def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> None:
+    parser.add_argument("--out", type=Path, default=default_out, help=f"output folder (default ./{default_out})")
+    parser.add_argument("--force", action="store_true", help="overwrite existing results")
+
+
+def add_refine_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--refine-k", type=int, default=REFINE_K,
+                        help=f"eigenpairs the mirror-map refinement grows to (default {REFINE_K}; more than --k "
+                             "costs one more solve, cached)")
+
+
+def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--smoothing", type=_smoothing_argument, default=SMOOTHING,
+                        help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
+                             f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
+
+
+def params_from(args) -> Params:
+    """The ``Params`` the options give: ``Params()`` or ``Params.paper()`` with every option given on top."""
+    base = Params.paper() if args.paper else Params()
+    return base.replace(**{name: getattr(args, name) for name in ANALYSIS_FIELDS if getattr(args, name) is not None})
+
+
+def refine_k(args) -> int:
+    """``--refine-k``, checked before any work is done."""
+    check_refine_k(args.refine_k)
+    return args.refine_k
+
+
+def spectrum_cache(args) -> SpectrumCache | None:
+    """The on-disk spectrum cache, or None with ``--no-cache``."""
+    return None if args.no_cache else SpectrumCache(default_cache_dir())
+
+
+def stage_printer(shape):
+    """Progress lines on stderr for large meshes (None for small ones)."""
+    if shape.n_vertices < PROGRESS_VERTICES:
+        return None
+    start = time.perf_counter()
+    return lambda stage: print(f"[{time.perf_counter() - start:7.1f} s] {shape.name}: {stage} ...",
+                               file=sys.stderr, flush=True)
+
+
+def analyzed(shape, args) -> Analysis:
+    """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
+        analysis = analyze(shape, params=params_from(args), cache=spectrum_cache(args),
+                           progress=stage_printer(shape))
+    for warning in analysis.warnings:
+        print(f"warning: {for_cli(warning)}", file=sys.stderr)
+    return analysis
+
+
+def analysis_of(args) -> Analysis:
+    """Read ``args.shape``, keep its largest component, and analyze it with the options."""
+    shape = read_shape(args.shape, as_points=args.as_points)
+    shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
+    for note in notes:
+        print(f"note: {for_cli(note)}", file=sys.stderr)
+    return analyzed(shapes[0], args)

@@ -1,0 +1,59 @@
+"""``gisif render`` and ``view``: headless pictures and the interactive viewer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...analysis.saved import read_analysis
+from ...invariants.descriptors import SCALES
+from ...shapes.io import read_shape, refuse_existing
+from ..viewer import VIEWS
+from .options import add_shape_options, analysis_of, command
+
+
+def register(commands) -> None:
+    p = command(commands, run_render, "render", "headless picture of fields (polyscope EGL)",
+                "Render one or more fields of a shape headlessly (polyscope's EGL "
+                "backend) to a PNG. FIELD names: gisif:G, sfe:J, hks:T, wks:E "
+                f"(T, E in 0..{SCALES - 1}), labels:K, sfd (with --source), agd, mgd, "
+                "x, y, z.")
+    add_shape_options(p)
+    p.add_argument("--field", action="append", required=True, help="field to draw (repeatable)")
+    p.add_argument("--source", type=int, default=None, help="source vertex: SFD field and orbit marks")
+    p.add_argument("--view", choices=list(VIEWS), default="front")
+    p.add_argument("--cmap", default="jet", help="matplotlib colour map (default jet: blue-green-red)")
+    p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
+    p.add_argument("--grid", action="store_true",
+                   help="put all --field panels side by side in one figure (implied by several --field)")
+    p.add_argument("--width", type=int, default=800)
+    p.add_argument("--height", type=int, default=800)
+    p.add_argument("--out", type=Path, required=True, help="PNG file")
+
+    p = command(commands, run_view, "view", "interactive viewer (polyscope window)",
+                "Open SHAPE in polyscope with every GISIF, SFE component, HKS/WKS "
+                "(sliders), segmentation labels; click a vertex for SFD and its orbit "
+                "(shift-click adds sources); regroup with another eps/m without a new "
+                "solve. RESULTS.npz (from analyze) is reused when given.")
+    add_shape_options(p)
+    p.add_argument("results", type=Path, nargs="?", default=None, help="STEM.npz written by gisif analyze")
+
+
+def run_render(args) -> None:
+    from ..fields import named_field
+    from ..viewer import render
+
+    analysis = analysis_of(args)
+    refuse_existing([args.out], args.force)
+    fields = [named_field(analysis, name, args.source) for name in args.field]
+    marks = None if args.source is None else analysis.orbit(args.source).ids
+    render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks)
+    print(f"wrote {args.out}")
+
+
+def run_view(args) -> None:
+    from ..viewer import view
+
+    if args.results is not None:
+        view(read_analysis(read_shape(args.shape, as_points=args.as_points), args.results))
+    else:
+        view(analysis_of(args))

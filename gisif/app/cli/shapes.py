@@ -1,0 +1,94 @@
+"""``gisif perturb`` and ``synth``: perturbed copies of a mesh and synthetic shapes with known symmetry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...errors import ParameterError
+from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
+from .options import command
+
+
+def register(commands) -> None:
+    p = command(commands, run_perturb, "perturb", "noise, remeshing, decimation, point sampling or gluing of a mesh",
+                "Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each "
+                "new vertex the id of its original vertex (identity for noise, nearest "
+                "original vertex otherwise). Seeded.")
+    p.add_argument("shape", type=Path, help="mesh file")
+    how = p.add_mutually_exclusive_group(required=True)
+    how.add_argument("--noise", type=float, help="Gaussian noise, std as a fraction of the mean edge length")
+    how.add_argument("--remesh", action="store_true", help="isotropic remeshing at the mean edge length")
+    how.add_argument("--decimate", type=float, metavar="F", help="quadric decimation to fraction F of the faces")
+    how.add_argument("--points", type=int, metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
+    how.add_argument("--glue", action="store_true",
+                     help="topological noise: bring the closest geodesically distant parts into contact and "
+                          "fuse them (alpha wrap)")
+    how.add_argument("--bridge", action="store_true",
+                     help="topological noise without moving the surface: join the closest geodesically distant "
+                          "parts by a thin tube (genus + 1)")
+    p.add_argument("--direction", choices=["normal", "isotropic"], default="normal",
+                   help="noise along the normals (default) or in 3-D")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True, help="output mesh (.off, .obj, .ply)")
+    p.add_argument("--force", action="store_true", help="overwrite existing files")
+
+    from ...synthetic import SHAPES
+
+    p = command(commands, run_synth, "synth", "write a synthetic shape with its exact symmetry group",
+                "Write a synthetic shape and the sidecar FILE.symmetry.npz with its "
+                "symmetry group: perms (|G|, n) vertex permutations, matrices "
+                "(|G|, 3, 3) and names of the elements.")
+    p.add_argument("name", choices=sorted(SHAPES), help="which shape")
+    p.add_argument("--resolution", type=int, default=None,
+                   help="tessellation resolution (each shape's default when omitted)")
+    p.add_argument("--remeshed", action="store_true",
+                   help="isotropic remeshing (pymeshlab): same surface, non-symmetric tessellation; "
+                        "the sidecar then holds nearest-vertex maps")
+    p.add_argument("--points", action="store_true", help="write the vertices as a point cloud (.ply)")
+    p.add_argument("--out", type=Path, required=True, help="output mesh file (.off, .obj or .ply)")
+    p.add_argument("--force", action="store_true", help="overwrite existing files")
+
+
+def _perturbed(shape, args):
+    from ...experiments import perturb
+
+    if args.noise is not None:
+        return perturb.gaussian_noise(shape, args.noise, args.seed, args.direction)
+    if args.remesh:
+        return perturb.remesh(shape)
+    if args.decimate is not None:
+        return perturb.decimate(shape, args.decimate)
+    if args.glue:
+        return perturb.glue(shape, seed=args.seed)
+    if args.bridge:
+        return perturb.bridge(shape, seed=args.seed)
+    return perturb.sample_points(shape, args.points, args.seed)
+
+
+def run_perturb(args) -> None:
+    shape = read_shape(args.shape)
+    if shape.is_point_cloud:
+        raise ParameterError(f"{args.shape}: perturb needs a mesh")
+    new, back = _perturbed(shape, args)
+    map_path = args.out.with_name(args.out.name + ".map.npz")
+    refuse_existing([args.out, map_path], args.force)
+    write_mesh(args.out, new)
+    write_npz(map_path, {"back": back})
+    print(f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
+
+
+def run_synth(args) -> None:
+    from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
+
+    make = SHAPES[args.name]
+    symmetric = make() if args.resolution is None else make(resolution=args.resolution)
+    if args.remeshed:
+        symmetric = remeshed(symmetric)
+    if args.points:
+        symmetric = as_point_cloud(symmetric)
+    sidecar = args.out.with_name(args.out.name + ".symmetry.npz")
+    refuse_existing([args.out, sidecar], args.force)
+    write_symmetric_shape(args.out, symmetric)
+    kind = "exact" if symmetric.exact else "nearest-vertex"
+    print(f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
+          f"({symmetric.order} {kind} symmetries)")

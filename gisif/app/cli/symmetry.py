@@ -1,0 +1,136 @@
+"""``gisif orbits``, ``segment``, ``mirror`` and ``evaluate``: the symmetry applications and their scores."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import ParameterError
+from ...shapes.io import atomic_paths, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
+    write_npz, write_ply
+from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
+                     refine_k, spectrum_cache, stage_printer)
+
+
+def register(commands) -> None:
+    p = command(commands, run_orbits, "orbits", "symmetry orbits of source vertices (automatic threshold)",
+                "The symmetry orbit of each source: the local minima of SFD(source, .) "
+                "below a threshold chosen per source at the largest gap of the minima. "
+                "Writes JSON with the orbit ids, their SFD, the threshold and a "
+                "confidence per orbit point.")
+    add_shape_options(p)
+    p.add_argument("--source", type=int, action="append", required=True, help="source vertex id (repeatable)")
+    p.add_argument("--out", type=Path, default=None, help="JSON file (default gisif-out/STEM.orbits.json)")
+
+    p = command(commands, run_segment, "segment", "symmetry-aware segmentation (k-means on the SFE)",
+                "k-means on the symmetry-factored embedding (seeded, several restarts), "
+                "after a short heat diffusion of the embedding (--smoothing); "
+                "writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').")
+    add_shape_options(p)
+    p.add_argument("--clusters", type=int, required=True, help="number of segments K")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_smoothing_option(p)
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default ./{DEFAULT_OUT})")
+
+    p = command(commands, run_mirror, "mirror", "mirror map of a shape with a dominant reflection",
+                "For every vertex its symmetric partner: the best SFD match outside its "
+                "neighbourhood ('raw'), refined by a functional map iteration restricted "
+                "to involutions ('refined'). Writes an npz with both (0-based ids).")
+    add_shape_options(p)
+    p.add_argument("--out", type=Path, required=True, help="output .npz")
+    add_refine_option(p)
+
+    p = command(commands, run_evaluate, "evaluate", "scores against ground-truth symmetries",
+                "Invariance of every GISIF, orbit precision/recall over random sources, "
+                "segmentation symmetry (K = 6), and with --pairs the mirror hit rate "
+                "(raw and refined) and the mirror maps' isometric distortion (raw, "
+                "refined and the pairs' own map). Prints JSON and writes it with --out.")
+    add_shape_options(p)
+    truth = p.add_mutually_exclusive_group(required=True)
+    truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
+                       help="symmetric pairs: line i of A and of B (1-based ids)")
+    truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
+    p.add_argument("--sources", type=int, default=50, help="random sources for the orbit scores (default 50)")
+    add_refine_option(p)
+    add_smoothing_option(p)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, default=None, help="JSON file")
+
+
+def check_sources(sources: list[int], n: int) -> None:
+    """Raise ``ParameterError`` for source ids outside the shape."""
+    bad = [s for s in sources if not 0 <= s < n]
+    if bad:
+        raise ParameterError(f"source ids {bad} are outside 0..{n - 1}")
+
+
+def run_orbits(args) -> None:
+    analysis = analysis_of(args)
+    out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
+    refuse_existing([out], args.force)
+    check_sources(args.source, analysis.shape.n_vertices)
+    orbits = [analysis.orbit(s) for s in args.source]
+    for orbit in orbits:
+        print(f"source {orbit.source}: {len(orbit.ids)} points, threshold {orbit.threshold:.3g}: "
+              f"{' '.join(map(str, orbit.ids.tolist()))}")
+    write_json(out, {"shape": str(args.shape), "parameters": analysis.record(),
+                     "orbits": [o.as_dict() for o in orbits]})
+    print(f"wrote {out}")
+
+
+def run_segment(args) -> None:
+    analysis = analysis_of(args)
+    labels = analysis.segment(args.clusters, args.seed, args.smoothing)
+    paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
+    refuse_existing(paths, args.force)
+    with atomic_paths(paths) as (ply, npz):
+        write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False)
+        write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
+                  atomic=False)
+    sizes = ", ".join(str(c) for c in np.bincount(labels))
+    print(f"{args.clusters} segments of sizes {sizes}; wrote {paths[0]} and {paths[1]}")
+
+
+def run_mirror(args) -> None:
+    from ...symmetry.mirror import mirror_maps
+
+    refine = refine_k(args)
+    analysis = analysis_of(args)
+    refuse_existing([args.out], args.force)
+    raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), stage_printer(analysis.shape))
+    write_npz(args.out, {"raw": raw, "refined": refined})
+    involution = float(np.mean(refined[refined] == np.arange(len(refined))))
+    print(f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
+          f"wrote {args.out}")
+
+
+def _ground_truth(args, n: int):
+    """The ground-truth maps and, with ``--pairs``, the pairs themselves."""
+    from ...experiments.evaluate import pair_maps
+
+    if not args.pairs:
+        maps = read_symmetry(args.symmetry)["perms"]
+        if maps.shape[1] != n:
+            raise ParameterError(f"{args.symmetry} has maps of {maps.shape[1]} vertices, the shape has {n}")
+        return maps, None
+    pairs = (read_vts(args.pairs[0]), read_vts(args.pairs[1]))
+    if max(pairs[0].max(), pairs[1].max()) >= n or len(pairs[0]) != len(pairs[1]):
+        raise ParameterError(f"{args.pairs[0]} and {args.pairs[1]} must list the same number of ids, "
+                             f"all below {n + 1} (1-based)")
+    return pair_maps(*pairs, n), pairs
+
+
+def run_evaluate(args) -> None:
+    from ...experiments.evaluate import evaluate
+
+    refine = refine_k(args)
+    analysis = analysis_of(args)
+    maps, pairs = _ground_truth(args, analysis.shape.n_vertices)
+    if args.out:
+        refuse_existing([args.out], args.force)
+    scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
+                      cache=spectrum_cache(args), smoothing=args.smoothing)
+    print(to_json(scores), end="")
+    if args.out:
+        write_json(args.out, scores)
