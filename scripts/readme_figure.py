@@ -1,4 +1,6 @@
-"""Draw the README picture with ``gisif render``: four GISIFs of the synthetic five-point star (the paper's grouping, ``--paper``).
+"""Draw the README picture with ``gisif render``: four GISIFs of the synthetic five-point star.
+
+The groups are the paper's (``--paper``), as in the README's caption.
 
 ``python scripts/readme_figure.py [--out docs/star_gisifs.png]`` (headless, polyscope EGL).
 """

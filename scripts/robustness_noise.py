@@ -34,7 +34,8 @@ LEVELS = (0.05, 0.1, 0.2, 0.3)
 def noise_correlations(shape, level: float, count: int = 20, seed: int = 0) -> np.ndarray:
     """Correlation of the first ``count`` non-constant GISIFs of ``shape`` with those of a noisy copy."""
     noisy_shape, _ = gaussian_noise(shape, level, seed)  # same vertices, same ids
-    return matched_gisif_correlations(analyze(shape, params=PAPER), analyze(noisy_shape, params=PAPER), np.arange(shape.n_vertices), count)
+    return matched_gisif_correlations(analyze(shape, params=PAPER), analyze(noisy_shape, params=PAPER),
+                                      np.arange(shape.n_vertices), count)
 
 
 def main() -> None:

@@ -71,7 +71,8 @@ def test_imports_point_down(path):
 
 
 def test_the_check_sees_relative_and_lazy_imports():
-    source = "import numpy\nfrom .groups import a\ndef f():\n    from ..symmetry.mirror import x\n    from .. import version\n"
+    source = ("import numpy\nfrom .groups import a\n"
+              "def f():\n    from ..symmetry.mirror import x\n    from .. import version\n")
     found = list(imported_modules(source, "gisif.invariants"))
     assert found == [(2, "gisif.invariants.groups.a"), (4, "gisif.symmetry.mirror.x"), (5, "gisif.version")]
     assert [rank(name) > rank("gisif.invariants.embedding") for _, name in found] == [False, True, False]

@@ -420,12 +420,12 @@ def write_mesh(path: Path, shape: Shape) -> None:
 
     Examples
     --------
-    >>> import tempfile, pathlib
-    >>> from gisif.synthetic import sphere
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.off"
-    >>> write_mesh(p, sphere(1).shape)
-    >>> read_shape(p).n_vertices
-    42
+    >>> import tempfile
+    >>> from gisif.synthetic import star
+    >>> path = Path(tempfile.mkdtemp()) / "star.obj"
+    >>> write_mesh(path, star(1).shape)
+    >>> bool(np.array_equal(read_shape(path).V, star(1).shape.V))
+    True
     """
     path = Path(path)
     suffix = path.suffix.lower()

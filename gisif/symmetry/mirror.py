@@ -151,12 +151,12 @@ def refine_mirror_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, sta
 
     Examples
     --------
+    >>> import gisif
     >>> from gisif.synthetic import creature
-    >>> from gisif.analysis.pipeline import analyze
     >>> c = creature(2)
-    >>> a = analyze(c.shape, k=40)
-    >>> T = refine_mirror_map(a.spectrum, a.groups, c.perms[1])
-    >>> bool(np.mean(T == c.perms[1]) > 0.95)
+    >>> a = gisif.analyze(c.shape, k=40)
+    >>> exact = refine_mirror_map(a.spectrum, a.groups, c.perms[1])  # the true mirror stays where it is
+    >>> bool(np.mean(exact == c.perms[1]) > 0.95)
     True
     """
     stop = spectrum.k if stop is None else min(stop, spectrum.k)

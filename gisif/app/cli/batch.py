@@ -9,12 +9,7 @@ from .options import add_analysis_options, command, params_from
 
 
 def register(commands) -> None:
-    p = command(commands, run_batch, "batch", "analyze many shapes on local processes or a Dask cluster",
-                "Run analyze on every shape in INPUTS (files, folders, globs) into "
-                "DIR, skipping shapes whose results exist with the same parameters. "
-                "Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when "
-                "every shape succeeded, 1 otherwise. Shapes of several components "
-                "are analyzed on their largest one.")
+    p = command(commands, run_batch)
     p.add_argument("inputs", nargs="+", help="shape files, folders (searched recursively) or glob patterns")
     add_analysis_options(p)
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -29,6 +24,12 @@ def register(commands) -> None:
 
 
 def run_batch(args) -> int:
+    """Analyze many shapes on local processes or a Dask cluster.
+
+    Run analyze on every shape in INPUTS (files, folders, globs) into DIR, skipping shapes whose results exist
+    with the same parameters. Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when every shape
+    succeeded, 1 otherwise. Shapes of several components are analyzed on their largest one.
+    """
     from tqdm import tqdm
 
     from ..batch import BatchParams, run

@@ -45,9 +45,16 @@ def _smoothing_argument(text: str) -> float:
     return value
 
 
-def command(commands, run, name: str, help: str, description: str) -> argparse.ArgumentParser:
-    """A sub-command parser of ``commands`` whose options ``run`` carries out."""
-    parser = commands.add_parser(name, help=help, description=description)
+def command(commands, run) -> argparse.ArgumentParser:
+    """The sub-command ``NAME`` that ``run_NAME`` carries out; its docstring gives the help and the description.
+
+    The docstring's first line (its full stop dropped, first letter lowered) is the line in ``gisif --help``,
+    the paragraph after it the command's own description.
+    """
+    summary, _, description = run.__doc__.partition("\n\n")
+    summary = summary.strip().rstrip(".")
+    parser = commands.add_parser(run.__name__.removeprefix("run_"), help=summary[0].lower() + summary[1:],
+                                 description=" ".join(description.split()))
     parser.set_defaults(run=run)
     return parser
 

@@ -5,18 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
-from ...invariants.descriptors import SCALES
 from ...shapes.io import read_shape, refuse_existing
 from ..viewer import VIEWS
 from .options import add_shape_options, analysis_of, command
 
 
 def register(commands) -> None:
-    p = command(commands, run_render, "render", "headless picture of fields (polyscope EGL)",
-                "Render one or more fields of a shape headlessly (polyscope's EGL "
-                "backend) to a PNG. FIELD names: gisif:G, sfe:J, hks:T, wks:E "
-                f"(T, E in 0..{SCALES - 1}), labels:K, sfd (with --source), agd, mgd, "
-                "x, y, z.")
+    p = command(commands, run_render)
     add_shape_options(p)
     p.add_argument("--field", action="append", required=True, help="field to draw (repeatable)")
     p.add_argument("--source", type=int, default=None, help="source vertex: SFD field and orbit marks")
@@ -29,16 +24,17 @@ def register(commands) -> None:
     p.add_argument("--height", type=int, default=800)
     p.add_argument("--out", type=Path, required=True, help="PNG file")
 
-    p = command(commands, run_view, "view", "interactive viewer (polyscope window)",
-                "Open SHAPE in polyscope with every GISIF, SFE component, HKS/WKS "
-                "(sliders), segmentation labels; click a vertex for SFD and its orbit "
-                "(shift-click adds sources); regroup with another eps/m without a new "
-                "solve. RESULTS.npz (from analyze) is reused when given.")
+    p = command(commands, run_view)
     add_shape_options(p)
     p.add_argument("results", type=Path, nargs="?", default=None, help="STEM.npz written by gisif analyze")
 
 
 def run_render(args) -> None:
+    """Headless picture of fields (polyscope EGL).
+
+    Render one or more fields of a shape headlessly (polyscope's EGL backend) to a PNG. FIELD names: gisif:G,
+    sfe:J, hks:T, wks:E (T, E index the 100 default scales), labels:K, sfd (with --source), agd, mgd, x, y, z.
+    """
     from ..fields import named_field
     from ..viewer import render
 
@@ -51,6 +47,12 @@ def run_render(args) -> None:
 
 
 def run_view(args) -> None:
+    """Interactive viewer (polyscope window).
+
+    Open SHAPE in polyscope with every GISIF, SFE component, HKS/WKS (sliders), segmentation labels; click a
+    vertex for SFD and its orbit (shift-click adds sources); regroup with another eps/m without a new solve.
+    RESULTS.npz (from analyze) is reused when given.
+    """
     from ..viewer import view
 
     if args.results is not None:

@@ -10,10 +10,7 @@ from .options import command
 
 
 def register(commands) -> None:
-    p = command(commands, run_perturb, "perturb", "noise, remeshing, decimation, point sampling or gluing of a mesh",
-                "Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each "
-                "new vertex the id of its original vertex (identity for noise, nearest "
-                "original vertex otherwise). Seeded.")
+    p = command(commands, run_perturb)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
     how.add_argument("--noise", type=float, help="Gaussian noise, std as a fraction of the mean edge length")
@@ -34,10 +31,7 @@ def register(commands) -> None:
 
     from ...synthetic import SHAPES
 
-    p = command(commands, run_synth, "synth", "write a synthetic shape with its exact symmetry group",
-                "Write a synthetic shape and the sidecar FILE.symmetry.npz with its "
-                "symmetry group: perms (|G|, n) vertex permutations, matrices "
-                "(|G|, 3, 3) and names of the elements.")
+    p = command(commands, run_synth)
     p.add_argument("name", choices=sorted(SHAPES), help="which shape")
     p.add_argument("--resolution", type=int, default=None,
                    help="tessellation resolution (each shape's default when omitted)")
@@ -66,6 +60,11 @@ def _perturbed(shape, args):
 
 
 def run_perturb(args) -> None:
+    """Noise, remeshing, decimation, point sampling or gluing of a mesh.
+
+    Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
+    vertex (identity for noise, nearest original vertex otherwise). Seeded.
+    """
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
@@ -78,6 +77,11 @@ def run_perturb(args) -> None:
 
 
 def run_synth(args) -> None:
+    """Write a synthetic shape with its exact symmetry group.
+
+    Write a synthetic shape and the sidecar FILE.symmetry.npz with its symmetry group: perms (|G|, n) vertex
+    permutations, matrices (|G|, 3, 3) and names of the elements.
+    """
     from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
 
     make = SHAPES[args.name]

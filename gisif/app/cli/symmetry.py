@@ -14,38 +14,24 @@ from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smo
 
 
 def register(commands) -> None:
-    p = command(commands, run_orbits, "orbits", "symmetry orbits of source vertices (automatic threshold)",
-                "The symmetry orbit of each source: the local minima of SFD(source, .) "
-                "below a threshold chosen per source at the largest gap of the minima. "
-                "Writes JSON with the orbit ids, their SFD, the threshold and a "
-                "confidence per orbit point.")
+    p = command(commands, run_orbits)
     add_shape_options(p)
     p.add_argument("--source", type=int, action="append", required=True, help="source vertex id (repeatable)")
     p.add_argument("--out", type=Path, default=None, help="JSON file (default gisif-out/STEM.orbits.json)")
 
-    p = command(commands, run_segment, "segment", "symmetry-aware segmentation (k-means on the SFE)",
-                "k-means on the symmetry-factored embedding (seeded, several restarts), "
-                "after a short heat diffusion of the embedding (--smoothing); "
-                "writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').")
+    p = command(commands, run_segment)
     add_shape_options(p)
     p.add_argument("--clusters", type=int, required=True, help="number of segments K")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     add_smoothing_option(p)
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default ./{DEFAULT_OUT})")
 
-    p = command(commands, run_mirror, "mirror", "mirror map of a shape with a dominant reflection",
-                "For every vertex its symmetric partner: the best SFD match outside its "
-                "neighbourhood ('raw'), refined by a functional map iteration restricted "
-                "to involutions ('refined'). Writes an npz with both (0-based ids).")
+    p = command(commands, run_mirror)
     add_shape_options(p)
     p.add_argument("--out", type=Path, required=True, help="output .npz")
     add_refine_option(p)
 
-    p = command(commands, run_evaluate, "evaluate", "scores against ground-truth symmetries",
-                "Invariance of every GISIF, orbit precision/recall over random sources, "
-                "segmentation symmetry (K = 6), and with --pairs the mirror hit rate "
-                "(raw and refined) and the mirror maps' isometric distortion (raw, "
-                "refined and the pairs' own map). Prints JSON and writes it with --out.")
+    p = command(commands, run_evaluate)
     add_shape_options(p)
     truth = p.add_mutually_exclusive_group(required=True)
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
@@ -66,6 +52,12 @@ def check_sources(sources: list[int], n: int) -> None:
 
 
 def run_orbits(args) -> None:
+    """Symmetry orbits of source vertices (automatic threshold).
+
+    The symmetry orbit of each source: the local minima of SFD(source, .) below a threshold chosen per source
+    at the largest gap of the minima. Writes JSON with the orbit ids, their SFD, the threshold and a
+    confidence per orbit point.
+    """
     analysis = analysis_of(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
     refuse_existing([out], args.force)
@@ -80,6 +72,11 @@ def run_orbits(args) -> None:
 
 
 def run_segment(args) -> None:
+    """Symmetry-aware segmentation (k-means on the SFE).
+
+    k-means on the symmetry-factored embedding (seeded, several restarts), after a short heat diffusion of the
+    embedding (--smoothing); writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').
+    """
     analysis = analysis_of(args)
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
@@ -93,6 +90,11 @@ def run_segment(args) -> None:
 
 
 def run_mirror(args) -> None:
+    """Mirror map of a shape with a dominant reflection.
+
+    For every vertex its symmetric partner: the best SFD match outside its neighbourhood ('raw'), refined by a
+    functional map iteration restricted to involutions ('refined'). Writes an npz with both (0-based ids).
+    """
     from ...symmetry.mirror import mirror_maps
 
     refine = refine_k(args)
@@ -122,6 +124,12 @@ def _ground_truth(args, n: int):
 
 
 def run_evaluate(args) -> None:
+    """Scores against ground-truth symmetries.
+
+    Invariance of every GISIF, orbit precision/recall over random sources, segmentation symmetry (K = 6), and
+    with --pairs the mirror hit rate (raw and refined) and the mirror maps' isometric distortion (raw, refined
+    and the pairs' own map). Prints JSON and writes it with --out.
+    """
     from ...experiments.evaluate import evaluate
 
     refine = refine_k(args)
