@@ -17,12 +17,12 @@ from pathlib import Path
 
 from bench_spectrum import SIZES, load_mesh
 from common import ROOT, SHARED, write_rows
+from gisif import analyze
 from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
-from gisif.symmetry.mirror import mirror_maps
-from gisif import analyze
 from gisif.shapes.shape import Shape
+from gisif.symmetry.mirror import mirror_maps
 
 
 def size_row(name: str, pair_step: int) -> dict:

@@ -34,12 +34,12 @@ import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
 from gisif import Params
-from gisif.spectral.cache import SpectrumCache
 from gisif.experiments.evaluate import exact_groups, grouping_scores, mirror_hit_rates, transferred_groups
+from gisif.experiments.perturb import gaussian_noise, mean_edge_length
 from gisif.invariants.groups import group_eigenvalues
 from gisif.invariants.multiplicity import auto_groups, coarse_self_map
+from gisif.spectral.cache import SpectrumCache
 from gisif.spectral.operators import laplace_beltrami
-from gisif.experiments.perturb import gaussian_noise, mean_edge_length
 from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star, wheel
 from gisif.synthetic.variants import remeshed
@@ -119,10 +119,10 @@ def mirror_rows(pair_step: int) -> list[dict]:
 
 
 def mirror_row(path: Path, pair_step: int, cache) -> dict:
+    from gisif import analyze, regroup
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
     from gisif.symmetry.mirror import mirror_maps
-    from gisif import analyze, regroup
 
     truth = SHARED / "symmetry" / path.stem
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))

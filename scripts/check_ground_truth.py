@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, SHARED, shared_shapes, write_rows
-from gisif.spectral.cache import SpectrumCache
+from gisif import analyze
 from gisif.experiments.evaluate import directed_pair_map, local_stretch, mirror_distortions, mirror_hits
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
+from gisif.spectral.cache import SpectrumCache
 from gisif.symmetry.mirror import mirror_maps
-from gisif import analyze
 
 
 def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:

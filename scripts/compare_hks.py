@@ -14,10 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from common import ROOT, experiment_parser, shared_shapes, write_rows
-from gisif.invariants.descriptors import hks
-from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation
-from gisif.shapes.io import read_shape
 from gisif import Params, analyze
+from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation
+from gisif.invariants.descriptors import hks
+from gisif.shapes.io import read_shape
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
+from gisif import Params, analyze
 from gisif.app.fields import named_field
+from gisif.app.viewer import render
 from gisif.shapes.io import read_shape
 from gisif.symmetry.orbits import neighbourhood_graph, symmetry_orbit
-from gisif import Params, analyze
 from gisif.synthetic import as_point_cloud, cone, octopus, star, wheel
-from gisif.app.viewer import render
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
-from gisif.experiments.field_statistics import matched_gisif_correlations
-from gisif.shapes.io import read_shape
-from gisif.experiments.perturb import gaussian_noise
 from gisif import Params, analyze
+from gisif.experiments.field_statistics import matched_gisif_correlations
+from gisif.experiments.perturb import gaussian_noise
+from gisif.shapes.io import read_shape
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -15,10 +15,10 @@ from __future__ import annotations
 from scipy.spatial import cKDTree
 
 from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
-from gisif.experiments.field_statistics import matched_gisif_correlations
-from gisif.shapes.io import read_shape
-from gisif.experiments.perturb import decimate, remesh
 from gisif import Params, analyze
+from gisif.experiments.field_statistics import matched_gisif_correlations
+from gisif.experiments.perturb import decimate, remesh
+from gisif.shapes.io import read_shape
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from common import ROOT, experiment_parser, per_gisif, shared_shapes, write_rows
+from gisif import Params, analyze
 from gisif.experiments.field_statistics import sparsity
 from gisif.shapes.io import read_shape
-from gisif import Params, analyze
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -5,18 +5,18 @@ import json
 import numpy as np
 import pytest
 
+from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
+from gisif.errors import ParameterError
 from gisif.experiments.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch, mirror_hit_rates,
                             orbit_precision_recall, pair_maps, segmentation_symmetry)
+from gisif.invariants.selfmap import sfd_self_map
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
-from gisif.invariants.selfmap import sfd_self_map
+from gisif.spectral.operators import laplace_beltrami
 from gisif.symmetry.mirror import (mirror_maps, nearest_involution, nearest_rows, refine_mirror_map,
                           refinement_spectrum)
 from gisif.symmetry.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
-from gisif.analysis.pipeline import analyze
-from gisif.errors import ParameterError
-from gisif.spectral.operators import laplace_beltrami
 from gisif.symmetry.segmentation import segment, segment_analysis, smooth_embedding
 from gisif.synthetic import creature, octopus, wheel
 

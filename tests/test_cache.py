@@ -1,8 +1,8 @@
 import numpy as np
 
-from gisif.spectral.cache import SpectrumCache, spectrum_key
-from gisif.app.cli import main
 from gisif.analysis.pipeline import analyze
+from gisif.app.cli import main
+from gisif.spectral.cache import SpectrumCache, spectrum_key
 from gisif.synthetic import star
 
 from .conftest import SYNTHETIC

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from gisif.invariants.embedding import l2_norms, nonconstant_columns, select_sfe_columns, sfd, sfd_between, sfe
 from gisif.errors import ParameterError
+from gisif.invariants.embedding import l2_norms, nonconstant_columns, select_sfe_columns, sfd, sfd_between, sfe
 
 
 def test_sfe_columns_have_unit_l2_norm(star_analysis):

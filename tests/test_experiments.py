@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from gisif.invariants.descriptors import hks
-from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation, sparsity
-from gisif.shapes.io import read_shape
 from gisif.analysis.pipeline import analyze
+from gisif.experiments.field_statistics import effective_rank, mean_abs_correlation, sparsity
+from gisif.invariants.descriptors import hks
+from gisif.shapes.io import read_shape
 
 from .conftest import shared_file
 

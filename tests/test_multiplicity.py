@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from gisif import Params
+from gisif.analysis.pipeline import analyze, regroup
 from gisif.app.cli import main
-from gisif.invariants.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
 from gisif.errors import ParameterError
 from gisif.experiments.evaluate import exact_groups, grouping_scores, transferred_groups
+from gisif.experiments.perturb import gaussian_noise, mean_edge_length
+from gisif.invariants.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
 from gisif.invariants.groups import group_eigenvalues, parse_eps
 from gisif.invariants.multiplicity import auto_groups
 from gisif.spectral.operators import laplace_beltrami
-from gisif.experiments.perturb import gaussian_noise, mean_edge_length
-from gisif.analysis.pipeline import analyze, regroup
 from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star
 from gisif.synthetic.variants import remeshed
@@ -122,9 +122,9 @@ def test_bad_eps_on_the_command_line_is_a_usage_error(capsys):
 @pytest.mark.slow
 def test_faust_auto_raises_the_raw_mirror_hit_rate():
     from gisif.experiments.evaluate import mirror_hit_rates
+    from gisif.invariants.selfmap import sfd_self_map
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
-    from gisif.invariants.selfmap import sfd_self_map
 
     shape = read_shape(shared_file("meshes/faust_011.off"))
     a = read_vts(shared_file("symmetry/faust_011.vts"))[::10]

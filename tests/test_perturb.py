@@ -3,8 +3,8 @@ import pytest
 
 from gisif.app.cli import main
 from gisif.errors import ParameterError
-from gisif.shapes.io import read_shape
 from gisif.experiments.perturb import decimate, gaussian_noise, mean_edge_length, remesh, sample_points
+from gisif.shapes.io import read_shape
 from gisif.synthetic import creature
 
 from .conftest import SYNTHETIC

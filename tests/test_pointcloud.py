@@ -5,12 +5,12 @@ import pytest
 from scipy.spatial import cKDTree
 
 from gisif import Params
+from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
 from gisif.errors import InvalidShapeError
 from gisif.shapes.io import read_ply_fields, read_shape
-from gisif.spectral.operators import local_voronoi_areas, point_cloud_laplacian
-from gisif.analysis.pipeline import analyze
 from gisif.shapes.shape import Shape
+from gisif.spectral.operators import local_voronoi_areas, point_cloud_laplacian
 from gisif.synthetic import creature, sampled_point_cloud, star
 
 from .conftest import SYNTHETIC, shared_file

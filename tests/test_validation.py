@@ -5,10 +5,10 @@ import hashlib
 import numpy as np
 import pytest
 
+from gisif.analysis.pipeline import analyze, prepare
 from gisif.app.cli import main
 from gisif.errors import GisifError, GisifWarning, InvalidShapeError, ResourceError, ShapeFileError, SolverError
 from gisif.shapes.io import read_shape, write_mesh
-from gisif.analysis.pipeline import analyze, prepare
 from gisif.shapes.repair import repair
 from gisif.shapes.shape import Shape, check_analyzable, validate
 from gisif.synthetic import sphere

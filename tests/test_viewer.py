@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
 from gisif.app.fields import colors, field_names, named_field
-from gisif.analysis.pipeline import analyze
 from gisif.synthetic import star
 
 from .conftest import SYNTHETIC
@@ -112,8 +112,8 @@ def test_view_runs_a_frame_on_the_mock_backend(star_result, monkeypatch):
 
 
 def test_viewer_saves_screenshot_and_fields(star_result, tmp_path):
-    from gisif.shapes.io import read_ply_fields
     from gisif.app.viewer import RenderError, ViewerState, screenshot
+    from gisif.shapes.io import read_ply_fields
 
     try:
         screenshot(star_result.shape, named_field(star_result, "gisif:1"), tmp_path / "warm.png", size=(200, 200))

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.params import Params
-from ..version import __version__
 from ..errors import GisifError, GisifWarning, ParameterError
 from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
+from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -124,10 +124,10 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
 def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
     import numpy as np
 
-    from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
-    from ..shapes.io import read_shape, read_symmetry, read_vts
     from ..analysis.pipeline import analyze, prepare
     from ..analysis.saved import write_analysis
+    from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
+    from ..shapes.io import read_shape, read_symmetry, read_vts
 
     shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
     shape = shapes[0]

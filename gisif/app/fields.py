@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..invariants.descriptors import SCALES, hks, hks_times, wks, wks_energies
 from ..invariants.embedding import sfd
-from ..errors import ParameterError
 
 
 @dataclass(frozen=True)

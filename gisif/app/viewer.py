@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GisifError, ParameterError
 from ..analysis.params import Params
 from ..analysis.pipeline import regroup
+from ..errors import GisifError, ParameterError
 from ..invariants.descriptors import SCALES
 from ..invariants.groups import AUTO, PAPER_EPS
 from .fields import Field, colors, field_names, gisif_label, named_field

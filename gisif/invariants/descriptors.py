@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .groups import multiplicities
 from ..spectral.spectrum import Spectrum
+from .groups import multiplicities
 
 LN10 = np.log(10.0)
 

@@ -38,10 +38,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..spectral.spectrum import Spectrum
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, ranges, weyl_spacing
 from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
-from ..spectral.spectrum import Spectrum
 
 #: Gap (Weyl units) above which neighbours are never one group; also the coarse grouping.
 MAX_GAP = 0.6
