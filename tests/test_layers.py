@@ -76,3 +76,18 @@ def test_the_check_sees_relative_and_lazy_imports():
     found = list(imported_modules(source, "gisif.invariants"))
     assert found == [(2, "gisif.invariants.groups.a"), (4, "gisif.symmetry.mirror.x"), (5, "gisif.version")]
     assert [rank(name) > rank("gisif.invariants.embedding") for _, name in found] == [False, True, False]
+
+
+#: Modules that open windows, draw progress bars or reach other machines: applications only.
+APPLICATION_ONLY = ("polyscope", "tqdm", "distributed", "matplotlib.pyplot")
+
+
+@pytest.mark.parametrize("path", [p for p in MODULES if rank(module_name(p)) < LAYERS.index("app")],
+                         ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_below_app_nothing_prints_or_opens_windows(path):
+    tree = ast.parse(path.read_text())
+    prints = [n.lineno for n in ast.walk(tree)
+              if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "print"]
+    imported = [alias.name for n in ast.walk(tree) if isinstance(n, ast.Import) for alias in n.names]
+    imported += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
+    assert prints == [] and [m for m in imported if m.startswith(APPLICATION_ONLY)] == []
