@@ -1,1 +1,1 @@
-"""Experiments: scores against ground truth, perturbations, statistics of fields."""
+"""Experiments: scores against ground truth, perturbations, the AGD/MGD baselines, statistics of field families."""

@@ -1,1 +1,1 @@
-"""Invariants: eigenvalue groups, GISIFs and HKS/WKS/ADF, the SFE/SFD and GISIF selection."""
+"""Invariants: eigenvalue groups, GISIFs and HKS/WKS/ADF, the SFE/SFD, GISIF selection and the SFD self-map."""

@@ -1,1 +1,1 @@
-"""Shapes: the Shape value, reading and writing files, validation, repair, geodesic distances."""
+"""Shapes: the Shape value, reading and writing files, validation, repair, geodesic distances (heat method)."""

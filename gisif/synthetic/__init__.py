@@ -9,8 +9,8 @@ cloud helpers turn them into realistic, non-symmetric tessellations.
 from pathlib import Path
 
 from ..shapes.io import write_mesh, write_symmetry
+from .point_groups import SymmetricShape
 from .shapes import bird, cone, creature, cup, octopus, rounded_box, sphere, star, torus, wheel
-from .symmetry import SymmetricShape
 from .variants import as_point_cloud, remeshed, sampled_point_cloud
 
 #: Every synthetic shape by name, as ``gisif synth NAME`` knows them.

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..shapes.shape import Shape
 from .meshing import extrude, icosahedron, icosphere, polar_domain, torus_grid, uv_grid
-from .symmetry import SymmetricShape, reflection, rotation_z, with_symmetry
+from .point_groups import SymmetricShape, reflection, rotation_z, with_symmetry
 
 
 def sphere(resolution: int = 4) -> SymmetricShape:

@@ -6,7 +6,7 @@ import igl
 
 from ..experiments.perturb import remesh
 from ..shapes.shape import Shape
-from .symmetry import SymmetricShape, nearest_vertex_maps
+from .point_groups import SymmetricShape, nearest_vertex_maps
 
 
 def remeshed(symmetric: SymmetricShape, edge_length: float | None = None, iterations: int = 10) -> SymmetricShape:
