@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench synthetic clean
+.PHONY: demo test test-portable bench synthetic clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -17,6 +17,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The numerics-sensitive tests again, with numpy and OpenBLAS on other kernels than this CPU's (CI runs both).
+PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_groups.py tests/test_multiplicity.py \
+	tests/test_descriptors.py tests/test_applications.py
+test-portable: $(STAMP)
+	env $$($(BIN)/python scripts/other_dispatch.py) $(BIN)/python -m pytest -q $(PORTABLE_TESTS)
 
 synthetic: $(STAMP)
 	$(BIN)/python scripts/make_synthetic.py

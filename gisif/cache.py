@@ -14,7 +14,7 @@ from .shape import Shape
 from .spectrum import Spectrum
 
 #: Bump when a change to the operators or the solver changes results.
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: spectra certified complete (eigenvalue count)
 
 
 def default_cache_dir() -> Path:

@@ -99,20 +99,82 @@ def check_memory(n: int, k: int) -> None:
     if have is not None and need > 0.9 * have:
         raise ResourceError(
             f"computing k = {k} eigenpairs of {n} vertices needs about {need / 2**30:.1f} GiB, "
-            f"{have / 2**30:.1f} GiB are available; lower --k or decimate the mesh"
+            f"{have / 2**30:.1f} GiB are available; pass a smaller k or decimate the mesh"
         )
 
 
 #: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
 ARPACK_TOL = 1e-12
 
+#: The eigenvalue count is taken this far below the largest computed eigenvalue, relative to
+#: ``max(λ, 4π/area)``: exactly repeated eigenvalues agree to ~1e-12, far inside it (so a
+#: repeated eigenvalue that k cuts is not counted), and the count's own rounding (~1e-11
+#: relative at 1.3M vertices) stays far outside it.
+COUNT_MARGIN = 1e-6
+
+#: Rounds of deflated re-solves that may fetch pairs the count says are missing.
+MAX_FILL_ROUNDS = 20
+
+#: Largest deviation of ``Φᵀ S Φ`` from the identity accepted from the solver.
+MAX_GRAM_ERROR = 1e-8
+
+
+def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
+    """Number of eigenvalues of ``L φ = λ S φ`` below ``sigma``, by Sylvester's law of inertia.
+
+    ``L − σS`` is factored as ``P (I + N) D (I + N)ᵀ Pᵀ`` (QDLDL, a sparse LDLᵀ with
+    an AMD ordering); by Sylvester's law its number of negative eigenvalues, which is
+    the number of eigenvalues of the pencil below ``σ``, equals the number of
+    negative entries of ``D``. The count does not depend on any eigenvector, so it
+    reveals a pair that an eigensolver missed; residuals cannot.
+
+    Parameters
+    ----------
+    L : (n, n) sparse, symmetric
+    mass : (n,) positive lumped mass
+    sigma : float, not an eigenvalue
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    SolverError
+        If the factorization breaks down (``sigma`` is an eigenvalue to rounding).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.operators import laplace_beltrami
+    >>> L, s = laplace_beltrami(sphere(3).shape)
+    >>> eigenvalue_count(L, s, 3.0), eigenvalue_count(L, s, 10.0)  # λ = 0, 2 (×3), 6 (×5)
+    (4, 9)
+    """
+    import qdldl
+
+    A = sp.csc_matrix(L - sigma * sp.diags(mass))
+    try:
+        _, pivots, _ = qdldl.Solver(A).factors()
+    except (ValueError, RuntimeError) as exc:
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
+    if not np.isfinite(pivots).all() or np.any(pivots == 0):
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
+    return int(np.count_nonzero(pivots < 0))
+
 
 def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
-    """Smallest ``k`` eigenpairs by shift-invert Lanczos (ARPACK) at a shift just below 0.
+    """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
-    The shifted system is solved with a sparse Cholesky factor (CHOLMOD through
+    Shift-invert Lanczos (ARPACK) at a shift just below 0 computes the pairs; the
+    shifted system is solved with a sparse Cholesky factor (CHOLMOD through
     cholespy), which makes each Lanczos step about 3× cheaper than SuperLU; meshes
-    of at most ``DENSE_LIMIT`` vertices are solved densely with LAPACK.
+    of at most ``DENSE_LIMIT`` vertices are solved densely with LAPACK. Then
+    ``eigenvalue_count`` at ``σ`` just below the largest computed eigenvalue must
+    equal the number computed below ``σ``; where it is larger (single-vector Lanczos finds a
+    second copy of an exactly repeated eigenvalue only through rounding, so it can
+    miss one), the missing pairs are fetched by Lanczos on the operator with the
+    found eigenvectors projected out, and the count is taken again.
 
     Parameters
     ----------
@@ -123,13 +185,18 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
     Returns
     -------
     Spectrum
+        ``info`` says how completeness was certified: ``complete`` (True),
+        ``certificate`` (``"inertia"``), ``count`` (eigenvalues below ``count_shift``,
+        all of them computed), ``filled`` (pairs fetched after the count) and
+        ``certify_seconds``.
 
     Raises
     ------
     ParameterError
         If ``k`` is out of range or the mass is not positive.
     SolverError
-        If ARPACK fails, or an eigenpair is non-finite or inaccurate.
+        If ARPACK fails, an eigenpair is non-finite or inaccurate, or the count
+        cannot be matched (the spectrum is never returned uncertified).
 
     Notes
     -----
@@ -137,19 +204,145 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
     can drop members of a cluster of repeated eigenvalues, which breaks that cluster's
     GISIF; machine precision (``tol=0``) costs one more restart cycle for the same
     result (80k vertices, k = 100: 8.6 s against 6.9 s, residuals 3.1e-11 both, GISIFs
-    equal to 3e-13).
+    equal to 3e-13). The count costs one sparse LDLᵀ factorization (80k vertices:
+    0.23 s, about 4% of the solve; see ``docs/experiments/certified_spectra.md``).
 
     Examples
     --------
     >>> from gisif.synthetic import sphere
     >>> from gisif.operators import laplace_beltrami
-    >>> spec = eigenpairs(*laplace_beltrami(sphere(3).shape), k=4)
-    >>> np.round(spec.eigenvalues[1:], 1).tolist()  # l = 1: 2, three times
-    [2.0, 2.0, 2.0]
+    >>> spec = eigenpairs(*laplace_beltrami(sphere(3).shape), k=25)
+    >>> np.round(spec.eigenvalues[16:], 1).tolist()  # l = 4: 19.5, nine times
+    [19.5, 19.5, 19.5, 19.5, 19.5, 19.5, 19.5, 19.5, 19.5]
+    >>> spec.info["complete"], spec.info["count"]  # all 21 below the top eigenvalue (19.51, ×4)
+    (True, 21)
     """
     n = L.shape[0]
+    _check_problem(L, mass, k)
+    check_memory(n, k)
+    start = time.perf_counter()
+    if n <= DENSE_LIMIT:
+        solver, sigma = "lapack-dense", None
+        values, vectors = _dense_eigenpairs(L, mass, k)
+    else:
+        solver = "arpack-shift-invert"
+        sigma = lanczos_shift(mass)
+        values, vectors = _shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma)
+    seconds = time.perf_counter() - start
+    values, vectors = _checked_pairs(L, mass, values, vectors)
+    values, vectors, certificate = certify_complete(L, mass, values, vectors)
+    values, vectors = values[:k], vectors[:, :k]
+    info = {
+        "solver": solver,
+        "k": k,
+        "sigma": sigma,
+        "seconds": seconds,
+        "max_backward_error": float(backward_errors(L, mass, values, vectors).max()),
+        **certificate,
+    }
+    return Spectrum(values, vectors, mass, info)
+
+
+def lanczos_shift(mass: np.ndarray) -> float:
+    """The Lanczos shift: just below λ₀ = 0 (1% of the Weyl spacing), so ``L − σS`` is positive definite."""
+    return -1e-2 * 4 * np.pi / float(mass.sum())
+
+
+def count_shift(values: np.ndarray, area: float) -> float:
+    """Where the count is taken: ``COUNT_MARGIN`` below the largest eigenvalue, relative to ``max(λ, 4π/area)``.
+
+    Below it lies every computed eigenvalue except the largest and its exact repeats.
+
+    Examples
+    --------
+    >>> 1.9 < count_shift(np.array([0.0, 2.0, 2.0]), 4 * np.pi) < 2.0
+    True
+    """
+    top = float(values.max())
+    return top - COUNT_MARGIN * max(abs(top), 4 * np.pi / area)
+
+
+def certify_complete(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray,
+                     vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Pairs sorted, with every eigenvalue below the largest one, and how that was proved.
+
+    Counts the eigenvalues below ``count_shift`` (``eigenvalue_count``); while the
+    count exceeds the pairs found below it, fetches the missing ones with
+    ``deflated_eigenpairs``. Returns as many pairs as given, or more when some were
+    fetched (the caller keeps the smallest).
+
+    Raises
+    ------
+    SolverError
+        If the count is below the pairs found, or cannot be matched in ``MAX_FILL_ROUNDS``.
+    """
+    start = time.perf_counter()
+    sigma = count_shift(values, float(mass.sum()))
+    count = eigenvalue_count(L, mass, sigma)
+    solve, filled = None, 0
+    for _ in range(MAX_FILL_ROUNDS):
+        found = int(np.count_nonzero(values < sigma))
+        if count < found:
+            raise SolverError(f"the eigenvalue count below {sigma:.6g} is {count}, fewer than the {found} "
+                              "eigenpairs found there; the operator is not a symmetric positive semidefinite pair")
+        if count == found:
+            certificate = {"complete": True, "certificate": "inertia", "count": count, "count_shift": sigma,
+                           "filled": filled, "certify_seconds": time.perf_counter() - start}
+            return values, vectors, certificate
+        solve = solve or shifted_solver(L, mass, lanczos_shift(mass))
+        new_values, new_vectors = deflated_eigenpairs(solve, L, mass, vectors, count - found)
+        below = new_values < sigma
+        if not below.any():
+            break
+        values, vectors = _checked_pairs(L, mass, np.append(values, new_values[below]),
+                                         np.hstack([vectors, new_vectors[:, below]]))
+        filled += int(below.sum())
+    raise SolverError(f"{count} eigenvalues lie below {sigma:.6g} but only {found} eigenpairs were found there "
+                      f"after {filled} more were fetched; the spectrum cannot be certified complete")
+
+
+def deflated_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, found: np.ndarray,
+                        count: int) -> tuple[np.ndarray, np.ndarray]:
+    """About ``count`` more of the smallest eigenpairs, S-orthogonal to the columns of ``found``.
+
+    Lanczos on ``P (L − σS)⁻¹ S`` with ``P`` the S-orthogonal projector onto the
+    complement of ``found``, from a fresh seeded random start: the found pairs have
+    Ritz value 0 there, so the largest are the smallest eigenvalues not yet found.
+
+    Parameters
+    ----------
+    solve : callable, ``b ↦ (L − σS)⁻¹ b`` at the Lanczos shift (``shifted_solver``)
+    L, mass : the problem
+    found : (n, j) S-orthonormal eigenvectors already computed
+    count : int, how many to look for (at least 1)
+
+    Returns
+    -------
+    values : (c,) float array, vectors : (n, c) S-orthonormal and S-orthogonal to ``found``
+    """
+    n = L.shape[0]
+    sigma = lanczos_shift(mass)
+    count = min(max(count, 1), n - found.shape[1] - 2)
+
+    def project(x: np.ndarray) -> np.ndarray:
+        return x - found @ (found.T @ (mass * x))
+
+    def apply(b: np.ndarray) -> np.ndarray:
+        return project(solve(np.ravel(b)))
+
+    OPinv = sla.LinearOperator((n, n), matvec=apply, dtype=np.float64)
+    v0 = project(np.random.default_rng(found.shape[1]).standard_normal(n))
+    values, vectors = _arpack(L, mass, count, sigma, OPinv, v0)
+    vectors = np.column_stack([project(v) for v in vectors.T])  # rounding outside the complement
+    gram = vectors.T @ (mass[:, None] * vectors)
+    vectors = vectors @ np.linalg.inv(np.linalg.cholesky(gram)).T
+    return values, vectors
+
+
+def _check_problem(L: sp.spmatrix, mass: np.ndarray, k: int) -> None:
+    n = L.shape[0]
     if not 1 <= k < n:
-        raise ParameterError(f"k = {k} eigenpairs need 1 <= k < number of vertices ({n}); lower --k")
+        raise ParameterError(f"k = {k} eigenpairs need 1 <= k < number of vertices ({n}); pass k <= {n - 1}")
     if not np.all(mass > 0):
         bad = np.flatnonzero(~(mass > 0))
         raise ParameterError(
@@ -158,16 +351,10 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
         )
     if not (np.isfinite(mass).all() and np.isfinite(L.data).all()):
         raise SolverError("the operator has NaN or infinite entries; the mesh has degenerate faces")
-    check_memory(n, k)
-    start = time.perf_counter()
-    if n <= DENSE_LIMIT:
-        solver, sigma = "lapack-dense", None
-        values, vectors = _dense_eigenpairs(L, mass, k)
-    else:
-        solver = "arpack-shift-invert"
-        sigma = -1e-2 * 4 * np.pi / float(mass.sum())  # just below λ₀ = 0, so L − σS is positive definite
-        values, vectors = _shift_invert_eigenpairs(L, mass, k, sigma)
-    seconds = time.perf_counter() - start
+
+
+def _checked_pairs(L, mass, values, vectors):
+    """Finite, accurate, S-orthonormal pairs, sorted ascending; else ``SolverError``."""
     if not (np.isfinite(values).all() and np.isfinite(vectors).all()):
         raise SolverError("the eigensolver returned NaN or infinite eigenpairs; the operator is likely degenerate")
     order = np.argsort(values)
@@ -179,14 +366,10 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
             f"eigenpair {j} did not converge (backward error {errors[j]:.1e} > {MAX_BACKWARD_ERROR:.0e}); "
             "check the mesh for degenerate faces"
         )
-    info = {
-        "solver": solver,
-        "k": k,
-        "sigma": sigma,
-        "seconds": seconds,
-        "max_backward_error": float(errors.max()),
-    }
-    return Spectrum(values, vectors, mass, info)
+    gram_error = np.abs(vectors.T @ (mass[:, None] * vectors) - np.eye(len(values))).max()
+    if gram_error > MAX_GRAM_ERROR:
+        raise SolverError(f"the eigenvectors are not S-orthonormal (ΦᵀSΦ − I up to {gram_error:.1e})")
+    return values, vectors
 
 
 def _dense_eigenpairs(L, mass, k):
@@ -232,14 +415,18 @@ def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
     return solve
 
 
-def _shift_invert_eigenpairs(L, mass, k, sigma):
+def _shift_invert_eigenpairs(solve, L, mass, k, sigma):
     n = L.shape[0]
-    solve = shifted_solver(L, mass, sigma)
     OPinv = sla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=np.float64)
     v0 = np.random.default_rng(0).standard_normal(n)
+    return _arpack(L, mass, k, sigma, OPinv, v0)
+
+
+def _arpack(L, mass, k, sigma, OPinv, v0):
+    n = L.shape[0]
     try:
         return sla.eigsh(sp.csc_matrix(L), k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM",
                          tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
     except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
         raise SolverError(f"the eigensolver failed for k = {k} on {n} vertices ({exc}); "
-                          "try a smaller --k") from exc
+                          "pass a smaller k") from exc

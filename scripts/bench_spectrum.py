@@ -2,7 +2,9 @@
 
 For every mesh size each method runs in its own fresh process (so peak memory is its own):
 
-- ``gisif``: ``gisif.spectrum.eigenpairs`` (ARPACK shift-invert, CHOLMOD factor via cholespy);
+- ``gisif``: ``gisif.spectrum.eigenpairs`` (ARPACK shift-invert, CHOLMOD factor via cholespy),
+  certified complete by an eigenvalue count (one sparse LDLᵀ); its rows also give the uncertified
+  solve's seconds, the certification's seconds and their ratio (``certify_fraction``);
 - ``scipy``: plain ``scipy.sparse.linalg.eigsh(L, k, M=S, sigma=σ, tol=0)`` (SuperLU) on gisif's matrices;
 - ``pyfm``: ``pyFM.mesh.TriMesh(V, F).process(k)`` (its own cotangent matrices, eigsh σ = −0.01);
 - ``lapy``: ``lapy.Solver(TriaMesh(V, F), lump=True).eigs(k)`` (its own FEM matrices).
@@ -71,9 +73,13 @@ def run_method(method: str, name: str, k: int) -> dict:
     V, F = load_mesh(name)
     L, mass = laplace_beltrami(Shape(V, F))
     start = time.perf_counter()
+    certificate = {}
     if method == "gisif":
         spec = eigenpairs(L, mass, k)
         values, vectors, own = spec.eigenvalues, spec.eigenvectors, (L, mass)
+        certificate = {"solve_seconds": spec.info["seconds"], "certify_seconds": spec.info["certify_seconds"],
+                       "certify_fraction": spec.info["certify_seconds"] / spec.info["seconds"],
+                       "filled": spec.info["filled"]}
     elif method == "scipy":
         sigma = -1e-2 * 4 * np.pi / mass.sum()
         values, vectors = sla.eigsh(L, k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM", tol=0)
@@ -98,6 +104,7 @@ def run_method(method: str, name: str, k: int) -> dict:
         "mesh": name, "vertices": len(V), "k": k, "method": method, "seconds": seconds,
         "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "max_relative_residual": float(relative_residuals(*own, values, vectors).max()),
+        **certificate,
     }
 
 
@@ -166,7 +173,8 @@ def add_comparisons(rows: list[dict]) -> None:
 def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, float]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     columns = ["mesh", "vertices", "k", "method", "seconds", "peak_rss_mib", "max_relative_residual",
-               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "error"]
+               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "solve_seconds", "certify_seconds",
+               "certify_fraction", "filled", "error"]
     with open(out / f"{stem}.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
@@ -175,14 +183,15 @@ def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, fl
     (out / f"{stem}.json").write_text(json.dumps({"machine": machine, "runs": rows,
                                                   "scaling_exponent": exponents}, indent=2) + "\n")
     print(f"\n{'mesh':>6} {'n':>8} {'k':>4} {'method':>6} {'seconds':>8} {'MiB':>7} {'residual':>9} "
-          f"{'Δλ/λmax':>9} {'×fastest peer':>13}")
+          f"{'Δλ/λmax':>9} {'×fastest peer':>13} {'certify/solve':>13}")
     for r in rows:
         if "seconds" not in r:
             print(f"{r['mesh']:>6} {'':>8} {r['k']:>4} {r['method']:>6} error: {r['error']}")
             continue
         print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>6} {r['seconds']:8.2f} "
               f"{r['peak_rss_mib']:7.0f} {r['max_relative_residual']:9.1e} "
-              f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f}")
+              f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f} "
+              f"{r.get('certify_fraction', float('nan')):13.3f}")
     for method, exponent in exponents.items():
         print(f"{method}: time ~ n^{exponent:.2f} over the subdivided sizes")
     print(f"wrote {out / f'{stem}.csv'} and {out / f'{stem}.json'}")

@@ -1,7 +1,9 @@
 """Regenerate the small synthetic shapes in data_synthetic/ (meshes and symmetry sidecars).
 
-Run ``make synthetic`` (or ``python scripts/make_synthetic.py [--out DIR]``). A test
-checks that the committed files equal what this script writes.
+Run ``make synthetic`` (or ``python scripts/make_synthetic.py [--out DIR]``). A test checks
+that the committed files equal what this script makes: faces and symmetry permutations exactly,
+vertices to 1e-12 of the diameter (numpy's float64 sin/cos kernels differ in the last bit
+between CPUs, so the files are not byte-identical everywhere).
 """
 
 from __future__ import annotations

@@ -1,10 +1,14 @@
+from functools import lru_cache
+
 import numpy as np
 import pytest
+import scipy.linalg
 
-from gisif.errors import ParameterError
+from gisif.errors import ParameterError, SolverError
 from gisif.operators import laplace_beltrami
-from gisif.spectrum import eigenpairs
-from gisif.synthetic import sphere
+from gisif.pipeline import analyze
+from gisif.spectrum import eigenpairs, eigenvalue_count
+from gisif.synthetic import BUNDLED, sphere
 
 
 def degree(j):
@@ -65,3 +69,113 @@ def test_head_keeps_the_first_pairs(sphere_analysis):
     head = sphere_analysis.spectrum.head(10)
     assert head.k == 10 and head.eigenvectors.shape[1] == 10
     assert head.info["k"] == 10
+
+
+# --- completeness: every member of every repeated eigenvalue, checked against dense LAPACK -------------
+
+CERTIFIED_SHAPES = {
+    "sphere2": lambda: sphere(2), "sphere3": lambda: sphere(3), "sphere4": lambda: sphere(4),
+    **{name: BUNDLED[f"{name}.off"] for name in ("star", "wheel", "octopus", "cup", "torus", "rounded_box")},
+}
+
+
+@lru_cache(maxsize=None)
+def problem_and_dense_eigenvalues(name):
+    """(L, s) of a shape and its 121 smallest eigenvalues from dense LAPACK."""
+    L, s = laplace_beltrami(CERTIFIED_SHAPES[name]().shape)
+    dense = scipy.linalg.eigh(L.toarray(), np.diag(s), eigvals_only=True, subset_by_index=[0, 120])
+    return L, s, dense
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CERTIFIED_SHAPES))
+def test_no_k_from_2_to_120_loses_an_eigenvalue(name):
+    L, s, dense = problem_and_dense_eigenvalues(name)
+    for k in range(2, 121):
+        spec = eigenpairs(L, s, k)
+        assert spec.info["complete"] is True
+        np.testing.assert_allclose(spec.eigenvalues, dense[:k], rtol=0, atol=1e-8 * dense[k - 1],
+                                   err_msg=f"{name}, k = {k}")
+
+
+@pytest.mark.parametrize("name", ["sphere3", "star", "torus"])
+def test_eigenvalue_count_equals_the_dense_count(name):
+    L, s, dense = problem_and_dense_eigenvalues(name)
+    gaps = np.flatnonzero(np.diff(dense) > 1e-3 * dense[-1])  # well inside a gap, never on an eigenvalue
+    for j in gaps[::7]:
+        sigma = (dense[j] + dense[j + 1]) / 2
+        assert eigenvalue_count(L, s, sigma) == j + 1
+
+
+def test_certificate_is_recorded(sphere_analysis):
+    info = sphere_analysis.spectrum.info
+    assert info["complete"] is True and info["certificate"] == "inertia"
+    assert info["count"] == np.count_nonzero(sphere_analysis.spectrum.eigenvalues < info["count_shift"])
+
+
+def test_a_dropped_eigenvector_is_fetched_again(monkeypatch):
+    """ARPACK losing one member of a repeated eigenvalue (injected): the count notices, the pair is fetched."""
+    import gisif.spectrum as spectrum
+
+    L, s, dense = problem_and_dense_eigenvalues("sphere4")
+    solve_all = spectrum._shift_invert_eigenpairs
+
+    def drop_one(solve, L, mass, k, sigma):
+        values, vectors = solve_all(solve, L, mass, k + 1, sigma)
+        keep = np.delete(np.arange(k + 1), 6)  # one of the five l = 2 pairs
+        return values[keep], vectors[:, keep]
+
+    monkeypatch.setattr(spectrum, "_shift_invert_eigenpairs", drop_one)
+    spec = eigenpairs(L, s, 20)
+    assert spec.info["complete"] is True and spec.info["filled"] >= 1
+    np.testing.assert_allclose(spec.eigenvalues, dense[:20], rtol=0, atol=1e-8 * dense[19])
+    gram = spec.eigenvectors.T @ (s[:, None] * spec.eigenvectors)
+    assert np.abs(gram - np.eye(20)).max() < 1e-10
+
+
+def test_a_spectrum_that_cannot_be_completed_is_an_error(monkeypatch):
+    import gisif.spectrum as spectrum
+
+    L, s, _ = problem_and_dense_eigenvalues("sphere4")
+    solve_all = spectrum._shift_invert_eigenpairs
+
+    def drop_one(solve, L, mass, k, sigma):
+        values, vectors = solve_all(solve, L, mass, k + 1, sigma)
+        keep = np.delete(np.arange(k + 1), 6)
+        return values[keep], vectors[:, keep]
+
+    monkeypatch.setattr(spectrum, "_shift_invert_eigenpairs", drop_one)
+    monkeypatch.setattr(spectrum, "deflated_eigenpairs", lambda *args: (np.empty(0), np.empty((len(s), 0))))
+    with pytest.raises(SolverError, match="cannot be certified complete"):
+        eigenpairs(L, s, 20)
+
+
+def test_a_count_below_the_pairs_found_is_an_error(monkeypatch):
+    import gisif.spectrum as spectrum
+
+    L, s, _ = problem_and_dense_eigenvalues("sphere4")
+    monkeypatch.setattr(spectrum, "eigenvalue_count", lambda L, mass, sigma: 3)
+    with pytest.raises(SolverError, match="fewer than"):
+        eigenpairs(L, s, 20)
+
+
+@pytest.mark.parametrize("level, degrees", [(2, 5), (3, 6), (4, 6)])
+def test_unit_sphere_multiplicities_at_every_k_that_cuts_no_group(level, degrees):
+    """1, 3, 5, 7, 9, 11 from analyze, at k = (l + 1)² (no group cut); on the 162-vertex sphere(2)
+    l = 5 splits by 0.8 Weyl spacings (discretization), so there only up to l = 4.
+
+    ε = 0.8 Weyl spacings is over twice every gap inside a cluster (at most 0.23, sphere(3), l = 5)
+    and under half of every gap between clusters (at least 1.9, l = 0 to 1), so the decision is far
+    from its threshold on any machine (the machines differ by ~1e-13)."""
+    eps = 0.8
+    _, s, dense = problem_and_dense_eigenvalues(f"sphere{level}")
+    weyl = 4 * np.pi / s.sum()
+    degree = np.floor(np.sqrt(np.arange(36))).astype(int)
+    for l in range(degrees):  # spread inside each cluster and gap to the next, in Weyl units
+        cluster = dense[:36][degree == l]
+        assert np.diff(cluster).max(initial=0) / weyl < eps / 2
+        assert (dense[(l + 1) ** 2] - cluster.max()) / weyl > 2 * eps
+    for top in range(1, degrees):
+        k = (top + 1) ** 2
+        a = analyze(sphere(level).shape, k=k, eps=eps, m=min(4, top))
+        assert a.multiplicities.tolist() == [2 * l + 1 for l in range(top + 1)], f"level {level}, k = {k}"

@@ -1,5 +1,3 @@
-import filecmp
-
 import numpy as np
 import pytest
 
@@ -90,14 +88,27 @@ def test_star_has_five_mirrors_and_the_horizontal_one():
 
 
 @pytest.mark.parametrize("filename", sorted(BUNDLED))
-def test_data_synthetic_is_up_to_date(tmp_path, filename):
-    write_symmetric_shape(tmp_path / filename, BUNDLED[filename]())
-    assert filecmp.cmp(tmp_path / filename, SYNTHETIC / filename, shallow=False), \
-        "data_synthetic/ is stale: run `make synthetic`"
-    fresh = read_symmetry(tmp_path / f"{filename}.symmetry.npz")
-    committed = read_symmetry(SYNTHETIC / f"{filename}.symmetry.npz")
-    for key in fresh:
-        np.testing.assert_array_equal(fresh[key], committed[key])
+def test_data_synthetic_is_up_to_date(filename):
+    """The committed files are what ``make synthetic`` makes, to rounding: numpy's sin/cos/pow kernels
+    differ per CPU in the last bit, so vertices are compared relative to the diameter, faces and
+    permutations exactly."""
+    fresh = BUNDLED[filename]()
+    committed = read_shape(SYNTHETIC / filename)
+    stale = "data_synthetic/ is stale: run `make synthetic`"
+    assert committed.V.shape == fresh.shape.V.shape, stale
+    assert np.array_equal(committed.F, fresh.shape.F), stale
+    assert np.abs(committed.V - fresh.shape.V).max() <= 1e-12 * fresh.shape.diameter, stale
+    sidecar = read_symmetry(SYNTHETIC / f"{filename}.symmetry.npz")
+    assert np.array_equal(sidecar["perms"], fresh.perms), stale
+    assert sidecar["names"].tolist() == list(fresh.names), stale
+    np.testing.assert_allclose(sidecar["matrices"], fresh.matrices, rtol=0, atol=1e-12)
+
+
+def test_written_files_round_trip_to_full_precision(tmp_path):
+    shape = BUNDLED["star.off"]()
+    write_symmetric_shape(tmp_path / "star.off", shape)
+    assert np.array_equal(read_shape(tmp_path / "star.off").V, shape.shape.V)
+    assert np.array_equal(read_symmetry(tmp_path / "star.off.symmetry.npz")["perms"], shape.perms)
 
 
 def test_bundled_files_keep_exact_symmetry():

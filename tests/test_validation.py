@@ -209,7 +209,7 @@ def test_memory_estimate_refuses_before_solving(monkeypatch, ball, capsys, tmp_p
     import gisif.spectrum
 
     monkeypatch.setattr(gisif.spectrum, "available_memory_bytes", lambda: 1000)
-    with pytest.raises(ResourceError, match="GiB.*lower --k"):
+    with pytest.raises(ResourceError, match="GiB.*pass a smaller k"):
         analyze(sphere(3).shape, k=10)
     path = tmp_path / "s.off"
     write_mesh(path, sphere(3).shape)
@@ -220,7 +220,7 @@ def test_memory_estimate_refuses_before_solving(monkeypatch, ball, capsys, tmp_p
 def test_solver_nan_is_reported(monkeypatch):
     import gisif.spectrum
 
-    def broken(L, mass, k, sigma):
+    def broken(solve, L, mass, k, sigma):
         return np.full(k, np.nan), np.full((L.shape[0], k), np.nan)
 
     monkeypatch.setattr(gisif.spectrum, "_shift_invert_eigenpairs", broken)

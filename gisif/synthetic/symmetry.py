@@ -100,7 +100,7 @@ def describe(R: np.ndarray) -> str:
     skew = proper - proper.T
     sine = axis @ np.array([skew[2, 1], skew[0, 2], skew[1, 0]]) / 2
     angle = np.degrees(np.arctan2(sine, (np.trace(proper) - 1) / 2)) % 360
-    axis_text = "(" + ", ".join(f"{a + 0.0:+.3f}" for a in axis) + ")"
+    axis_text = "(" + ", ".join(f"{round(a, 3) + 0.0:+.3f}" for a in axis) + ")"  # no "-0.000"
     if det > 0:
         return f"rotation {angle:.0f} deg about {axis_text}"
     if np.isclose(angle, 180):
