@@ -48,8 +48,12 @@ class Spectrum:
         return float(self.mass.sum())
 
     def head(self, k: int) -> "Spectrum":
-        """The first ``k`` eigenpairs."""
-        return Spectrum(self.eigenvalues[:k], self.eigenvectors[:, :k], self.mass, {**self.info, "k": k})
+        """The first ``k`` eigenpairs; a certified spectrum's head is certified, its count retaken below its top."""
+        info = {**self.info, "k": k}
+        if "count" in info and k < self.k:
+            info["count_shift"] = count_shift(self.eigenvalues[:k], self.area)
+            info["count"] = int(np.count_nonzero(self.eigenvalues[:k] < info["count_shift"]))
+        return Spectrum(self.eigenvalues[:k], self.eigenvectors[:, :k], self.mass, info)
 
 
 def backward_errors(L: sp.spmatrix, mass: np.ndarray, eigenvalues: np.ndarray, eigenvectors: np.ndarray) -> np.ndarray:

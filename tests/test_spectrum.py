@@ -69,6 +69,7 @@ def test_head_keeps_the_first_pairs(sphere_analysis):
     head = sphere_analysis.spectrum.head(10)
     assert head.k == 10 and head.eigenvectors.shape[1] == 10
     assert head.info["k"] == 10
+    assert head.info["count"] == 9  # λ₀ and l = 1, 2 lie below the top eigenvalue (l = 3, cut by the head)
 
 
 # --- completeness: every member of every repeated eigenvalue, checked against dense LAPACK -------------
