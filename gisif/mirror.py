@@ -167,7 +167,7 @@ def nearest_involution(C: np.ndarray) -> np.ndarray:
     >>> C = nearest_involution(np.array([[0.9, 0.2], [0.0, -1.1]]))
     >>> bool(np.allclose(C @ C, np.eye(2)) and np.allclose(C, C.T))
     True
-    >>> np.round(nearest_involution(np.diag([0.8, -0.3])), 6).tolist()
+    >>> (np.round(nearest_involution(np.diag([0.8, -0.3])), 6) + 0.0).tolist()  # + 0.0: no "-0.0"
     [[1.0, 0.0], [0.0, -1.0]]
     """
     w, U = np.linalg.eigh((C + C.T) / 2)

@@ -23,9 +23,14 @@ def test_sfd_is_symmetric_and_zero_on_the_diagonal(star_analysis):
     ids = np.array([0, 10, 200, 700])
     D = sfd_between(E, ids, ids)
     np.testing.assert_allclose(D, D.T, atol=1e-12)
-    np.testing.assert_allclose(np.diag(D), 0, atol=1e-7)
+    # sfd_between takes the square root of |a|² + |b|² − 2a·b, so a zero distance comes out as the root of
+    # the rounding error of that sum: up to sqrt(m·ε)·|a| (measured 0 to 4e-8 here, depending on the CPU's
+    # BLAS kernel; 1e-6 bound), against distances of 1.5 and more between these distinct vertices
+    zero = 4 * np.sqrt(E.shape[1] * np.finfo(float).eps) * np.linalg.norm(E[ids], axis=1).max()
+    assert zero < 1e-5 < 1e-2 * D[~np.eye(len(ids), dtype=bool)].min()
+    np.testing.assert_allclose(np.diag(D), 0, atol=zero)
     for row, i in enumerate(ids):
-        np.testing.assert_allclose(D[row], sfd(E, i)[ids], atol=1e-7)
+        np.testing.assert_allclose(D[row], sfd(E, i)[ids], atol=zero)
 
 
 def test_sfd_vanishes_on_the_symmetry_orbit(exact_star, star_analysis):
