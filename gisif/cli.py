@@ -145,7 +145,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("orbits", help="symmetry orbits of source vertices (automatic threshold)",
                             description="The symmetry orbit of each source: the local minima of SFD(source, .) "
-                                        "below a threshold chosen per source at the largest gap of the minima. "
+                                        "below a threshold chosen per source at the largest gap of the minima other than the source "
+                                        "(minima within 0.05*sqrt(area) of the source are its own basin). "
                                         "Writes JSON with the orbit ids, their SFD, the threshold and a "
                                         "confidence per orbit point.")
     _add_shape_options(p, **APPLICATION_DEFAULTS)
@@ -167,7 +168,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("mirror", help="mirror map of a shape with a dominant reflection",
                             description="For every vertex its symmetric partner: the best SFD match outside its "
                                         "neighbourhood ('raw'), refined by a functional map iteration restricted "
-                                        "to involutions ('refined'). Writes an npz with both (0-based ids).")
+                                        "to involutions ('refined'; refined again with orientation-reversing terms "
+                                        "when it does not reverse the orientation). Writes an npz with both (0-based "
+                                        "ids) and per map its fixed-point fraction, orientation (+1 keeps, -1 "
+                                        "reverses) and whether it is accepted as a mirror (raw_*/refined_* keys).")
     _add_shape_options(p, **APPLICATION_DEFAULTS)
     p.add_argument("--out", type=Path, required=True, help="output .npz")
     _add_refine_option(p)
@@ -369,7 +373,7 @@ def _analysis(args):
 
 def _run_orbits(args) -> None:
     from .io import write_json
-    from .orbits import neighbourhood_graph, symmetry_orbit
+    from .orbits import SOURCE_BASIN, neighbourhood_graph, symmetry_orbit
 
     analysis = _analysis(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
@@ -379,7 +383,8 @@ def _run_orbits(args) -> None:
     bad = [s for s in args.source if not 0 <= s < n]
     if bad:
         raise ParameterError(f"source ids {bad} are outside 0..{n - 1}")
-    orbits = [symmetry_orbit(analysis.sfe, graph, s) for s in args.source]
+    basin = SOURCE_BASIN * np.sqrt(analysis.spectrum.area)
+    orbits = [symmetry_orbit(analysis.sfe, graph, s, V=analysis.shape.V, basin=basin) for s in args.source]
     for orbit in orbits:
         print(f"source {orbit.source}: {len(orbit.ids)} points, threshold {orbit.threshold:.3g}: "
               f"{' '.join(map(str, orbit.ids.tolist()))}")
@@ -405,16 +410,23 @@ def _run_segment(args) -> None:
 
 def _run_mirror(args) -> None:
     from .io import atomic_path
-    from .mirror import mirror_maps
+    from .mirror import map_report, mirror_maps
 
     analysis = _analysis(args)
     refuse_existing([args.out], args.force)
     raw, refined = mirror_maps(analysis, _refine_k(args), _cache(args), _stage_printer(analysis.shape))
+    reports = {name: map_report(T, analysis.shape, analysis.spectrum.mass) for name, T in
+               (("raw", raw), ("refined", refined))}
     with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, raw=raw, refined=refined)
+        np.savez(fh, raw=raw, refined=refined, **{f"{name}_{key}": np.nan if value is None else value
+                                                  for name, report in reports.items() for key, value in report.items()})
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))
+    refined_report = reports["refined"]
+    orientation = refined_report["orientation"]
     print(f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
-          f"wrote {args.out}")
+          f"refined map fixes {refined_report['fixed_fraction']:.1%} of the area, orientation "
+          f"{'n/a' if orientation is None else f'{orientation:+.2f}'}, "
+          f"{'accepted' if refined_report['accepted'] else 'REJECTED'} as a mirror; wrote {args.out}")
 
 
 def _run_evaluate(args) -> None:

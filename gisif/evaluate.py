@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .geodesics import GeodesicDistances
-from .mirror import REFINE_K, mirror_maps
+from .mirror import REFINE_K, map_report, mirror_maps
 from .segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
@@ -81,23 +81,52 @@ def invariance_scores(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) ->
     return {"per_gisif": errors.tolist(), "max": float(errors.max()), "median": float(np.median(errors))}
 
 
-def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
-                area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Which pairs count (``b[i]`` farther than 0.2·√area from ``a[i]``) and, per named vertex map, whether
-    it sends each counted ``a[i]`` within 0.05·√area (geodesic) of ``b[i]``. One heat solve per pair serves all maps.
+#: Geodesic error radii of the mirror error curve (Kim et al. 2011), as fractions of √area.
+CURVE_RADII = np.linspace(0.0, 0.25, 26)
 
-    Returns ``(counted, hits)``: a (len(a),) bool mask and, per map, a bool array over the counted pairs.
+
+def mirror_errors(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                  area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Which pairs count (``b[i]`` farther than 0.2·√area from ``a[i]``) and, per named vertex map, the geodesic
+    distance from its image of each counted ``a[i]`` to ``b[i]``, in units of √area. One heat solve per pair
+    serves all maps.
+
+    Returns ``(counted, errors)``: a (len(a),) bool mask and, per map, a float array over the counted pairs.
     """
     scale = np.sqrt(area)
     counted = np.zeros(len(a), dtype=bool)
-    hits = {name: [] for name in mappings}
+    errors = {name: [] for name in mappings}
     for i, (source, partner) in enumerate(zip(a, b)):
         d = geodesics.from_vertex(partner)
         if d[source] > 0.2 * scale:
             counted[i] = True
             for name, mapping in mappings.items():
-                hits[name].append(d[mapping[source]] <= 0.05 * scale)
-    return counted, {name: np.array(h, dtype=bool) for name, h in hits.items()}
+                errors[name].append(d[mapping[source]] / scale)
+    return counted, {name: np.array(e, dtype=float) for name, e in errors.items()}
+
+
+def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Which pairs count (``mirror_errors``) and, per named vertex map, whether it sends each counted ``a[i]``
+    within 0.05·√area (geodesic) of ``b[i]``.
+
+    Returns ``(counted, hits)``: a (len(a),) bool mask and, per map, a bool array over the counted pairs.
+    """
+    counted, errors = mirror_errors(mappings, a, b, geodesics, area)
+    return counted, {name: e <= 0.05 for name, e in errors.items()}
+
+
+def error_curve(errors: np.ndarray, radii: np.ndarray = CURVE_RADII) -> np.ndarray:
+    """Fraction of ``errors`` (geodesic, in units of √area) at most each radius: the curve of Kim et al. 2011.
+
+    Examples
+    --------
+    >>> error_curve(np.array([0.0, 0.03, 0.2]), np.array([0.0, 0.05, 0.25])).round(3).tolist()
+    [0.333, 0.667, 1.0]
+    """
+    if len(errors) == 0:
+        return np.full(len(radii), np.nan)
+    return (errors[None, :] <= radii[:, None] + 1e-12).mean(axis=1)
 
 
 def mirror_hit_rates(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
@@ -213,11 +242,13 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     Returns
     -------
     dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``
-    and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``) and ``mirror_distortion``
-    (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map ``ground_truth``,
-    from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
+    and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``), ``mirror_error_curve``
+    (``radii`` ``CURVE_RADII`` and, per map, ``error_curve`` over the same pairs as the hit rate),
+    ``mirror_distortion`` (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map
+    ``ground_truth``, from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex) and
+    ``mirror_maps`` (per map its ``gisif.mirror.map_report``: fixed fraction, orientation, accepted).
     """
-    from .orbits import neighbourhood_graph, symmetry_orbit
+    from .orbits import SOURCE_BASIN, neighbourhood_graph, symmetry_orbit
 
     shape, spectrum = analysis.shape, analysis.spectrum
     geodesics = GeodesicDistances(shape)
@@ -230,7 +261,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     precision, recall = [], []
     candidates = np.flatnonzero(known)
     for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
-        orbit = symmetry_orbit(analysis.sfe, graph, int(source))
+        orbit = symmetry_orbit(analysis.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * np.sqrt(area))
         p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), geodesics, area)  # with itself
         precision.append(p)
         recall.append(r)
@@ -241,9 +272,14 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     if pairs is not None:
         a, b = pairs
         raw, refined = mirror_maps(analysis, refine_k, cache)
-        scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
-        scores["mirror_distortion"] = mirror_distortions({"raw": raw, "refined": refined}, a, b, geodesics, area,
-                                                         rng)
+        mappings = {"raw": raw, "refined": refined}
+        _, errors = mirror_errors(mappings, a, b, geodesics, area)
+        scores["mirror_hit_rate"] = {name: float(np.mean(e <= 0.05)) if len(e) else float("nan")
+                                     for name, e in errors.items()}
+        scores["mirror_error_curve"] = {"radii": CURVE_RADII.round(4).tolist(),
+                                        **{name: error_curve(e).tolist() for name, e in errors.items()}}
+        scores["mirror_distortion"] = mirror_distortions(mappings, a, b, geodesics, area, rng)
+        scores["mirror_maps"] = {name: map_report(T, shape, spectrum.mass) for name, T in mappings.items()}
     return scores
 
 

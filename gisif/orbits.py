@@ -59,32 +59,47 @@ def local_minima(values: np.ndarray, graph: sp.csr_matrix) -> np.ndarray:
     return np.flatnonzero(~worse)
 
 
-def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:
-    """Split sorted minima values at their largest ratio gap above the noise floor.
+#: A ratio between consecutive SFD minima at least this large is an exact symmetry's gap (exact shapes: > 1e4).
+EXACT_RATIO = 100.0
 
-    ``minima_values`` are the SFDs of the local minima, ascending, the source (0)
-    first. Values are floored at ``noise`` (the SFE's own numerical noise) so
-    that exact zeros do not produce an infinite ratio; the threshold is the
-    geometric mean of the two values around the largest jump. With a single
-    candidate the threshold is the noise floor.
+#: Without such a gap, the cut is the largest ratio among this many lowest minima (a near symmetry's orbit is small).
+NEAR_CANDIDATES = 4
+
+#: Minima closer to the source than this fraction of √area (Euclidean) belong to its own basin: the tolerance
+#: within which ``gisif evaluate`` counts a point as the source itself (0.1, the raw mirror map's radius, lost the
+#: mirror of tosca_cat0's vertex 100, which lies 0.053·√area away).
+SOURCE_BASIN = 0.05
+
+
+def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:
+    """The SFD threshold of an orbit from the SFDs of the local minima *other than the source*, ascending.
+
+    Values are floored at ``noise`` (the SFE's own numerical noise). The threshold is
+    the geometric mean of the two values around the largest ratio between consecutive
+    values; it is looked for among all values when that ratio reaches ``EXACT_RATIO``
+    (an exact symmetry: the orbit's minima sit at the noise level) and otherwise among
+    the first ``NEAR_CANDIDATES``. The source's own zero is not among the values, so it
+    never decides. With fewer than two values the threshold keeps them all.
 
     Examples
     --------
-    >>> float(f"{orbit_threshold(np.array([0.0, 1e-12, 2e-12, 0.3, 0.4]), 1e-9):.3g}")  # sqrt(1e-9 · 0.3)
+    >>> float(f"{orbit_threshold(np.array([1e-12, 2e-12, 0.3, 0.4]), 1e-9):.3g}")  # sqrt(1e-9 · 0.3)
     1.73e-05
+    >>> float(f"{orbit_threshold(np.array([0.002, 0.008, 0.009, 0.010, 0.05]), 1e-9):.3g}")  # the mirror alone
+    0.004
     """
     floored = np.maximum(np.sort(minima_values), noise)
     if len(floored) < 2:
-        return float(noise)
+        return float(floored[-1]) if len(floored) else float(noise)
     ratios = floored[1:] / floored[:-1]
+    if ratios.max() < EXACT_RATIO:
+        ratios = ratios[:NEAR_CANDIDATES - 1]
     cut = int(np.argmax(ratios))
-    if ratios[cut] <= 1.0:
-        return float(floored[-1])
     return float(np.sqrt(floored[cut] * floored[cut + 1]))
 
 
 def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noise: float | None = None,
-                   candidates: int = 64) -> Orbit:
+                   candidates: int = 64, V: np.ndarray | None = None, basin: float = 0.0) -> Orbit:
     """The symmetry orbit of ``source``: local minima of SFD(source, ·) below an automatic threshold.
 
     Parameters
@@ -96,6 +111,12 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
         Numerical noise level of SFD; by default ``1e-7`` times the SFE's scale.
     candidates : int
         How many of the lowest local minima the threshold is chosen among.
+    V : (n, 3) array, optional
+        Vertex positions; with ``basin`` > 0 the minima within ``basin`` (Euclidean) of
+        the source are left out unless their SFD is at the noise level (SFD is small all
+        around the source on a real shape).
+    basin : float
+        See ``V`` (``SOURCE_BASIN``·√area in ``gisif orbits`` and ``gisif evaluate``).
 
     Returns
     -------
@@ -115,13 +136,14 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     scale = float(np.sqrt((embedding**2).sum(axis=1)).mean())
     noise = 1e-7 * scale if noise is None else noise
     minima = local_minima(distance, graph)
-    minima = minima[np.argsort(distance[minima])][:candidates]
-    if source not in minima:
-        minima = np.concatenate([[source], minima[:-1]])
+    minima = minima[minima != source]
+    if V is not None and basin > 0:  # an exact copy (SFD at the noise level) is never the source's basin
+        far = np.linalg.norm(V[minima] - V[source], axis=1) > basin
+        minima = minima[far | (distance[minima] <= noise)]
+    minima = minima[np.argsort(distance[minima], kind="stable")][:candidates]
     threshold = orbit_threshold(distance[minima], noise)
     inside = distance[minima] <= threshold
-    ids = minima[inside]
-    ids = np.concatenate([[source], ids[ids != source]])
+    ids = np.concatenate([[source], minima[inside]]).astype(np.int64)
     outside = distance[minima][~inside]
     nearest_out = outside.min() if len(outside) else np.inf
     confidence = np.clip(1.0 - distance[ids] / nearest_out, 0.0, 1.0)
