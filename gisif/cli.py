@@ -146,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("orbits", help="symmetry orbits of source vertices (automatic threshold)",
                             description="The symmetry orbit of each source: the local minima of SFD(source, .) "
                                         "below a threshold chosen per source at the largest gap of the minima other than the source "
-                                        "(minima within 0.05*sqrt(area) of the source are its own basin). "
+                                        "(minima within 0.1*sqrt(area) of the source are its own basin). "
                                         "Writes JSON with the orbit ids, their SFD, the threshold and a "
                                         "confidence per orbit point.")
     _add_shape_options(p, **APPLICATION_DEFAULTS)

@@ -65,10 +65,10 @@ EXACT_RATIO = 100.0
 #: Without such a gap, the cut is the largest ratio among this many lowest minima (a near symmetry's orbit is small).
 NEAR_CANDIDATES = 4
 
-#: Minima closer to the source than this fraction of √area (Euclidean) belong to its own basin: the tolerance
-#: within which ``gisif evaluate`` counts a point as the source itself (0.1, the raw mirror map's radius, lost the
-#: mirror of tosca_cat0's vertex 100, which lies 0.053·√area away).
-SOURCE_BASIN = 0.05
+#: Minima closer to the source than this fraction of √area (Euclidean) belong to its own basin (as the raw mirror
+#: map's radius). Chosen on the 45 shared FAUST/TOSCA shapes against 0.05 (docs/experiments/symmetry_generalization.md);
+#: a mirror closer than this to its source (tosca_cat0's vertex 100: 0.053·√area) is lost.
+SOURCE_BASIN = 0.1
 
 
 def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:

@@ -96,14 +96,15 @@ def test_cli_mirror_writes_the_map_reports(tmp_path, capsys):
     assert "accepted as a mirror" in capsys.readouterr().out
 
 
-def test_cat_orbit_holds_the_mirror_vertex():
-    """tosca_cat0, source 100: the ground truth's mirror (vertex 304 in the issue) was left out before."""
+def test_cat_orbits_hold_the_mirror():
+    """tosca_cat0: before, every orbit was the source alone (the source's own 0 decided the threshold)."""
     shape = read_shape(shared_file("meshes/tosca_cat0.off"))
     a_ids = read_vts(shared_file("symmetry/tosca_cat0.vts"))
     b_ids = read_vts(shared_file("symmetry/tosca_cat0.sym.vts"))
     a = analyze(shape, eps="auto", select="auto")
-    mirror = b_ids[np.flatnonzero(a_ids == 100)[0]]
-    orbit = symmetry_orbit(a.sfe, neighbourhood_graph(shape), 100, V=shape.V,
-                           basin=SOURCE_BASIN * np.sqrt(a.spectrum.area))
-    near = np.linalg.norm(shape.V[orbit.ids] - shape.V[mirror], axis=1)
-    assert len(orbit.ids) >= 2 and near.min() < 0.05 * np.sqrt(a.spectrum.area)
+    scale = np.sqrt(a.spectrum.area)
+    graph = neighbourhood_graph(shape)
+    far = np.flatnonzero(np.linalg.norm(shape.V[a_ids] - shape.V[b_ids], axis=1) > 0.15 * scale)[::100]
+    for source, mirror in zip(a_ids[far], b_ids[far]):
+        orbit = symmetry_orbit(a.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * scale)
+        assert np.linalg.norm(shape.V[orbit.ids] - shape.V[mirror], axis=1).min() < 0.05 * scale
