@@ -14,7 +14,7 @@ from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from ..symmetry.mirror import REFINE_K, mirror_maps
-from ..symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
+from ..symmetry.orbits import SOURCE_BASIN, Orbit, neighbourhood_graph, symmetry_orbit
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
 from ..version import __version__
 from .params import Params
@@ -136,8 +136,10 @@ class Analysis:
         return neighbourhood_graph(self.shape)
 
     def orbit(self, source: int) -> Orbit:
-        """The detected symmetry orbit of vertex ``source`` (``gisif.symmetry_orbit``)."""
-        return symmetry_orbit(self.sfe, self.graph, source)
+        """The detected symmetry orbit of vertex ``source`` (``gisif.symmetry_orbit``; minima within
+        ``SOURCE_BASIN``·√area of the source count as its own basin, as in ``gisif orbits``)."""
+        basin = SOURCE_BASIN * np.sqrt(self.spectrum.area)
+        return symmetry_orbit(self.sfe, self.graph, source, V=self.shape.V, basin=basin)
 
     def segment(self, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""

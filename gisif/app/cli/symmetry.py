@@ -55,8 +55,8 @@ def run_orbits(args) -> None:
     """Symmetry orbits of source vertices (automatic threshold).
 
     The symmetry orbit of each source: the local minima of SFD(source, .) below a threshold chosen per source
-    at the largest gap of the minima. Writes JSON with the orbit ids, their SFD, the threshold and a
-    confidence per orbit point.
+    at the largest gap of the minima other than the source (minima within 0.1*sqrt(area) of the source are its
+    own basin). Writes JSON with the orbit ids, their SFD, the threshold and a confidence per orbit point.
     """
     analysis = analysis_of(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
@@ -93,18 +93,28 @@ def run_mirror(args) -> None:
     """Mirror map of a shape with a dominant reflection.
 
     For every vertex its symmetric partner: the best SFD match outside its neighbourhood ('raw'), refined by a
-    functional map iteration restricted to involutions ('refined'). Writes an npz with both (0-based ids).
+    functional map iteration restricted to involutions ('refined'; refined again with orientation-reversing
+    terms when it does not reverse the orientation). Writes an npz with both (0-based ids) and per map its
+    fixed-point fraction, orientation (+1 keeps, -1 reverses) and whether it is accepted as a mirror
+    (raw_*/refined_* keys).
     """
-    from ...symmetry.mirror import mirror_maps
+    from ...symmetry.mirror import map_report, mirror_maps
 
     refine = refine_k(args)
     analysis = analysis_of(args)
     refuse_existing([args.out], args.force)
     raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), stage_printer(analysis.shape))
-    write_npz(args.out, {"raw": raw, "refined": refined})
+    reports = {name: map_report(T, analysis.shape, analysis.spectrum.mass) for name, T in
+               (("raw", raw), ("refined", refined))}
+    write_npz(args.out, {"raw": raw, "refined": refined,
+                         **{f"{name}_{key}": np.nan if value is None else value
+                            for name, report in reports.items() for key, value in report.items()}})
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))
+    report = reports["refined"]
+    orientation = "n/a" if report["orientation"] is None else f"{report['orientation']:+.2f}"
     print(f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
-          f"wrote {args.out}")
+          f"refined map fixes {report['fixed_fraction']:.1%} of the area, orientation {orientation}, "
+          f"{'accepted' if report['accepted'] else 'REJECTED'} as a mirror; wrote {args.out}")
 
 
 def _ground_truth(args, n: int):
