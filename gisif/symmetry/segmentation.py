@@ -1,4 +1,4 @@
-"""Symmetry-aware segmentation: k-means on the symmetry-factored embedding, diffused a little first."""
+"""Symmetry-aware segmentation: k-means (numpy/scipy) on the symmetry-factored embedding, diffused a little first."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ SMOOTHING = 0.05
 
 
 def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10) -> np.ndarray:
-    """Cluster labels (n,) from k-means on the SFE (scikit-learn, seeded, several restarts).
+    """Cluster labels (n,) from k-means on the SFE (seeded, several restarts; ``kmeans``).
 
     Symmetric points have equal SFE coordinates, so they get equal labels: the
     segments are unions of symmetric parts.
@@ -24,13 +24,63 @@ def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int =
     >>> bool(labels[0] == labels[1] != labels[2] == labels[3])
     True
     """
-    from sklearn.cluster import KMeans
-
     if not 1 <= clusters <= len(embedding):
         raise ParameterError(f"clusters = {clusters} must be between 1 and the number of vertices ({len(embedding)})",
                              arguments=("clusters",))
-    model = KMeans(n_clusters=clusters, n_init=restarts, random_state=seed)
-    return model.fit_predict(embedding).astype(np.int64)
+    return kmeans(np.asarray(embedding, dtype=np.float64), clusters, seed, restarts)[0]
+
+
+def kmeans(X: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10,
+           iterations: int = 300) -> tuple[np.ndarray, float]:
+    """Labels (n,) and inertia of the best of ``restarts`` k-means runs (k-means++ seeding, Lloyd iterations).
+
+    Each run starts from greedy k-means++ centres (as scikit-learn's ``KMeans``) and iterates until no
+    label changes; the run with the least inertia (sum of squared distances to the centres) wins.
+
+    Examples
+    --------
+    >>> X = np.array([[0.0, 0.0], [0.0, 1.0], [9.0, 0.0], [9.0, 1.0]])
+    >>> labels, inertia = kmeans(X, 2)
+    >>> bool(labels[0] == labels[1] != labels[2] == labels[3]), round(inertia, 6)
+    (True, 1.0)
+    """
+    rng = np.random.default_rng(seed)
+    runs = [_lloyd(X, _plus_plus(X, clusters, rng), iterations) for _ in range(restarts)]
+    return min(runs, key=lambda run: run[1])
+
+
+def _plus_plus(X: np.ndarray, clusters: int, rng: np.random.Generator) -> np.ndarray:
+    """Greedy k-means++ centres: each new centre is the best of 2 + log(k) candidates drawn by D²."""
+    candidates = 2 + int(np.log(clusters))
+    norms = np.einsum("ij,ij->i", X, X)
+    centres = [rng.integers(len(X))]
+    closest = np.maximum(norms - 2 * X @ X[centres[0]] + norms[centres[0]], 0)
+    for _ in range(1, clusters):
+        total = closest.sum()
+        ids = rng.choice(len(X), candidates, p=closest / total) if total > 0 else rng.integers(len(X), size=1)
+        trial = np.minimum(closest, np.maximum(norms - 2 * X[ids] @ X.T + norms[ids, None], 0))
+        best = int(np.argmin(trial.sum(axis=1)))
+        centres.append(ids[best])
+        closest = trial[best]
+    return X[centres].copy()
+
+
+def _lloyd(X: np.ndarray, centres: np.ndarray, iterations: int) -> tuple[np.ndarray, float]:
+    """Lloyd's iterations from ``centres`` until the labels stop changing; (labels, inertia)."""
+    import scipy.sparse as sp
+    from scipy.cluster.vq import vq
+
+    labels, ones = None, np.ones(len(X))
+    for _ in range(iterations):
+        new, distance = vq(X, centres)
+        if labels is not None and np.array_equal(new, labels):
+            break
+        labels = new
+        counts = np.bincount(labels, minlength=len(centres))
+        sums = sp.csr_matrix((ones, (labels, np.arange(len(X)))), shape=(len(centres), len(X))) @ X
+        filled = counts > 0  # an emptied cluster keeps its centre
+        centres[filled] = sums[filled] / counts[filled, None]
+    return labels.astype(np.int64), float((distance ** 2).sum())
 
 
 def smooth_embedding(embedding: np.ndarray, L, mass: np.ndarray, length: float) -> np.ndarray:
