@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-portable bench synthetic clean
+.PHONY: demo test test-core test-portable bench synthetic clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[all,test]'
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -17,6 +17,18 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The core install alone (no extras) in a fresh virtualenv: analyze a bundled shape, then the tests that need no extra.
+CORE_VENV := .venv-core
+EXTRA_MODULES := polyscope matplotlib pymeshlab distributed sklearn
+test-core:
+	rm -rf $(CORE_VENV)
+	$(PYTHON) -m venv $(CORE_VENV)
+	$(CORE_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(CORE_VENV)/bin/python -m pip install --quiet '.[test]'
+	$(CORE_VENV)/bin/python -c "import importlib.util, sys; sys.exit(any(importlib.util.find_spec(m) for m in sys.argv[1:]))" $(EXTRA_MODULES)
+	$(CORE_VENV)/bin/gisif analyze data_synthetic/star.off --out $(CORE_VENV)/out --k 40
+	$(CORE_VENV)/bin/python -m pytest -q -p no:cacheprovider
 
 # The numerics-sensitive tests again, with numpy and OpenBLAS on other kernels than this CPU's (CI runs both).
 PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_groups.py tests/test_multiplicity.py \
@@ -28,7 +40,7 @@ synthetic: $(STAMP)
 	$(BIN)/python scripts/make_synthetic.py
 
 clean:
-	rm -rf $(VENV) gisif-out .pytest_cache
+	rm -rf $(VENV) $(CORE_VENV) gisif-out .pytest_cache
 
 BENCH_STAMP := $(VENV)/.bench-installed
 $(BENCH_STAMP): $(STAMP)

@@ -49,5 +49,29 @@ class OutputExistsError(GisifError):
     """An output file exists and ``force`` was not given; nothing was written."""
 
 
+class MissingExtraError(GisifError):
+    """An optional dependency is not installed; the message names the extra that brings it."""
+
+
+def require(module: str, extra: str, what: str):
+    """Import ``module`` or raise ``MissingExtraError`` saying that ``what`` needs ``gisif[extra]``.
+
+    Examples
+    --------
+    >>> require("math", "viewer", "this example").sqrt(4.0)
+    2.0
+    >>> require("no_such_module", "viewer", "'gisif render'")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.MissingExtraError: 'gisif render' needs the viewer extra: pip install 'gisif[viewer]'
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(f"{what} needs the {extra} extra: pip install 'gisif[{extra}]'") from None
+
+
 class GisifWarning(UserWarning):
     """Something validation reported but allowed (a boundary, duplicate vertex positions, …)."""

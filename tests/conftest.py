@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -12,6 +13,16 @@ from gisif.synthetic import sphere, star
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data"
 SYNTHETIC = ROOT / "data_synthetic"
+
+
+def needs(extra: str, module: str):
+    """Skip the test where ``gisif[extra]`` (which brings ``module``) is not installed: the core-only CI run."""
+    return pytest.mark.skipif(importlib.util.find_spec(module) is None, reason=f"needs the {extra} extra ({module})")
+
+
+needs_viewer = needs("viewer", "polyscope")
+needs_perturb = needs("perturb", "pymeshlab")
+needs_batch = needs("batch", "distributed")
 
 
 def shared_file(relative: str) -> Path:

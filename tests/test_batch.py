@@ -10,7 +10,7 @@ from gisif import Params
 from gisif.app.batch import BatchParams, expand_inputs, run
 from gisif.app.cli import main
 
-from .conftest import SHARED, SYNTHETIC
+from .conftest import SHARED, SYNTHETIC, needs_batch
 
 PARAMS = BatchParams(Params(k=30, m=8), evaluate=True)
 
@@ -34,6 +34,7 @@ def results(out_dir):
     return {p.stem: np.load(p)["gisifs"] for p in sorted(out_dir.glob("*.npz"))}
 
 
+@needs_batch
 def test_local_pool_and_dask_agree(collection, tmp_path):
     local = run([str(collection)], tmp_path / "local", PARAMS, jobs=2)
     dask = run([str(collection)], tmp_path / "dask", PARAMS, dask_workers=2)
@@ -89,6 +90,7 @@ def test_expand_inputs_globs_and_errors(collection):
         expand_inputs([str(collection / "nothing*.obj")])
 
 
+@needs_batch
 def test_existing_scheduler_address(collection, tmp_path):
     from distributed import LocalCluster
 

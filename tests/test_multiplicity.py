@@ -21,7 +21,7 @@ from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import rounded_box, sphere, star
 from gisif.synthetic.variants import remeshed
 
-from .conftest import SYNTHETIC, shared_file
+from .conftest import SYNTHETIC, needs_perturb, shared_file
 
 
 def spectrum_of(shape, k=60):
@@ -52,6 +52,7 @@ def test_a_known_symmetry_can_replace_the_self_map(exact_star):
     assert max(row["invariance"] for row in evidence[:20]) < 1e-6  # exact groups, tested by an exact symmetry
 
 
+@needs_perturb
 def test_perturbed_stars_against_their_transferred_truth(exact_star):
     reference = spectrum_of(exact_star.shape)
     other = remeshed(exact_star, 0.8 * mean_edge_length(exact_star.shape)).shape

@@ -7,7 +7,9 @@ from gisif.experiments.perturb import decimate, gaussian_noise, mean_edge_length
 from gisif.shapes.io import read_shape
 from gisif.synthetic import creature
 
-from .conftest import SYNTHETIC
+from .conftest import SYNTHETIC, needs_perturb
+
+pytestmark = needs_perturb
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from gisif.shapes.shape import euler_characteristic
 from gisif.synthetic import (BUNDLED, SHAPES, as_point_cloud, remeshed, sampled_point_cloud, sphere, star, wheel,
                              write_symmetric_shape)
 
-from .conftest import SYNTHETIC
+from .conftest import SYNTHETIC, needs_perturb
 
 
 def is_group(perms):
@@ -134,6 +134,7 @@ def test_rounded_box_has_simple_spectrum():
 
 
 @pytest.mark.slow
+@needs_perturb
 def test_remeshed_star_reproduces_the_exact_spectrum():
     exact = star(5)
     rough = remeshed(exact)
@@ -169,5 +170,11 @@ def test_synth_command(tmp_path, capsys):
     assert main(["synth", "wheel", "--out", str(out)]) == 2  # exists, no --force
     assert main(["synth", "cone", "--points", "--out", str(tmp_path / "cone.ply")]) == 0
     assert read_shape(tmp_path / "cone.ply").is_point_cloud
+
+
+@needs_perturb
+def test_synth_command_remeshed(tmp_path, capsys):
+    from gisif.app.cli import main
+
     assert main(["synth", "torus", "--remeshed", "--out", str(tmp_path / "t.obj")]) == 0
     assert "nearest-vertex" in capsys.readouterr().out

@@ -13,7 +13,7 @@ from gisif.shapes.repair import repair
 from gisif.shapes.shape import Shape, check_analyzable, validate
 from gisif.synthetic import sphere
 
-from .conftest import shared_file
+from .conftest import needs_perturb, shared_file
 
 
 @pytest.fixture(scope="module")
@@ -126,6 +126,7 @@ def test_shared_pinch_vertex_mesh():
     assert codes(shape)["non_manifold_vertex"].ids == (253,)
 
 
+@needs_perturb
 @pytest.mark.parametrize("name", ["suzanne_nonmanifold_edge.obj", "cow_pinched_vertex.obj"])
 def test_repair_makes_shared_broken_meshes_analyzable(tmp_path, capsys, name):
     path = shared_file(f"broken/{name}")
@@ -142,6 +143,7 @@ def test_repair_makes_shared_broken_meshes_analyzable(tmp_path, capsys, name):
     assert hashlib.sha256(path.read_bytes()).hexdigest() == digest  # the input is untouched
 
 
+@needs_perturb
 def test_repair_command_reports_changes(tmp_path, capsys):
     import json
 
@@ -155,6 +157,7 @@ def test_repair_command_reports_changes(tmp_path, capsys):
     assert len(report["source_vertex_ids"]) == read_shape(out).n_vertices
 
 
+@needs_perturb
 def test_repair_fixes_generated_defects(ball):
     V = np.vstack([ball.V, ball.V[:1] * 3])  # one unreferenced vertex
     F = np.vstack([ball.F, ball.F[:1], [[0, 0, 1]]])  # duplicate and degenerate faces

@@ -8,7 +8,9 @@ from gisif.app.cli import main
 from gisif.app.fields import colors, field_names, named_field
 from gisif.synthetic import star
 
-from .conftest import SYNTHETIC
+from .conftest import SYNTHETIC, needs_viewer
+
+pytestmark = needs_viewer
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,9 @@ so fields can be compared as ``f_new`` against ``f_original[back]``.
 from __future__ import annotations
 
 import numpy as np
-import pymeshlab
 from scipy.spatial import cKDTree
 
-from ..errors import InvalidShapeError, ParameterError
+from ..errors import InvalidShapeError, ParameterError, require
 from ..shapes.shape import Shape
 
 
@@ -53,7 +52,13 @@ def gaussian_noise(shape: Shape, fraction: float, seed: int = 0,
     return Shape(V, shape.F, f"{shape.name}_noise{fraction:g}"), np.arange(shape.n_vertices)
 
 
+def _meshlab():
+    """pymeshlab (the perturb extra)."""
+    return require("pymeshlab", "perturb", "gisif.experiments.perturb")
+
+
 def _pymeshlab(shape: Shape, name: str, apply) -> tuple[Shape, np.ndarray]:
+    pymeshlab = _meshlab()
     meshes = pymeshlab.MeshSet()
     meshes.add_mesh(pymeshlab.Mesh(shape.V, shape.F))
     apply(meshes)
@@ -80,7 +85,7 @@ def remesh(shape: Shape, edge_length: float | None = None, iterations: int = 10)
     """Isotropic remeshing (pymeshlab) to ``edge_length`` (default: the mesh's mean edge length)."""
     target = mean_edge_length(shape) if edge_length is None else edge_length
     return _pymeshlab(shape, f"{shape.name}_remeshed", lambda ms: ms.meshing_isotropic_explicit_remeshing(
-        iterations=iterations, targetlen=pymeshlab.PureValue(target)))
+        iterations=iterations, targetlen=_meshlab().PureValue(target)))
 
 
 def decimate(shape: Shape, fraction: float) -> tuple[Shape, np.ndarray]:
@@ -144,7 +149,7 @@ def glue(shape: Shape, radius: float = 0.08, seed: int = 0) -> tuple[Shape, np.n
     step = direction * (1 - 0.2 * edge / max(np.linalg.norm(direction), 1e-300))
     moved = Shape(shape.V + weight[:, None] * step, shape.F, shape.name)
     glued, _ = _pymeshlab(moved, f"{shape.name}_glued", lambda ms: ms.generate_alpha_wrap(
-        alpha=pymeshlab.PureValue(edge), offset=pymeshlab.PureValue(0.3 * edge)))
+        alpha=_meshlab().PureValue(edge), offset=_meshlab().PureValue(0.3 * edge)))
     return glued, cKDTree(shape.V).query(glued.V)[1]
 
 

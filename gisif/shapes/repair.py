@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pymeshlab
 
-from ..errors import InvalidShapeError
+from ..errors import InvalidShapeError, require
 from .shape import Shape, validate
 
 #: pymeshlab filters applied in order, with what each one fixes.
@@ -53,6 +52,7 @@ def repair(shape: Shape) -> tuple[Shape, dict]:
     if shape.is_point_cloud:
         raise InvalidShapeError(f"{shape.name}: a point cloud has no faces to repair")
     origin = np.arange(shape.n_vertices) if shape.source_ids is None else shape.source_ids
+    pymeshlab = require("pymeshlab", "perturb", "gisif.shapes.repair")
     meshes = pymeshlab.MeshSet()
     meshes.add_mesh(pymeshlab.Mesh(shape.V, shape.F, v_scalar_array=origin.astype(np.float64)))
     steps = []
