@@ -8,53 +8,88 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, ShapeFileError
-from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
+from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply, write_vtu
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
+from ..version import versions
 from .params import Params
 from .result import Analysis
 
 
-def output_paths(out_dir: Path, stem: str) -> dict[str, Path]:
-    """Where ``write_analysis`` puts each file."""
-    return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", "ply", "json")}
+#: Mesh formats ``write_analysis`` writes the fields in: PLY (MeshLab) and VTU (ParaView).
+MESH_FORMATS = ("ply", "vtu")
 
 
-def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False,
-                   extra: dict | None = None) -> dict[str, Path]:
-    """Write ``STEM.npz``, ``STEM.ply`` and ``STEM.json`` into ``out_dir``.
+def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) -> dict[str, Path]:
+    """Where ``write_analysis`` puts each file.
 
-    The three files are written to temporary names and renamed together when all
+    Examples
+    --------
+    >>> sorted(output_paths(Path("out"), "star", ("ply", "vtu")))
+    ['json', 'npz', 'ply', 'vtu']
+    """
+    unknown = sorted(set(formats) - set(MESH_FORMATS))
+    if unknown:
+        raise ParameterError(f"formats {unknown} are not among {', '.join(MESH_FORMATS)}", arguments=("formats",))
+    return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", *formats, "json")}
+
+
+def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra: dict | None = None,
+                   formats: tuple[str, ...] = ("ply",), float32: bool = False,
+                   compressed: bool = False) -> dict[str, Path]:
+    """Write ``STEM.npz``, ``STEM.ply`` (or ``STEM.vtu``, as ``formats`` says) and ``STEM.json`` into ``out_dir``.
+
+    The files are written to temporary names and renamed together when all
     are complete, so an interrupted run leaves none of them. If any of them exists
     and ``force`` is false, nothing is written.
 
     When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
+    The PLY shows the first non-constant GISIF as ``quality`` and vertex colours
+    (``gisif.shapes.io.write_ply``); ``float32`` stores the npz and mesh fields in single
+    precision, ``compressed`` deflates the npz.
 
     Returns
     -------
     dict
-        ``{"npz": path, "ply": path, "json": path}``
+        ``{"npz": path, "ply": path, "json": path}`` (``"vtu"`` with that format)
     """
-    paths = output_paths(out_dir, analysis.shape.name)
+    paths = output_paths(out_dir, analysis.shape.name, tuple(formats))
     refuse_existing(paths.values(), force)
+    fields = {"gisif": analysis.gisifs, "sfe": analysis.sfe}
+    with atomic_paths(list(paths.values())) as files:
+        written = dict(zip(paths, files))
+        write_npz(written["npz"], _arrays(analysis, float32), atomic=False, compressed=compressed)
+        if "ply" in written:
+            write_ply(written["ply"], analysis.shape, fields, atomic=False, quality=shown_field(analysis),
+                      float32=float32)
+        if "vtu" in written:
+            write_vtu(written["vtu"], analysis.shape, fields, atomic=False, float32=float32)
+        written["json"].write_text(to_json({**summary(analysis), **(extra or {})}))
+    return paths
+
+
+def shown_field(analysis: Analysis) -> np.ndarray:
+    """The field a mesh viewer should show first: the first non-constant GISIF (group 1), else group 0."""
+    return analysis.gisifs[:, min(1, analysis.gisifs.shape[1] - 1)]
+
+
+def _arrays(analysis: Analysis, float32: bool) -> dict[str, np.ndarray]:
+    """The npz's arrays; with ``float32`` the vertex fields in single precision (eigenvalues stay double)."""
     spec = analysis.spectrum
     ids = {} if analysis.shape.source_ids is None else {"source_vertex_ids": analysis.shape.source_ids}
-    with atomic_paths(list(paths.values())) as (npz, ply, summary_json):
-        write_npz(npz, {
-            **ids,
-            "eigenvalues": spec.eigenvalues,
-            "eigenvectors": spec.eigenvectors,
-            "mass": spec.mass,
-            "groups": analysis.groups,
-            "group_values": analysis.group_values,
-            "gisifs": analysis.gisifs,
-            "sfe_columns": analysis.sfe_columns,
-            "sfe": analysis.sfe,
-        }, atomic=False)
-        write_ply(ply, analysis.shape, {"gisif": analysis.gisifs, "sfe": analysis.sfe}, atomic=False)
-        summary_json.write_text(to_json({**summary(analysis), **(extra or {})}))
-    return paths
+    single = (lambda a: a.astype(np.float32)) if float32 else (lambda a: a)
+    return {
+        **ids,
+        "eigenvalues": spec.eigenvalues,
+        "eigenvectors": single(spec.eigenvectors),
+        "mass": spec.mass,
+        "groups": analysis.groups,
+        "group_values": analysis.group_values,
+        "gisifs": single(analysis.gisifs),
+        "sfe_columns": analysis.sfe_columns,
+        "sfe": single(analysis.sfe),
+    }
 
 
 def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
@@ -64,11 +99,12 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
         data = np.load(npz_path, allow_pickle=False)
         summary_data = json.loads(npz_path.with_suffix(".json").read_text())
         record = summary_data["parameters"]
-        spectrum = Spectrum(data["eigenvalues"], data["eigenvectors"], data["mass"], record.get("solver", {}))
+        double = {key: np.asarray(data[key], dtype=np.float64) for key in ("eigenvectors", "gisifs", "sfe")}
+        spectrum = Spectrum(data["eigenvalues"], double["eigenvectors"], data["mass"], record.get("solver", {}))
         table_keys = {"group", "start", "stop", "eigenvalue", "multiplicity", "in_sfe"}
         evidence = [{key: value for key, value in row.items() if key not in table_keys}
                     for row in summary_data.get("groups", [])]
-        result = Analysis(shape, spectrum, data["groups"], data["gisifs"], data["sfe_columns"], data["sfe"],
+        result = Analysis(shape, spectrum, data["groups"], double["gisifs"], data["sfe_columns"], double["sfe"],
                           Params.from_json(record), float(record["next_eigenvalue"]),
                           summary_data.get("timings", {}), evidence if any(evidence) else [],
                           tuple(record.get("warnings", ())), record.get("gisif_version", "unknown"))
@@ -81,7 +117,7 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
 
 
 def summary(analysis: Analysis) -> dict:
-    """The JSON summary: shape size, parameters, timings and the group table."""
+    """The JSON summary: shape size, parameters, timings, the group table and the versions that produced it."""
     shape = analysis.shape
     return {
         "shape": {"name": shape.name, "vertices": shape.n_vertices,
@@ -89,4 +125,5 @@ def summary(analysis: Analysis) -> dict:
         "parameters": analysis.record(),
         "timings": analysis.timings,
         "groups": analysis.group_table(),
+        "versions": versions(),
     }

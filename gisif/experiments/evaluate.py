@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..invariants.groups import ranges
@@ -194,7 +196,7 @@ def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray, known: np.ndarra
 
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
              sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = REFINE_K,
-             cache=None, smoothing: float = SMOOTHING) -> dict:
+             cache=None, smoothing: float = SMOOTHING, progress: Callable[[str], None] | None = None) -> dict:
     """All scores of one analysis against ground truth.
 
     Parameters
@@ -215,6 +217,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         Where the refinement's spectrum is looked up and stored.
     smoothing : float
         Diffusion of the SFE before the segmentation (``gisif.symmetry.segmentation.segment_analysis``).
+    progress : callable, optional
+        Called with the name of each stage as it starts (the mirror maps' stages included).
 
     Returns
     -------
@@ -225,6 +229,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     """
     from ..symmetry.orbits import neighbourhood_graph, symmetry_orbit
 
+    report = progress or (lambda stage: None)
+    report("orbits")
     shape, spectrum = analysis.shape, analysis.spectrum
     geodesics = GeodesicDistances(shape)
     area = spectrum.area
@@ -242,12 +248,14 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         recall.append(r)
     scores["orbit_precision"] = float(np.mean(precision))
     scores["orbit_recall"] = float(np.mean(recall))
+    report("segmentation")
     labels = segment_analysis(analysis, clusters, seed, smoothing)
     scores["segmentation_symmetry"] = segmentation_symmetry(labels, maps, known)
     if pairs is not None:
         a, b = pairs
-        raw, refined = mirror_maps(analysis, refine_k, cache)
+        raw, refined = mirror_maps(analysis, refine_k, cache, progress)
         scores["mirror_hit_rate"] = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, geodesics, area)
+        report("distortion")
         scores["mirror_distortion"] = mirror_distortions({"raw": raw, "refined": refined}, a, b, geodesics, area,
                                                          rng)
     return scores

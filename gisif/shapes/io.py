@@ -10,6 +10,7 @@ interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import tempfile
@@ -359,15 +360,53 @@ def _json_default(obj):
         return obj.item()
     if isinstance(obj, np.ndarray):
         return obj.tolist()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
     raise TypeError(f"not JSON serializable: {type(obj).__name__}")
 
 
-def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: bool = True) -> None:
+def field_columns(fields: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """One (n,) column per name: a field of shape (n, c) becomes ``name_000`` … ``name_{c-1}``.
+
+    Examples
+    --------
+    >>> list(field_columns({"h": np.zeros(4), "gisif": np.zeros((4, 2))}))
+    ['h', 'gisif_000', 'gisif_001']
+    """
+    columns = {}
+    for name, arr in fields.items():
+        arr = np.asarray(arr, dtype=np.float64)
+        if arr.ndim == 1:
+            columns[name] = arr
+            continue
+        width = max(3, len(str(arr.shape[1] - 1)))
+        columns.update({f"{name}_{c:0{width}d}": arr[:, c] for c in range(arr.shape[1])})
+    return columns
+
+
+def jet(values: np.ndarray) -> np.ndarray:
+    """(n, 3) RGB bytes of ``values`` through the jet colour map (blue-green-red), scaled to their range.
+
+    Examples
+    --------
+    >>> jet(np.array([0.0, 0.5, 1.0])).tolist()
+    [[0, 0, 128], [128, 255, 128], [128, 0, 0]]
+    """
+    lo, hi = float(values.min()), float(values.max())
+    t = (values - lo) / (hi - lo) if hi > lo else np.zeros_like(values, dtype=np.float64)
+    rgb = np.clip(1.5 - np.abs(4 * t[:, None] - np.array([3.0, 2.0, 1.0])), 0, 1)
+    return np.rint(255 * rgb).astype(np.uint8)
+
+
+def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: bool = True,
+              quality: np.ndarray | None = None, float32: bool = False) -> None:
     """Write the shape as binary PLY with one float vertex property per field column.
 
     A field of shape (n,) becomes property ``name``; one of shape (n, c)
-    becomes ``name_000`` … ``name_{c-1}``. MeshLab and ParaView show them as
-    scalar fields. ``atomic=False`` writes straight to ``path`` (for use inside
+    becomes ``name_000`` … ``name_{c-1}`` (``field_columns``). ``quality`` (n,), the field a viewer should show,
+    is also written as the property ``quality`` and as vertex colours ``red green blue`` (``jet``): MeshLab's
+    importer loads only those, ParaView's PLY reader only the colours. ``float32`` stores the fields in single
+    precision (the coordinates stay double). ``atomic=False`` writes straight to ``path`` (for use inside
     ``atomic_paths``).
 
     Examples
@@ -376,25 +415,22 @@ def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
     >>> from gisif.synthetic import sphere
     >>> s = sphere(1).shape
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.ply"
-    >>> write_ply(p, s, {"height": s.V[:, 2]})
-    >>> "height" in read_ply_fields(p)
-    True
+    >>> write_ply(p, s, {"height": s.V[:, 2]}, quality=s.V[:, 2])
+    >>> sorted(read_ply_fields(p))
+    ['blue', 'green', 'height', 'quality', 'red']
     """
-    columns = [("x", "f8"), ("y", "f8"), ("z", "f8")]
-    values = [shape.V[:, 0], shape.V[:, 1], shape.V[:, 2]]
-    for name, arr in fields.items():
-        arr = np.asarray(arr, dtype=np.float64)
-        if arr.ndim == 1:
-            columns.append((name, "f8"))
-            values.append(arr)
-        else:
-            width = max(3, len(str(arr.shape[1] - 1)))
-            for c in range(arr.shape[1]):
-                columns.append((f"{name}_{c:0{width}d}", "f8"))
-                values.append(arr[:, c])
-    vertex = np.empty(shape.n_vertices, dtype=columns)
-    for (name, _), col in zip(columns, values):
-        vertex[name] = col
+    kind = "f4" if float32 else "f8"
+    columns = {"x": shape.V[:, 0], "y": shape.V[:, 1], "z": shape.V[:, 2]}
+    types = dict.fromkeys(columns, "f8")
+    if quality is not None:
+        columns["quality"], types["quality"] = np.asarray(quality), "f4"
+        columns.update(zip(("red", "green", "blue"), jet(np.asarray(quality, dtype=np.float64)).T))
+        types.update(dict.fromkeys(("red", "green", "blue"), "u1"))
+    for name, column in field_columns(fields).items():
+        columns[name], types[name] = column, kind
+    vertex = np.empty(shape.n_vertices, dtype=[(name, types[name]) for name in columns])
+    for name, column in columns.items():
+        vertex[name] = column
     elements = [plyfile.PlyElement.describe(vertex, "vertex")]
     if shape.F is not None:
         face = np.empty(len(shape.F), dtype=[("vertex_indices", "i4", (3,))])
@@ -405,6 +441,54 @@ def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
         return
     with atomic_path(Path(path)) as tmp:
         plyfile.PlyData(elements, text=False).write(str(tmp))
+
+
+def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: bool = True,
+              float32: bool = False) -> None:
+    """Write the shape as a VTK unstructured grid (``.vtu``, meshio) with every field column as point data.
+
+    ParaView opens it with each column (``field_columns`` names) as a scalar array; a point cloud is
+    written as vertex cells. ``atomic=False`` writes straight to ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, meshio
+    >>> from gisif.synthetic import sphere
+    >>> s = sphere(1).shape
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.vtu"
+    >>> write_vtu(p, s, {"xy": s.V[:, :2]})
+    >>> sorted(meshio.read(p).point_data)
+    ['xy_000', 'xy_001']
+    """
+    import meshio
+
+    if not atomic:
+        cells = [("vertex", np.arange(shape.n_vertices)[:, None])] if shape.F is None else [("triangle", shape.F)]
+        kind = np.float32 if float32 else np.float64
+        data = {name: column.astype(kind) for name, column in field_columns(fields).items()}
+        meshio.Mesh(shape.V, cells, point_data=data).write(str(path), file_format="vtu")
+        return
+    with atomic_path(Path(path)) as tmp:
+        write_vtu(tmp, shape, fields, atomic=False, float32=float32)
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """Hex SHA-256 of a file's bytes (recorded with results, so a result names the exact input).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "empty"
+    >>> p.write_bytes(b"")
+    0
+    >>> file_sha256(p)[:16]
+    'e3b0c44298fc1c14'
+    """
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def read_ply_fields(path: str | os.PathLike) -> dict[str, np.ndarray]:

@@ -7,11 +7,11 @@ from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
 from ...analysis.result import Analysis
-from ...analysis.saved import write_analysis
-from ...shapes.io import read_shape, refuse_existing, write_json, write_mesh
+from ...analysis.saved import summary, write_analysis
+from ...shapes.io import file_sha256, read_shape, refuse_existing, write_json, write_mesh
 from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
-                     command, params_from)
+                     command, finish, output_formats, params_from, require_extra, say)
 
 
 def register(commands) -> None:
@@ -30,9 +30,10 @@ def register(commands) -> None:
 
     p = command(commands, run_groups)
     add_shape_options(p)
-    p.add_argument("--json", type=Path, default=None, help="also write the table to this JSON file")
+    p.add_argument("--out", type=Path, default=None,
+                   help="also write the table to this JSON file (the older form --json FILE does the same)")
 
-    p = command(commands, run_repair)
+    p = command(commands, run_repair, extra="perturb")
     p.add_argument("shape", type=Path, help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument("--out", type=Path, required=True, help="repaired mesh (.off, .obj or .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -42,26 +43,28 @@ def register(commands) -> None:
     add_output_options(p, DEFAULT_OUT / "demo")
 
 
-def _analyze_and_write(shape, args, extra: dict | None = None) -> None:
+def _analyze_and_write(shape, args, extra: dict | None = None) -> dict:
+    """Analyze and write one shape; its summary with the files written."""
     analysis = analyzed(shape, args)
-    paths = write_analysis(analysis, args.out, force=args.force, extra=extra)
-    print(format_report(analysis))
-    for path in paths.values():
-        print(f"wrote {path}")
+    paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **output_formats(args))
+    say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
+    return {**summary(analysis), **(extra or {}), "files": paths}
 
 
 def run_analyze(args) -> None:
     """Spectrum, groups, GISIFs and SFE of a shape.
 
     Compute the Laplace-Beltrami spectrum, group repeated eigenvalues, and write GISIFs and the symmetry-
-    factored embedding as DIR/STEM.npz, DIR/STEM.ply and DIR/STEM.json.
+    factored embedding as DIR/STEM.npz, DIR/STEM.ply (or .vtu) and DIR/STEM.json.
     """
+    if args.repair:
+        require_extra(args, "perturb", "analyze --repair")
     shapes, notes, report = prepare(read_shape(args.shape, as_points=args.as_points), params_from(args).k,
                                     args.repair, args.components)
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    for shape in shapes:
-        _analyze_and_write(shape, args, {"input": str(args.shape), "notes": notes, "repair": report})
+    source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
+    finish(args, {"shapes": [_analyze_and_write(shape, args, source) for shape in shapes]})
 
 
 def run_repair(args) -> None:
@@ -79,11 +82,10 @@ def run_repair(args) -> None:
     fixed, report = repair(shape)
     write_mesh(args.out, fixed)
     write_json(report_path, {"input": str(args.shape), **report, "source_vertex_ids": fixed.source_ids})
-    for step in report["steps"]:
-        print(f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces")
     remaining = ", ".join(f"{code} ({count})" for code, count in report["after"].items()) or "none"
-    print(f"remaining findings: {remaining}")
-    print(f"wrote {args.out} and {report_path}")
+    steps = [f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces" for step in report["steps"]]
+    say(args, *steps, f"remaining findings: {remaining}", f"wrote {args.out} and {report_path}")
+    finish(args, {**report, "files": [args.out, report_path]})
 
 
 def run_demo(args) -> None:
@@ -94,10 +96,12 @@ def run_demo(args) -> None:
     """
     from ...synthetic import sphere, star
 
+    shapes = []
     for symmetric in (star(), sphere(5)):
-        _analyze_and_write(symmetric.shape, args)
-        print()
-    print(f"results are in {args.out.resolve()}")
+        shapes.append(_analyze_and_write(symmetric.shape, args))
+        say(args, "")
+    say(args, f"results are in {args.out.resolve()}")
+    finish(args, {"shapes": shapes})
 
 
 def run_groups(args) -> None:
@@ -105,17 +109,21 @@ def run_groups(args) -> None:
 
     Decide which eigenvalues are repeated and print one row per group: eigenvalue, multiplicity, the gaps to
     its neighbours (Weyl units), the relative invariance error of its GISIF under the shape's self-map, the
-    cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --json writes the
+    cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    if args.json is not None:
-        refuse_existing([args.json], args.force)
+    out = args.out or (Path(args.json) if args.json not in (None, "-") else None)
+    if out is not None:
+        refuse_existing([out], args.force)
     analysis = analysis_of(args)
-    print(format_groups(analysis))
-    if args.json is not None:
-        write_json(args.json, {"shape": analysis.shape.name, "eps": analysis.params.eps,
-                               "select": analysis.params.select, "groups": analysis.group_table()})
-        print(f"wrote {args.json}")
+    say(args, format_groups(analysis))
+    table = {"shape": analysis.shape.name, "eps": analysis.params.eps, "select": analysis.params.select,
+             "groups": analysis.group_table()}
+    if out is not None:
+        write_json(out, table)
+        say(args, f"wrote {out}")
+    if args.json == "-":
+        finish(args, table)
 
 
 def _number(value, digits: int = 3) -> str:

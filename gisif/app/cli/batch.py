@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .options import add_analysis_options, command, params_from
+from .options import add_analysis_options, command, finish, params_from, require_extra, say
 
 
 def register(commands) -> None:
@@ -34,8 +34,10 @@ def run_batch(args) -> int:
 
     from ..batch import BatchParams, run
 
+    if args.scheduler or args.dask_workers:
+        require_extra(args, "batch", "batch --scheduler/--dask-workers")
     params = BatchParams(params_from(args), evaluate=args.evaluate, threads=args.threads)
-    bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=None)
+    bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=True if args.quiet else None)
     failures = 0
 
     def progress(row: dict) -> None:
@@ -50,6 +52,7 @@ def run_batch(args) -> int:
                dask_workers=args.dask_workers, force=args.force, progress=progress)
     bar.close()
     counts = {status: sum(r["status"] == status for r in rows) for status in ("done", "skipped", "failed")}
-    print(f"{len(rows)} shapes: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed")
-    print(f"wrote {args.out / 'summary.csv'} and {args.out / 'summary.json'}")
+    say(args, f"{len(rows)} shapes: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed",
+        f"wrote {args.out / 'summary.csv'} and {args.out / 'summary.json'}")
+    finish(args, {**counts, "shapes": rows, "files": [args.out / "summary.csv", args.out / "summary.json"]})
     return 1 if counts["failed"] else 0

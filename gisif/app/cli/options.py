@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import functools
 import sys
-import time
 import warnings
 from pathlib import Path
 
 from ...analysis.params import Params
 from ...analysis.pipeline import analyze, prepare
 from ...analysis.result import Analysis
-from ...errors import GisifWarning, ParameterError
+from ...analysis.saved import MESH_FORMATS
+from ...errors import GisifWarning, ParameterError, require
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
-from ...shapes.io import read_shape
+from ...shapes.io import read_shape, to_json, write_json
 from ...spectral.cache import SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
 from ...symmetry.mirror import REFINE_K, check_refine_k
@@ -24,8 +26,10 @@ from .messages import for_cli
 DEFAULT_OUT = Path("gisif-out")
 #: The analysis options and the ``Params`` field each sets.
 ANALYSIS_FIELDS = ("k", "eps", "m", "select", "mass", "operator")
-#: Meshes at least this large print each stage as it starts.
+#: Meshes at least this large show the analysis stages on stderr as they run (smaller ones take < 2 s).
 PROGRESS_VERTICES = 20_000
+#: The optional extras and the modules each one brings.
+EXTRAS = {"viewer": ("polyscope", "matplotlib"), "perturb": ("pymeshlab",), "batch": ("distributed",)}
 
 
 def _eps_argument(text: str) -> float | str:
@@ -45,18 +49,60 @@ def _smoothing_argument(text: str) -> float:
     return value
 
 
-def command(commands, run) -> argparse.ArgumentParser:
+def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
     """The sub-command ``NAME`` that ``run_NAME`` carries out; its docstring gives the help and the description.
 
     The docstring's first line (its full stop dropped, first letter lowered) is the line in ``gisif --help``,
-    the paragraph after it the command's own description.
+    the paragraph after it the command's own description. Every command gets ``--quiet`` and ``--json``;
+    with ``extra`` the command first checks that ``gisif[extra]`` is installed.
     """
     summary, _, description = run.__doc__.partition("\n\n")
     summary = summary.strip().rstrip(".")
     parser = commands.add_parser(run.__name__.removeprefix("run_"), help=summary[0].lower() + summary[1:],
                                  description=" ".join(description.split()))
-    parser.set_defaults(run=run)
+    parser.set_defaults(run=run if extra is None else _needing(extra, run))
+    parser.add_argument("--quiet", action="store_true",
+                        help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
+    parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                        help="print a machine-readable JSON summary on stdout instead of the text (with FILE: "
+                             "write it to FILE and keep the text; use --json=FILE before the shape argument)")
     return parser
+
+
+def _needing(extra: str, run):
+    @functools.wraps(run)
+    def checked(args):
+        require_extra(args, extra)
+        return run(args)
+    return checked
+
+
+def require_extra(args, extra: str, what: str | None = None) -> None:
+    """Raise ``MissingExtraError`` naming ``gisif[extra]`` when one of its modules is missing."""
+    for module in EXTRAS[extra]:
+        require(module, extra, f"'gisif {what or args.command}'")
+
+
+def say(args, *lines: str) -> None:
+    """Print ``lines`` on stdout unless ``--quiet`` or ``--json`` (JSON on stdout) asks for silence."""
+    if not (args.quiet or args.json == "-"):
+        for line in lines:
+            print(line)
+
+
+def finish(args, summary: dict) -> None:
+    """The command's machine-readable summary: on stdout with ``--json``, into FILE with ``--json FILE``."""
+    summary = {"command": args.command, **summary}
+    if args.json == "-" and not args.quiet:
+        print(to_json(summary), end="")
+    elif args.json not in (None, "-"):
+        write_json(Path(args.json), summary)
+        say(args, f"wrote {args.json}")
+
+
+def paths(*items) -> list[str]:
+    """File names for a summary."""
+    return [str(item) for item in items]
 
 
 def add_analysis_options(parser: argparse.ArgumentParser) -> None:
@@ -97,8 +143,23 @@ def add_shape_options(parser: argparse.ArgumentParser) -> None:
 
 
 def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> None:
+    """``--out DIR --force --format --float32 --compress``: where and how ``write_analysis`` writes."""
     parser.add_argument("--out", type=Path, default=default_out, help=f"output folder (default ./{default_out})")
     parser.add_argument("--force", action="store_true", help="overwrite existing results")
+    parser.add_argument("--format", dest="formats", action="append", choices=MESH_FORMATS, default=None,
+                        help="mesh file of the fields: ply (MeshLab; the first non-constant GISIF also as 'quality' "
+                             "and vertex colours) or vtu (ParaView, every field as point data); repeat for both "
+                             "(default ply)")
+    parser.add_argument("--float32", action="store_true",
+                        help="store eigenvectors and fields in single precision (half the size; eigenvalues stay "
+                             "double)")
+    parser.add_argument("--compress", action="store_true", help="deflate the .npz (smaller, slower to write)")
+
+
+def output_formats(args) -> dict:
+    """``write_analysis`` keyword arguments from ``add_output_options``."""
+    return {"formats": tuple(dict.fromkeys(args.formats or ["ply"])), "float32": args.float32,
+            "compressed": args.compress}
 
 
 def add_refine_option(parser: argparse.ArgumentParser) -> None:
@@ -130,21 +191,29 @@ def spectrum_cache(args) -> SpectrumCache | None:
     return None if args.no_cache else SpectrumCache(default_cache_dir())
 
 
-def stage_printer(shape):
-    """Progress lines on stderr for large meshes (None for small ones)."""
-    if shape.n_vertices < PROGRESS_VERTICES:
-        return None
-    start = time.perf_counter()
-    return lambda stage: print(f"[{time.perf_counter() - start:7.1f} s] {shape.name}: {stage} ...",
-                               file=sys.stderr, flush=True)
+@contextlib.contextmanager
+def stages(args, name: str, always: bool = True):
+    """A progress line on stderr (tqdm) that shows the stage running and the time spent; yields its callback.
+
+    Off with ``--quiet``, and with ``always=False`` unless the command works on a shape of at least
+    ``PROGRESS_VERTICES`` vertices (``name`` is then the shape).
+    """
+    from tqdm import tqdm
+
+    with tqdm(desc=name, bar_format="{desc} [{elapsed}]", file=sys.stderr, disable=args.quiet or not always,
+              leave=False, mininterval=0.5) as bar:
+        def report(stage: str) -> None:
+            bar.set_description_str(f"{name}: {stage}", refresh=False)
+            bar.update()
+        yield report
 
 
 def analyzed(shape, args) -> Analysis:
     """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
-        analysis = analyze(shape, params=params_from(args), cache=spectrum_cache(args),
-                           progress=stage_printer(shape))
+        with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
+            analysis = analyze(shape, params=params_from(args), cache=spectrum_cache(args), progress=progress)
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis

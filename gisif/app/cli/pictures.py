@@ -6,25 +6,30 @@ from pathlib import Path
 
 from ...analysis.saved import read_analysis
 from ...shapes.io import read_shape, refuse_existing
-from ..viewer import VIEWS
-from .options import add_shape_options, analysis_of, command
+from ..viewer import UPS, VIEWS
+from .options import add_shape_options, analysis_of, command, finish, say
 
 
 def register(commands) -> None:
-    p = command(commands, run_render)
+    p = command(commands, run_render, extra="viewer")
     add_shape_options(p)
-    p.add_argument("--field", action="append", required=True, help="field to draw (repeatable)")
+    p.add_argument("--field", action="append", required=True,
+                   help="field to draw (repeatable): gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, x, y, z")
     p.add_argument("--source", type=int, default=None, help="source vertex: SFD field and orbit marks")
-    p.add_argument("--view", choices=list(VIEWS), default="front")
+    p.add_argument("--view", choices=list(VIEWS), default="front",
+                   help="camera direction, with the up axis drawn upwards (default front)")
+    p.add_argument("--up", choices=UPS, default="y",
+                   help="the shape's axis that points up in the picture (default y; TOSCA shapes are z-up); "
+                        "auto guesses it from the principal axes")
     p.add_argument("--cmap", default="jet", help="matplotlib colour map (default jet: blue-green-red)")
     p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
-    p.add_argument("--width", type=int, default=800)
-    p.add_argument("--height", type=int, default=800)
+    p.add_argument("--width", type=int, default=800, help="width of each panel in pixels (default 800)")
+    p.add_argument("--height", type=int, default=800, help="height of each panel in pixels (default 800)")
     p.add_argument("--out", type=Path, required=True, help="PNG file")
 
-    p = command(commands, run_view)
+    p = command(commands, run_view, extra="viewer")
     add_shape_options(p)
     p.add_argument("results", type=Path, nargs="?", default=None, help="STEM.npz written by gisif analyze")
 
@@ -42,8 +47,10 @@ def run_render(args) -> None:
     refuse_existing([args.out], args.force)
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
-    render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks)
-    print(f"wrote {args.out}")
+    render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
+           args.up)
+    say(args, f"wrote {args.out}")
+    finish(args, {"shape": str(args.shape), "fields": [f.label for f in fields], "files": [args.out]})
 
 
 def run_view(args) -> None:
@@ -53,9 +60,11 @@ def run_view(args) -> None:
     vertex for SFD and its orbit (shift-click adds sources); regroup with another eps/m without a new solve.
     RESULTS.npz (from analyze) is reused when given.
     """
-    from ..viewer import view
+    from ..viewer import check_display, view
 
+    check_display()
     if args.results is not None:
         view(read_analysis(read_shape(args.shape, as_points=args.as_points), args.results))
     else:
         view(analysis_of(args))
+    finish(args, {"shape": str(args.shape)})

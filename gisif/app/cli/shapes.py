@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
-from .options import command
+from .options import command, finish, require_extra, say
 
 
 def register(commands) -> None:
@@ -25,7 +25,7 @@ def register(commands) -> None:
                           "parts by a thin tube (genus + 1)")
     p.add_argument("--direction", choices=["normal", "isotropic"], default="normal",
                    help="noise along the normals (default) or in 3-D")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="random seed of the noise, sampling or glued parts (default 0)")
     p.add_argument("--out", type=Path, required=True, help="output mesh (.off, .obj, .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
 
@@ -65,6 +65,8 @@ def run_perturb(args) -> None:
     Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
     vertex (identity for noise, nearest original vertex otherwise). Seeded.
     """
+    if not (args.noise is not None or args.points):
+        require_extra(args, "perturb", f"perturb {_how(args)}")
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
@@ -73,7 +75,13 @@ def run_perturb(args) -> None:
     refuse_existing([args.out, map_path], args.force)
     write_mesh(args.out, new)
     write_npz(map_path, {"back": back})
-    print(f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
+    say(args, f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
+    finish(args, {"shape": str(args.shape), "vertices": new.n_vertices, "files": [args.out, map_path]})
+
+
+def _how(args) -> str:
+    """The perturbation option given (``--remesh``, ``--decimate``, ...)."""
+    return next(f"--{name}" for name in ("remesh", "decimate", "glue", "bridge") if getattr(args, name))
 
 
 def run_synth(args) -> None:
@@ -84,6 +92,8 @@ def run_synth(args) -> None:
     """
     from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
 
+    if args.remeshed:
+        require_extra(args, "perturb", "synth --remeshed")
     make = SHAPES[args.name]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
@@ -94,5 +104,7 @@ def run_synth(args) -> None:
     refuse_existing([args.out, sidecar], args.force)
     write_symmetric_shape(args.out, symmetric)
     kind = "exact" if symmetric.exact else "nearest-vertex"
-    print(f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
-          f"({symmetric.order} {kind} symmetries)")
+    say(args, f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
+              f"({symmetric.order} {kind} symmetries)")
+    finish(args, {"shape": args.name, "vertices": symmetric.shape.n_vertices, "symmetries": symmetric.order,
+                  "exact": symmetric.exact, "files": [args.out, sidecar]})

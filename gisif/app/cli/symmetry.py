@@ -10,7 +10,7 @@ from ...errors import ParameterError
 from ...shapes.io import atomic_paths, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
     write_npz, write_ply
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
-                     refine_k, spectrum_cache, stage_printer)
+                     finish, refine_k, say, spectrum_cache, stages)
 
 
 def register(commands) -> None:
@@ -22,13 +22,14 @@ def register(commands) -> None:
     p = command(commands, run_segment)
     add_shape_options(p)
     p.add_argument("--clusters", type=int, required=True, help="number of segments K")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the k-means restarts (default 0)")
     add_smoothing_option(p)
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default ./{DEFAULT_OUT})")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                   help=f"output folder for STEM.segments.ply and .npz (default ./{DEFAULT_OUT})")
 
     p = command(commands, run_mirror)
     add_shape_options(p)
-    p.add_argument("--out", type=Path, required=True, help="output .npz")
+    p.add_argument("--out", type=Path, required=True, help="output .npz file (arrays 'raw' and 'refined')")
     add_refine_option(p)
 
     p = command(commands, run_evaluate)
@@ -40,8 +41,8 @@ def register(commands) -> None:
     p.add_argument("--sources", type=int, default=50, help="random sources for the orbit scores (default 50)")
     add_refine_option(p)
     add_smoothing_option(p)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", type=Path, default=None, help="JSON file")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the sources and the k-means (default 0)")
+    p.add_argument("--out", type=Path, default=None, help="also write the scores to this JSON file")
 
 
 def check_sources(sources: list[int], n: int) -> None:
@@ -63,12 +64,12 @@ def run_orbits(args) -> None:
     refuse_existing([out], args.force)
     check_sources(args.source, analysis.shape.n_vertices)
     orbits = [analysis.orbit(s) for s in args.source]
-    for orbit in orbits:
-        print(f"source {orbit.source}: {len(orbit.ids)} points, threshold {orbit.threshold:.3g}: "
-              f"{' '.join(map(str, orbit.ids.tolist()))}")
-    write_json(out, {"shape": str(args.shape), "parameters": analysis.record(),
-                     "orbits": [o.as_dict() for o in orbits]})
-    print(f"wrote {out}")
+    say(args, *(f"source {orbit.source}: {len(orbit.ids)} points, threshold {orbit.threshold:.3g}: "
+                f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
+    result = {"shape": str(args.shape), "parameters": analysis.record(), "orbits": [o.as_dict() for o in orbits]}
+    write_json(out, result)
+    say(args, f"wrote {out}")
+    finish(args, {**result, "files": [out]})
 
 
 def run_segment(args) -> None:
@@ -82,11 +83,13 @@ def run_segment(args) -> None:
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
     refuse_existing(paths, args.force)
     with atomic_paths(paths) as (ply, npz):
-        write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False)
+        write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False, quality=labels)
         write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
                   atomic=False)
-    sizes = ", ".join(str(c) for c in np.bincount(labels))
-    print(f"{args.clusters} segments of sizes {sizes}; wrote {paths[0]} and {paths[1]}")
+    sizes = np.bincount(labels, minlength=args.clusters)
+    say(args, f"{args.clusters} segments of sizes {', '.join(map(str, sizes))}; wrote {paths[0]} and {paths[1]}")
+    finish(args, {"shape": str(args.shape), "clusters": args.clusters, "seed": args.seed, "sizes": sizes,
+                  "files": paths})
 
 
 def run_mirror(args) -> None:
@@ -100,11 +103,13 @@ def run_mirror(args) -> None:
     refine = refine_k(args)
     analysis = analysis_of(args)
     refuse_existing([args.out], args.force)
-    raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), stage_printer(analysis.shape))
+    with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
+        raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
     write_npz(args.out, {"raw": raw, "refined": refined})
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))
-    print(f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
-          f"wrote {args.out}")
+    say(args, f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
+              f"wrote {args.out}")
+    finish(args, {"shape": str(args.shape), "vertices": len(raw), "involution": involution, "files": [args.out]})
 
 
 def _ground_truth(args, n: int):
@@ -137,8 +142,10 @@ def run_evaluate(args) -> None:
     maps, pairs = _ground_truth(args, analysis.shape.n_vertices)
     if args.out:
         refuse_existing([args.out], args.force)
-    scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
-                      cache=spectrum_cache(args), smoothing=args.smoothing)
-    print(to_json(scores), end="")
+    with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
+        scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
+                          cache=spectrum_cache(args), smoothing=args.smoothing, progress=progress)
+    say(args, to_json(scores).rstrip("\n"))
     if args.out:
         write_json(args.out, scores)
+    finish(args, {"shape": str(args.shape), **scores, "files": [args.out] if args.out else []})
