@@ -3,7 +3,7 @@
 ``analyze``, ``regroup``, the command line, batch runs and the viewer all take a
 ``Params``; the defaults live here and nowhere else. ``Params()`` gives the
 measured best choices (automatic multiplicities and GISIF selection, see the
-README's "Defaults"), ``Params.paper()`` the paper's fixed ε = 0.1 and first m GISIFs.
+docs/grouping.md, "Defaults"), ``Params.paper()`` the paper's fixed ε = 0.1 and first m GISIFs.
 """
 
 from __future__ import annotations
