@@ -153,3 +153,23 @@ def read_V(path):
     from gisif.shapes.io import read_shape
 
     return read_shape(path).V
+
+
+def test_the_core_imports_and_analyzes_without_any_extra(tmp_path):
+    """Every module imports, and ``gisif analyze`` runs, with the extras' modules unimportable (a core install)."""
+    import subprocess
+
+    code = f"""
+import pkgutil, sys
+for module in ("polyscope", "matplotlib", "pymeshlab", "distributed", "dask", "sklearn"):
+    sys.modules[module] = None
+import gisif
+for info in pkgutil.walk_packages(gisif.__path__, "gisif."):
+    if not info.name.endswith("__main__"):
+        __import__(info.name)
+from gisif.app.cli import main
+sys.exit(main(["analyze", {STAR!r}, "--k", "20", "--out", {str(tmp_path)!r}, "--quiet"]))
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and (tmp_path / "star.ply").is_file()
