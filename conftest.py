@@ -1,0 +1,15 @@
+"""Docstring examples that need an extra skip where it is not installed (the core-only run, ``make test-core``)."""
+
+import importlib.util
+
+import pytest
+
+#: Doctest ids and the module of the extra each needs.
+NEEDS = {"gisif.shapes.repair.repair": "pymeshlab", "gisif.synthetic.variants.remeshed": "pymeshlab"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        module = NEEDS.get(item.nodeid.rpartition("::")[2])
+        if module and importlib.util.find_spec(module) is None:
+            item.add_marker(pytest.mark.skip(reason=f"needs {module} (an extra)"))
