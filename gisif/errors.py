@@ -51,3 +51,15 @@ class OutputExistsError(GisifError):
 
 class GisifWarning(UserWarning):
     """Something validation reported but allowed (a boundary, duplicate vertex positions, …)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the work; ``signum`` says which, ``message`` what was kept.
+
+    A ``KeyboardInterrupt``, so code that cleans up on Ctrl-C cleans up on SIGTERM too.
+    """
+
+    def __init__(self, signum: int = 2, message: str = ""):
+        super().__init__(message)
+        self.signum = signum
+        self.message = message

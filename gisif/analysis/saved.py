@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, ShapeFileError
-from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply
+from ..shapes.io import atomic_paths, claim_outputs, to_json, write_npz, write_ply
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from .params import Params
@@ -26,7 +26,8 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False,
 
     The three files are written to temporary names and renamed together when all
     are complete, so an interrupted run leaves none of them. If any of them exists
-    and ``force`` is false, nothing is written.
+    and ``force`` is false, or another run claims them (``gisif.shapes.io.claim_outputs``;
+    take the claim before the computation to fail early), nothing is written.
 
     When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
@@ -37,10 +38,9 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False,
         ``{"npz": path, "ply": path, "json": path}``
     """
     paths = output_paths(out_dir, analysis.shape.name)
-    refuse_existing(paths.values(), force)
     spec = analysis.spectrum
     ids = {} if analysis.shape.source_ids is None else {"source_vertex_ids": analysis.shape.source_ids}
-    with atomic_paths(list(paths.values())) as (npz, ply, summary_json):
+    with claim_outputs(paths.values(), force), atomic_paths(list(paths.values())) as (npz, ply, summary_json):
         write_npz(npz, {
             **ids,
             "eigenvalues": spec.eigenvalues,

@@ -1,9 +1,12 @@
 """Many shapes at once: a local process pool by default, a Dask cluster when one is given.
 
-Each shape gets the outputs of ``gisif analyze`` in one folder; a shape whose
-results exist with the same parameters is skipped, so an interrupted batch
-resumes where it stopped. A failure on one shape is recorded with its reason and
-does not stop the others.
+Each shape gets the outputs of ``gisif analyze`` (named by its path inside the input
+folder, so no two inputs collide) and a manifest of its input's hash, the parameters and
+the outputs' checksums. A shape is skipped only while its manifest still matches, so an
+interrupted batch resumes where it stopped and a changed input or a damaged result is
+recomputed (``row["redone"]`` says why). A failure on one shape is recorded with its
+reason and does not stop the others; Ctrl-C or SIGTERM stops the workers, keeps every
+finished shape and writes the summary.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import glob
 import hashlib
 import json
 import os
+import signal
 import time
 import traceback
 import warnings
@@ -22,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.params import Params
-from ..errors import GisifError, GisifWarning, ParameterError
-from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, to_json
+from ..errors import GisifError, GisifWarning, Interrupted, ParameterError
+from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outputs, to_json, write_json
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -49,31 +53,54 @@ class BatchParams:
         return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def expand_inputs(inputs: Iterable[str]) -> list[Path]:
-    """Files, folders (searched recursively for shape files) and glob patterns, as a sorted list of files.
+def expand_inputs(inputs: Iterable[str]) -> dict[Path, str]:
+    """Files, folders (searched recursively for shape files) and glob patterns, each with its output name.
+
+    A file in a folder is named by its path inside that folder without the suffix
+    (``a/cat``), a file or pattern match by its stem; two inputs that would get the same
+    name are refused, naming both.
+
+    Returns
+    -------
+    dict
+        ``{path: name}``, sorted by path.
 
     Examples
     --------
     >>> import tempfile, pathlib
     >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "a.off").write_text(""); _ = (d / "b.txt.bak").write_text("")
-    >>> [p.name for p in expand_inputs([str(d)])]
-    ['a.off']
+    >>> (d / "a").mkdir(); _ = (d / "a" / "cat.off").write_text(""); _ = (d / "cat.ply").write_text("")
+    >>> _ = (d / "b.txt.bak").write_text("")
+    >>> sorted(expand_inputs([str(d)]).values())
+    ['a/cat', 'cat']
     """
     suffixes = MESH_SUFFIXES + POINT_SUFFIXES
-    found = set()
+    found: dict[Path, str] = {}
     for item in inputs:
         path = Path(item)
         if path.is_dir():
-            found.update(p for p in path.rglob("*") if p.is_file() and p.suffix.lower() in suffixes)
+            named = {p: p.relative_to(path).with_suffix("").as_posix() for p in path.rglob("*")
+                     if p.is_file() and p.suffix.lower() in suffixes}
         elif path.is_file():
-            found.add(path)
+            named = {path: path.stem}
         else:
             matches = [Path(p) for p in glob.glob(item, recursive=True)]
             if not matches:
                 raise ParameterError(f"{item}: no such file, folder or matching pattern")
-            found.update(p for p in matches if p.is_file())
-    return sorted(found)
+            named = {p: p.stem for p in matches if p.is_file()}
+        for p, name in named.items():
+            found.setdefault(p, name)
+    return _refuse_collisions(dict(sorted(found.items())))
+
+
+def _refuse_collisions(named: dict[Path, str]) -> dict[Path, str]:
+    owners: dict[str, Path] = {}
+    for path, name in named.items():
+        if name in owners:
+            raise ParameterError(f"{owners[name]} and {path} would both write {name}.npz/.ply/.json; rename one, "
+                                 "or give their folder so that names keep the path inside it")
+        owners[name] = path
+    return named
 
 
 def ground_truth(path: Path) -> dict | None:
@@ -87,30 +114,85 @@ def ground_truth(path: Path) -> dict | None:
     return None
 
 
-def _existing_result(path: Path, out_dir: Path, params: BatchParams) -> dict | None:
-    summary_path = out_dir / f"{path.stem}.json"
-    if not all((out_dir / f"{path.stem}.{ext}").is_file() for ext in ("npz", "ply", "json")):
-        return None
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x"; _ = p.write_bytes(b"")
+    >>> file_digest(p)[:8]
+    'e3b0c442'
+    """
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
+    """The outputs of the input named ``name`` (``a/cat``): ``out_dir/a/cat.{npz,ply,json}`` and its manifest."""
+    base = Path(out_dir) / name
+    return {ext: base.with_name(f"{base.name}.{ext}") for ext in ("npz", "ply", "json", "manifest.json")}
+
+
+def manifest(path: Path, paths: dict[str, Path], params: BatchParams, row: dict) -> dict:
+    """What a result was made from and what it holds: input hash, parameters hash, output checksums, the row."""
+    return {"input": str(path), "input_sha256": file_digest(path), "parameters_hash": params.digest(),
+            "outputs": {ext: file_digest(paths[ext]) for ext in ("npz", "ply", "json")}, "row": row}
+
+
+def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tuple[str, dict | None]:
+    """Why the results of ``path`` cannot be reused (``""`` when they can), and the manifest read.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> stale_reason(d / "x.off", result_paths(d, "x"), BatchParams())[0]
+    'no results yet'
+    """
     try:
-        summary = json.loads(summary_path.read_text())
+        record = json.loads(paths["manifest.json"].read_text())
+    except FileNotFoundError:
+        return ("no results yet" if not paths["json"].exists() else "no manifest of its results"), None
     except (OSError, ValueError):
-        return None
-    return summary if summary.get("batch", {}).get("parameters_hash") == params.digest() else None
+        return "its manifest is damaged", None
+    if record.get("parameters_hash") != params.digest():
+        return "other parameters", None
+    try:
+        if record.get("input_sha256") != file_digest(path):
+            return "the input changed", None
+        changed = [ext for ext, digest in record.get("outputs", {}).items() if file_digest(paths[ext]) != digest]
+    except (OSError, KeyError):
+        return "its results are incomplete", None
+    if changed or not record.get("outputs"):
+        return f"its {', '.join(changed) or 'outputs'} changed or are damaged", None
+    return "", record
 
 
-def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = False) -> dict:
-    """Analyze one shape into ``out_dir``; return its summary row. Never raises for a bad shape."""
+def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = False, name: str | None = None) -> dict:
+    """Analyze one shape into ``out_dir`` under ``name`` (default: its stem); return its summary row.
+
+    Skipped when its manifest still matches (input, parameters, output checksums) and
+    ``force`` is false; otherwise recomputed, with the reason in ``row["redone"]``.
+    Never raises for a bad shape.
+    """
     from threadpoolctl import threadpool_limits
 
     start = time.perf_counter()
-    row = {"shape": str(path), "name": path.stem}
-    if not force:
-        existing = _existing_result(path, out_dir, params)
-        if existing is not None:
-            return {**row, **existing["batch"]["row"], "status": "skipped"}
+    name = name or path.stem
+    paths = result_paths(out_dir, name)
+    row = {"shape": str(path), "name": name}
+    reason, record = ("forced", None) if force else stale_reason(path, paths, params)
+    if record is not None:
+        return {**row, **record["row"], "status": "skipped"}
+    if reason not in ("no results yet", "forced"):
+        row["redone"] = reason
     try:
         with threadpool_limits(params.threads):
-            row.update(_analyze_one(path, out_dir, params))
+            row.update(_analyze_one(path, paths, params))
         row["status"] = "done"
     except (GisifError, MemoryError, OSError) as exc:
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0])
@@ -121,7 +203,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     return row
 
 
-def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
+def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dict:
     import numpy as np
 
     from ..analysis.pipeline import analyze, prepare
@@ -129,25 +211,29 @@ def _analyze_one(path: Path, out_dir: Path, params: BatchParams) -> dict:
     from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
     from ..shapes.io import read_shape, read_symmetry, read_vts
 
-    shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
-    shape = shapes[0]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
-        analysis = analyze(shape, params=params.analysis)
-    row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
-           "notes": notes}
-    truth = ground_truth(path) if params.evaluate else None
-    if truth is not None and shape.source_ids is None:
-        known = np.ones(shape.n_vertices, dtype=bool)
-        if "symmetry" in truth:
-            maps = read_symmetry(truth["symmetry"])["perms"]
-        else:
-            a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
-            maps, known = pair_maps(a, b, shape.n_vertices), listed_vertices(a, b, shape.n_vertices)
-        scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass * known, maps)
-        row["scores"] = {"invariance_max": scores["max"], "invariance_median": scores["median"]}
-    extra = {"input": str(path), "batch": {"parameters_hash": params.digest(), "row": row}}
-    write_analysis(analysis, out_dir, force=True, extra=extra)
+    outputs = [paths[ext] for ext in ("npz", "ply", "json", "manifest.json")]
+    with claim_outputs(outputs, force=True):  # a concurrent batch on the same folder fails this shape
+        paths["manifest.json"].unlink(missing_ok=True)  # the results below are not yet those it describes
+        shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
+        shape = shapes[0]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
+            analysis = analyze(shape, params=params.analysis)
+        row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
+               "notes": notes}
+        truth = ground_truth(path) if params.evaluate else None
+        if truth is not None and shape.source_ids is None:
+            known = np.ones(shape.n_vertices, dtype=bool)
+            if "symmetry" in truth:
+                maps = read_symmetry(truth["symmetry"])["perms"]
+            else:
+                a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
+                maps, known = pair_maps(a, b, shape.n_vertices), listed_vertices(a, b, shape.n_vertices)
+            scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass * known, maps)
+            row["scores"] = {"invariance_max": scores["max"], "invariance_median": scores["median"]}
+        extra = {"input": str(path), "batch": {"parameters_hash": params.digest()}}
+        write_analysis(analysis, paths["npz"].parent, force=True, extra=extra)  # the shape is named by its stem
+        write_json(paths["manifest.json"], manifest(path, paths, params, row))
     return row
 
 
@@ -174,6 +260,7 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     Parameters
     ----------
     inputs : files, folders or glob patterns
+        A shape found in a folder writes ``out_dir/PATH-INSIDE-IT.*``, a file or pattern match ``out_dir/STEM.*``.
     out_dir : output folder
     params : BatchParams
     jobs : int, optional
@@ -191,50 +278,101 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     -------
     list of dict
         One row per shape, in input order: ``status`` (done, skipped, failed), vertices,
-        groups, timings, seconds, scores, error.
+        groups, timings, seconds, scores, error, and ``redone`` (why earlier results were not reused).
+
+    Raises
+    ------
+    gisif.errors.Interrupted
+        On Ctrl-C or SIGTERM (as ``KeyboardInterrupt``): the workers are stopped, every finished
+        shape is kept and the summary is written (unfinished shapes have status ``interrupted``).
     """
-    paths = expand_inputs(inputs)
-    if not paths:
+    _check_workers(jobs=jobs, dask_workers=dask_workers, threads=params.threads)
+    named = expand_inputs(inputs)
+    if not named:
         raise ParameterError("no shape files found in the inputs")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     report = progress or (lambda row: None)
-    if scheduler or dask_workers:
-        rows = _run_dask(paths, out_dir, params, force, scheduler, dask_workers, report)
-    elif (jobs or os.cpu_count() or 1) == 1:
-        rows = []
-        for path in paths:
-            rows.append(process_one(path, out_dir, params, force))
-            report(rows[-1])
-    else:
-        rows = _run_pool(paths, out_dir, params, force, jobs or os.cpu_count(), report)
-    write_summary(rows, out_dir)
-    return rows
+    rows: dict[Path, dict] = {}
+
+    def finished(path: Path, row: dict) -> None:
+        rows[path] = row
+        report(row)
+
+    try:
+        if scheduler or dask_workers:
+            _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished)
+        elif (jobs or os.cpu_count() or 1) == 1:
+            for path, name in named.items():
+                finished(path, process_one(path, out_dir, params, force, name))
+        else:
+            _run_pool(named, out_dir, params, force, jobs or os.cpu_count(), finished)
+    except KeyboardInterrupt as exc:
+        ordered = _in_order(named, rows)
+        write_summary(ordered, out_dir)
+        kept = sum(row["status"] in ("done", "skipped") for row in ordered)
+        raise Interrupted(getattr(exc, "signum", signal.SIGINT),
+                          f"{kept} of {len(ordered)} shapes finished and kept; summary in "
+                          f"{out_dir / 'summary.csv'}; rerun to resume") from None
+    ordered = _in_order(named, rows)
+    write_summary(ordered, out_dir)
+    return ordered
 
 
-def _run_pool(paths, out_dir, params, force, jobs, report) -> list[dict]:
+def _check_workers(**counts) -> None:
+    for argument, value in counts.items():
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+            raise ParameterError(f"{argument} = {value!r} must be an integer >= 1", arguments=(argument,))
+
+
+def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
+    """The rows in input order; a shape without one is ``interrupted``."""
+    return [rows.get(p, {"shape": str(p), "name": name, "status": "interrupted"}) for p, name in named.items()]
+
+
+def _ignore_sigint() -> None:
+    """Pool workers leave Ctrl-C to the batch, which stops them itself."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
     import multiprocessing
 
     previous = _limited_threads_env(params.threads)
     try:
-        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_ignore_sigint)
     finally:
         _restore_env(previous)
-    rows = {}
-    with pool:
-        futures = {pool.submit(process_one, path, out_dir, params, force): path for path in paths}
+    try:
+        futures = {pool.submit(process_one, path, out_dir, params, force, name): path for path, name in named.items()}
         for future in as_completed(futures):
             path = futures[future]
             try:
-                rows[path] = future.result()
+                row = future.result()
             except BrokenProcessPool:
-                rows[path] = {"shape": str(path), "name": path.stem, "status": "failed",
-                              "error": "the worker process died (out of memory?); rerun to retry"}
-            report(rows[path])
-    return [rows[p] for p in paths]
+                row = {"shape": str(path), "name": named[path], "status": "failed",
+                       "error": "the worker process died (out of memory?); rerun to retry"}
+            finished(path, row)
+    except BaseException:
+        _stop_workers(pool)
+        raise
+    pool.shutdown()
 
 
-def _run_dask(paths, out_dir, params, force, scheduler, dask_workers, report) -> list[dict]:
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the pool's worker processes at once (``shutdown`` would wait for their shapes)."""
+    processes = list((pool._processes or {}).values())  # the executor has no public handle on them
+    for process in processes:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.join(timeout=5)
+        if process.is_alive():
+            process.kill()
+
+
+def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:
     from distributed import Client, LocalCluster, as_completed as dask_completed
 
     cluster = None
@@ -245,18 +383,18 @@ def _run_dask(paths, out_dir, params, force, scheduler, dask_workers, report) ->
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = client.map(process_one, paths, out_dir=out_dir, params=params, force=force, pure=False)
+        paths = list(named)
+        each = [[value] * len(paths) for value in (out_dir, params, force)]
+        futures = client.map(process_one, paths, *each, list(named.values()), pure=False)
         index = {f.key: p for f, p in zip(futures, paths)}
-        rows = {}
         for future in dask_completed(futures):
             path = index[future.key]
             try:
-                rows[path] = future.result()
+                row = future.result()
             except Exception as exc:  # a worker lost for good
-                rows[path] = {"shape": str(path), "name": path.stem, "status": "failed",
-                              "error": f"{type(exc).__name__}: {exc}"}
-            report(rows[path])
-        return [rows[p] for p in paths]
+                row = {"shape": str(path), "name": named[path], "status": "failed",
+                       "error": f"{type(exc).__name__}: {exc}"}
+            finished(path, row)
     finally:
         client.close()
         if cluster is not None:

@@ -10,9 +10,12 @@ interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
+import re
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -286,7 +289,8 @@ def atomic_paths(targets: list[Path]):
 @contextlib.contextmanager
 def _pending(target: Path):
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part" + target.suffix)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.",
+                               suffix=".part" + target.suffix)
     os.close(fd)
     tmp = Path(tmp)
     try:
@@ -308,6 +312,121 @@ def _read_umask() -> int:
 
 #: Read once at import, so that writing files never touches the process umask (threads write concurrently).
 UMASK = _read_umask()
+
+
+#: A ``.part`` or claim file whose owner still runs (or whose owner is unknown) is removed after this long.
+STALE_SECONDS = 24 * 3600
+_LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(?:[^.]+\.part(?:\.\w+)?|claim)$")
+#: Claim files this process holds (a claim taken twice by one process is taken once).
+_HELD: set[Path] = set()
+
+
+def process_alive(pid: int) -> bool:
+    """Whether a process with id ``pid`` runs on this machine.
+
+    Examples
+    --------
+    >>> process_alive(os.getpid())
+    True
+    """
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return pid < 2**31
+    return True
+
+
+def clean_leftovers(folder: Path) -> list[Path]:
+    """Remove ``.part`` and claim files of dead runs in ``folder``; return what was removed.
+
+    A leftover belongs to the process whose id is in its name: it is removed when that
+    process is gone, or when it is older than ``STALE_SECONDS`` (the id was reused).
+    Another live run's files are left alone.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> _ = (d / f".a.npz.{2**22 + 1}.x1.part.npz").write_bytes(b"")  # no such process
+    >>> _ = (d / f".b.npz.{os.getpid()}.x2.part.npz").write_bytes(b"")  # this one runs
+    >>> [p.name[:5] for p in clean_leftovers(d)]
+    ['.a.np']
+    """
+    removed = []
+    try:
+        candidates = [p for p in Path(folder).iterdir() if p.name.startswith(".")]
+    except OSError:
+        return removed
+    now = time.time()
+    for path in candidates:
+        match = _LEFTOVER.match(path.name)
+        if match is None or path in _HELD:
+            continue
+        try:
+            stale = now - path.stat().st_mtime > STALE_SECONDS or not process_alive(int(match["pid"]))
+            if stale:
+                path.unlink()
+                removed.append(path)
+        except OSError:
+            continue
+    return removed
+
+
+@contextlib.contextmanager
+def claim_outputs(paths, force: bool = False):
+    """Hold an exclusive claim on output files while they are computed and written.
+
+    Takes ``.NAME.PID.claim`` beside the first path with ``O_EXCL`` semantics, after
+    removing leftovers of dead runs; refuses (``OutputExistsError``, one line) when
+    another live run holds a claim on the same outputs, or when an output exists and
+    ``force`` is false. Take it before the long computation, so that a second run
+    fails at once instead of overwriting.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with claim_outputs([d / "a.npz"]):
+    ...     sorted(p.name.split(".")[-1] for p in d.iterdir())
+    ['claim']
+    >>> list(d.iterdir())
+    []
+    """
+    paths = [Path(p) for p in paths]
+    folder = paths[0].parent
+    if folder.exists() and not folder.is_dir():
+        raise OutputExistsError(f"{folder} exists and is not a folder; pass another output folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    clean_leftovers(folder)
+    claim = folder / f".{paths[0].name}.{os.getpid()}.claim"
+    if claim in _HELD:
+        yield
+        return
+    _refuse_claimed(paths[0], _claimants(claim))
+    os.close(os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+    _HELD.add(claim)
+    try:  # two runs that claimed at the same moment: the lower pid wins
+        _refuse_claimed(paths[0], [pid for pid in _claimants(claim) if pid < os.getpid()])
+        refuse_existing(paths, force)
+        yield
+    finally:
+        _HELD.discard(claim)
+        claim.unlink(missing_ok=True)
+
+
+def _claimants(claim: Path) -> list[int]:
+    """Process ids of the other claims on the same outputs as ``claim``."""
+    name = claim.name.rsplit(".", 2)[0]
+    found = (_LEFTOVER.match(p.name) for p in claim.parent.glob(f"{glob.escape(name)}.*.claim") if p != claim)
+    return sorted(int(match["pid"]) for match in found if match)
+
+
+def _refuse_claimed(target: Path, pids: list[int]) -> None:
+    if pids:
+        raise OutputExistsError(f"{target} is being written by another gisif run (pid {pids[0]}); wait for it "
+                                "or choose another output folder")
 
 
 def refuse_existing(paths, force: bool) -> None:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
 from ...analysis.result import Analysis
-from ...analysis.saved import write_analysis
-from ...shapes.io import read_shape, refuse_existing, write_json, write_mesh
+from ...analysis.saved import output_paths, write_analysis
+from ...shapes.io import claim_outputs, read_shape, refuse_existing, write_json, write_mesh
 from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
                      command, params_from)
@@ -43,8 +43,9 @@ def register(commands) -> None:
 
 
 def _analyze_and_write(shape, args, extra: dict | None = None) -> None:
-    analysis = analyzed(shape, args)
-    paths = write_analysis(analysis, args.out, force=args.force, extra=extra)
+    with claim_outputs(output_paths(args.out, shape.name).values(), args.force):  # before the solve
+        analysis = analyzed(shape, args)
+        paths = write_analysis(analysis, args.out, force=args.force, extra=extra)
     print(format_report(analysis))
     for path in paths.values():
         print(f"wrote {path}")

@@ -27,8 +27,11 @@ def run_batch(args) -> int:
     """Analyze many shapes on local processes or a Dask cluster.
 
     Run analyze on every shape in INPUTS (files, folders, globs) into DIR, skipping shapes whose results exist
-    with the same parameters. Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when every shape
-    succeeded, 1 otherwise. Shapes of several components are analyzed on their largest one.
+    with the same parameters (a manifest of the input's hash, the parameters and the outputs' checksums must
+    match; otherwise the shape is redone and said so). A shape in a folder writes DIR/PATH-IN-FOLDER.*.
+    Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when every shape succeeded, 1 otherwise, 130/143
+    when stopped by Ctrl-C/SIGTERM (finished shapes and the summary are kept). Shapes of several components are
+    analyzed on their largest one.
     """
     from tqdm import tqdm
 
@@ -43,6 +46,8 @@ def run_batch(args) -> int:
         failures += row["status"] == "failed"
         bar.update(1)
         bar.set_postfix(failed=failures)
+        if row.get("redone"):
+            bar.write(f"redone: {row['shape']}: {row['redone']}", file=sys.stderr)
         if row["status"] == "failed":
             bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
 
