@@ -65,7 +65,7 @@ class Params:
 
     def __post_init__(self):
         for name in ("k", "m"):
-            _check_count(name, getattr(self, name))
+            object.__setattr__(self, name, _checked_count(name, getattr(self, name)))
         object.__setattr__(self, "eps", parse_eps(self.eps))
         _check_choice("select", self.select, SELECTIONS)
         _check_choice("mass", self.mass, tuple(MASS_TYPES))
@@ -95,9 +95,14 @@ class Params:
         return cls(**{f.name: data[f.name] for f in dataclasses.fields(cls) if f.name in data})
 
 
-def _check_count(name: str, value) -> None:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+def _checked_count(name: str, value) -> int:
+    """``value`` as a plain int (``np.int64`` included); a bool, float, string or ``< 1`` is refused."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ParameterError(f"{name} = {value!r} must be an integer >= 1, not {type(value).__name__}",
+                             arguments=(name,))
+    if value < 1:
         raise ParameterError(f"{name} = {value!r} must be an integer >= 1; pass a larger {name}", arguments=(name,))
+    return int(value)
 
 
 def _check_choice(name: str, value, options: tuple) -> None:

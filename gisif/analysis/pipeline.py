@@ -77,7 +77,10 @@ def as_shape(shape, F=None) -> Shape:
             raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
                                  arguments=("F",))
         return shape
-    return Shape(np.asarray(shape, dtype=np.float64), None if F is None else np.asarray(F))
+    if shape is None or isinstance(shape, (str, bytes)):
+        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
+                             "read a file with gisif.read_shape", arguments=("shape",))
+    return Shape(shape, None if F is None else np.asarray(F))
 
 
 def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache | None = None,
@@ -122,6 +125,11 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     [1, 3, 5, 7, 9]
     """
     shape = as_shape(shape, F)
+    if not (cache is None or isinstance(cache, SpectrumCache)):
+        raise ParameterError(f"cache = {cache!r} must be a SpectrumCache or None; pass SpectrumCache(folder)",
+                             arguments=("cache",))
+    if not (params is None or isinstance(params, Params)):
+        raise ParameterError(f"params = {params!r} must be a Params or None", arguments=("params",))
     params = (params or Params()).replace(**changes)
     params = params.replace(operator=params.operator or default_operator(shape))
     found = [f.message for f in check_analyzable(shape, params.k)]

@@ -22,8 +22,12 @@ PAPER_EPS = 0.1
 AUTO = "auto"
 
 
+#: Largest fixed grouping threshold: eigenvalues this many mean spacings apart are never one repeated value.
+MAX_EPS = 10.0
+
+
 def parse_eps(value) -> float | str:
-    """A grouping threshold as given by a user: ``"auto"`` or a number ``>= 0`` (Weyl units).
+    """A grouping threshold as given by a user: ``"auto"`` or a number in ``[0, MAX_EPS]`` (Weyl units).
 
     Examples
     --------
@@ -33,12 +37,12 @@ def parse_eps(value) -> float | str:
     if isinstance(value, str) and value.strip().lower() == AUTO:
         return AUTO
     try:
-        eps = float(value)
+        eps = float(value) if not isinstance(value, (bool, complex)) else float("nan")
     except (TypeError, ValueError):
-        raise ParameterError(f"eps = {value!r} must be a number >= 0 (Weyl units) or 'auto'",
-                             arguments=("eps",)) from None
-    if not eps >= 0:
-        raise ParameterError(f"eps = {value!r} must be a number >= 0 (Weyl units) or 'auto'", arguments=("eps",))
+        eps = float("nan")
+    if not 0 <= eps <= MAX_EPS:
+        raise ParameterError(f"eps = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'",
+                             arguments=("eps",))
     return eps
 
 

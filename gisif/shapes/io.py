@@ -463,8 +463,27 @@ def write_npz(path: Path, arrays: dict, atomic: bool = True, compressed: bool = 
 
 
 def to_json(data: dict) -> str:
-    """Indented JSON text; numpy scalars and arrays become plain numbers and lists."""
-    return json.dumps(data, indent=2, default=_json_default) + "\n"
+    """Indented, valid JSON text: numpy scalars and arrays become plain numbers and lists, NaN and ±inf ``null``.
+
+    Examples
+    --------
+    >>> to_json({"a": float("nan"), "b": np.array([1.0, np.inf]), "c": np.int64(3)}).split()
+    ['{', '"a":', 'null,', '"b":', '[', '1.0,', 'null', '],', '"c":', '3', '}']
+    """
+    return json.dumps(_finite(data), indent=2, allow_nan=False, default=_json_default) + "\n"
+
+
+def _finite(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {key: _finite(value) for key, value in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_finite(value) for value in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
 
 
 def write_json(path: Path, data: dict) -> None:

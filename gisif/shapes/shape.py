@@ -59,7 +59,7 @@ class Shape:
     source_ids: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        V = np.ascontiguousarray(self.V, dtype=np.float64)
+        V = _real_array(self.V, "vertices", self.name)
         if V.ndim != 2 or V.shape[1] != 3:
             raise InvalidShapeError(f"{self.name}: vertices must be an (n, 3) array, got shape {V.shape}")
         if len(V) == 0:
@@ -130,6 +130,18 @@ class Shape:
         origin = keep if self.source_ids is None else self.source_ids[keep]
         normals = None if self.normals is None else self.normals[keep]
         return Shape(self.V[keep], F, name or self.name, normals, origin)
+
+
+def _real_array(values, what: str, name: str) -> np.ndarray:
+    """``values`` as a contiguous float64 array; complex, non-numeric or ragged input is an ``InvalidShapeError``."""
+    try:
+        array = np.asarray(values)
+    except ValueError:
+        array = np.empty(0, dtype=object)
+    if array.dtype.kind not in "biuf":
+        raise InvalidShapeError(f"{name}: {what} must be real numbers, got {array.dtype} "
+                                f"({type(values).__name__}); for a mesh pass V and F separately")
+    return np.ascontiguousarray(array, dtype=np.float64)
 
 
 def _checked_faces(F, n_vertices: int, name: str) -> np.ndarray:

@@ -81,13 +81,36 @@ def estimate_solver_bytes(n: int, k: int) -> int:
     return int(8 * n * (3 * k + 10) + factor)
 
 
+def estimate_solver_seconds(n: int, k: int) -> float:
+    """Rough time of the eigensolve on one core: 0.8 s at 10k vertices and k = 100, growing as n^1.2 and k^1.5.
+
+    Examples
+    --------
+    >>> 0.5 < estimate_solver_seconds(10_000, 100) < 1
+    True
+    """
+    return 0.8 * (n / 1e4) ** 1.2 * (k / 100) ** 1.5
+
+
 def available_memory_bytes() -> int | None:
-    """Memory available to this process (Linux ``MemAvailable``), or None when unknown."""
+    """Memory this process may still allocate, or None when unknown.
+
+    The least of the machine's ``MemAvailable``, the room left under the process's
+    ``RLIMIT_AS`` and ``RLIMIT_DATA`` (``ulimit -v``, ``ulimit -d``) and under its cgroup's
+    memory limit (v2 ``memory.max``, v1 ``memory.limit_in_bytes``).
+
+    Examples
+    --------
+    >>> available_memory_bytes() is None or available_memory_bytes() > 0
+    True
+    """
+    known = [room for room in (_machine_available(), _rlimit_room(), _cgroup_room()) if room is not None]
+    return max(min(known), 0) if known else None
+
+
+def _machine_available() -> int | None:
     try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
+        return _proc_field("/proc/meminfo", "MemAvailable:")
     except OSError:
         pass
     try:
@@ -96,8 +119,71 @@ def available_memory_bytes() -> int | None:
         return None
 
 
+def _proc_field(path: str, name: str) -> int | None:
+    """A ``NAME: VALUE kB`` field of a /proc file, in bytes."""
+    with open(path) as fh:
+        for line in fh:
+            if line.startswith(name):
+                return int(line.split()[1]) * 1024
+    return None
+
+
+def _rlimit_room() -> int | None:
+    """Room left under RLIMIT_AS (against the address space used) and RLIMIT_DATA (against the data segment)."""
+    try:
+        import resource
+    except ImportError:
+        return None
+    rooms = []
+    for limit, used in ((resource.RLIMIT_AS, "VmSize:"), (resource.RLIMIT_DATA, "VmData:")):
+        soft = resource.getrlimit(limit)[0]
+        if soft == resource.RLIM_INFINITY:
+            continue
+        try:
+            rooms.append(soft - (_proc_field("/proc/self/status", used) or 0))
+        except OSError:
+            rooms.append(soft)
+    return min(rooms) if rooms else None
+
+
+def _cgroup_room() -> int | None:
+    """Room left under this process's cgroup memory limit (v2, else v1), or None without one."""
+    try:
+        with open("/proc/self/cgroup") as fh:
+            lines = fh.read().splitlines()
+    except OSError:
+        return None
+    for line in lines:
+        _, controllers, path = line.split(":", 2)
+        if controllers == "":
+            room = _limit_room(f"/sys/fs/cgroup{path}", "memory.max", "memory.current")
+        elif "memory" in controllers.split(","):
+            room = _limit_room(f"/sys/fs/cgroup/memory{path}", "memory.limit_in_bytes", "memory.usage_in_bytes")
+        else:
+            continue
+        if room is not None:
+            return room
+    return None
+
+
+def _limit_room(folder: str, limit_file: str, usage_file: str) -> int | None:
+    try:
+        with open(os.path.join(folder, limit_file)) as fh:
+            limit = fh.read().strip()
+        with open(os.path.join(folder, usage_file)) as fh:
+            usage = int(fh.read().strip())
+    except (OSError, ValueError):
+        return None
+    if limit == "max" or not limit.isdigit() or int(limit) >= 2**60:  # v1 writes "no limit" as a huge number
+        return None
+    return int(limit) - usage
+
+
 def check_memory(n: int, k: int) -> None:
-    """Raise ``ResourceError`` before any large allocation if the solve would not fit in memory."""
+    """Raise ``ResourceError`` before any large allocation if the solve would not fit in memory.
+
+    The memory available honours the process's limits (``available_memory_bytes``).
+    """
     need = estimate_solver_bytes(n, k)
     have = available_memory_bytes()
     if have is not None and need > 0.9 * have:

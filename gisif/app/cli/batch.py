@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .options import add_analysis_options, command, params_from
+from .options import add_analysis_options, command, integer, params_from
 
 
 def register(commands) -> None:
@@ -13,10 +13,10 @@ def register(commands) -> None:
     p.add_argument("inputs", nargs="+", help="shape files, folders (searched recursively) or glob patterns")
     add_analysis_options(p)
     p.add_argument("--out", type=Path, required=True, help="output folder")
-    p.add_argument("--jobs", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--jobs", type=integer(1), default=None, help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, tcp://host:port")
-    p.add_argument("--dask-workers", type=int, default=None, help="start a local Dask cluster with N workers")
-    p.add_argument("--threads", type=int, default=1, help="BLAS threads per worker (default 1)")
+    p.add_argument("--dask-workers", type=integer(1), default=None, help="start a local Dask cluster with N workers")
+    p.add_argument("--threads", type=integer(1), default=1, help="BLAS threads per worker (default 1)")
     p.add_argument("--evaluate", action="store_true",
                    help="score GISIF invariance against ground truth found beside each shape "
                         "(NAME.vts + NAME.sym.vts, or FILE.symmetry.npz)")

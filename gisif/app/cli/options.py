@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 import warnings
@@ -15,8 +16,9 @@ from ...errors import GisifWarning, ParameterError
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
 from ...shapes.io import read_shape
-from ...spectral.cache import SpectrumCache, default_cache_dir
+from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
+from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
 from ...symmetry.mirror import REFINE_K, check_refine_k
 from ...symmetry.segmentation import SMOOTHING
 from .messages import for_cli
@@ -26,6 +28,8 @@ DEFAULT_OUT = Path("gisif-out")
 ANALYSIS_FIELDS = ("k", "eps", "m", "select", "mass", "operator")
 #: Meshes at least this large print each stage as it starts.
 PROGRESS_VERTICES = 20_000
+#: Solves estimated to take longer or need more print their estimate first.
+LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
 
 
 def _eps_argument(text: str) -> float | str:
@@ -35,14 +39,59 @@ def _eps_argument(text: str) -> float | str:
         raise argparse.ArgumentTypeError(for_cli(str(exc), exc.arguments)) from None
 
 
-def _smoothing_argument(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a number >= 0 (a fraction of sqrt(area)), got {text!r}")
-    return value
+def integer(low: int, high: int | None = None):
+    """An argparse type: an integer in ``[low, high]``, refused with the range in the message.
+
+    Examples
+    --------
+    >>> integer(1, 8192)("800")
+    800
+    >>> integer(1, 8192)("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an integer in [1, 8192], got '0'
+    """
+    expected = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"must be {expected}, got {text!r}")
+        return value
+
+    return parse
+
+
+def number(low: float, high: float = float("inf"), what: str = "", open_low: bool = False):
+    """An argparse type: a finite number in ``[low, high]`` (``(low, high]`` with ``open_low``).
+
+    Examples
+    --------
+    >>> number(0, 1, open_low=True)("0.5")
+    0.5
+    >>> number(0, 1, open_low=True)("nan")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number in (0, 1], got 'nan'
+    """
+    interval = f"{'(' if open_low else '['}{low:g}, {high:g}]" if high < float("inf") else None
+    expected = f"in {interval}" if interval else f"{'>' if open_low else '>='} {low:g}"
+    suffix = f" ({what})" if what else ""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        inside = (value > low if open_low else value >= low) and value <= high
+        if not (math.isfinite(value) and inside):
+            raise argparse.ArgumentTypeError(f"must be a finite number {expected}{suffix}, got {text!r}")
+        return value
+
+    return parse
 
 
 def command(commands, run) -> argparse.ArgumentParser:
@@ -62,12 +111,12 @@ def command(commands, run) -> argparse.ArgumentParser:
 def add_analysis_options(parser: argparse.ArgumentParser) -> None:
     """``--k --eps --m --select --mass --operator --paper --no-cache``; defaults from ``Params()``."""
     default = Params()
-    parser.add_argument("--k", type=int, default=None, help=f"number of eigenpairs (default {default.k})")
+    parser.add_argument("--k", type=integer(1), default=None, help=f"number of eigenpairs (default {default.k})")
     parser.add_argument("--eps", type=_eps_argument, default=None,
                         help="grouping threshold for repeated eigenvalues, in units of the Weyl mean "
                              "spacing 4*pi/area, or 'auto' to decide multiplicities from the eigenfunctions "
                              f"(their invariance; see 'gisif groups') (default {default.eps})")
-    parser.add_argument("--m", type=int, default=None,
+    parser.add_argument("--m", type=integer(1), default=None,
                         help=f"number of non-constant GISIFs in the symmetry-factored embedding (default {default.m}; "
                              "with --select auto the number that defines the self-map and the least number used)")
     parser.add_argument("--select", choices=SELECTIONS, default=None,
@@ -102,13 +151,13 @@ def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> No
 
 
 def add_refine_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--refine-k", type=int, default=REFINE_K,
+    parser.add_argument("--refine-k", type=integer(1), default=REFINE_K,
                         help=f"eigenpairs the mirror-map refinement grows to (default {REFINE_K}; more than --k "
                              "costs one more solve, cached)")
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--smoothing", type=_smoothing_argument, default=SMOOTHING,
+    parser.add_argument("--smoothing", type=number(0, what="a fraction of sqrt(area)"), default=SMOOTHING,
                         help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
                              f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
 
@@ -139,12 +188,27 @@ def stage_printer(shape):
                                file=sys.stderr, flush=True)
 
 
+def print_estimate(n: int, k: int) -> None:
+    """A note with the solve's estimated memory and time, when it is large (``LARGE_SECONDS``, ``LARGE_BYTES``)."""
+    seconds, need = estimate_solver_seconds(n, k), estimate_solver_bytes(n, k)
+    if seconds > LARGE_SECONDS or need > LARGE_BYTES:
+        have = available_memory_bytes()
+        room = "" if have is None else f" of {have / 2**30:.1f} GiB available"
+        print(f"note: k = {k} eigenpairs of {n} vertices: roughly {need / 2**30:.1f} GiB{room} and "
+              f"{seconds / 60:.0f} min (estimates); Ctrl-C stops", file=sys.stderr, flush=True)
+
+
 def analyzed(shape, args) -> Analysis:
     """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
-    with warnings.catch_warnings():
+    params = params_from(args)
+    print_estimate(shape.n_vertices, params.k + 1)
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
-        analysis = analyze(shape, params=params_from(args), cache=spectrum_cache(args),
-                           progress=stage_printer(shape))
+        warnings.simplefilter("always", CacheWarning)
+        analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=stage_printer(shape))
+    for warning in caught:
+        if issubclass(warning.category, CacheWarning):
+            print(f"warning: {warning.message}", file=sys.stderr)
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis

@@ -7,21 +7,24 @@ from pathlib import Path
 from ...analysis.saved import read_analysis
 from ...shapes.io import read_shape, refuse_existing
 from ..viewer import VIEWS
-from .options import add_shape_options, analysis_of, command
+from .options import add_shape_options, analysis_of, command, integer
+
+#: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
+MAX_PIXELS = 8192
 
 
 def register(commands) -> None:
     p = command(commands, run_render)
     add_shape_options(p)
     p.add_argument("--field", action="append", required=True, help="field to draw (repeatable)")
-    p.add_argument("--source", type=int, default=None, help="source vertex: SFD field and orbit marks")
+    p.add_argument("--source", type=integer(0), default=None, help="source vertex: SFD field and orbit marks")
     p.add_argument("--view", choices=list(VIEWS), default="front")
     p.add_argument("--cmap", default="jet", help="matplotlib colour map (default jet: blue-green-red)")
     p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
-    p.add_argument("--width", type=int, default=800)
-    p.add_argument("--height", type=int, default=800)
+    p.add_argument("--width", type=integer(16, MAX_PIXELS), default=800)
+    p.add_argument("--height", type=integer(16, MAX_PIXELS), default=800)
     p.add_argument("--out", type=Path, required=True, help="PNG file")
 
     p = command(commands, run_view)

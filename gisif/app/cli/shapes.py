@@ -6,17 +6,20 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
-from .options import command
+from .options import command, integer, number
+
+#: Most points ``perturb --points`` samples, and most vertices ``synth`` builds.
+MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000
 
 
 def register(commands) -> None:
     p = command(commands, run_perturb)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
-    how.add_argument("--noise", type=float, help="Gaussian noise, std as a fraction of the mean edge length")
+    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"), help="Gaussian noise, std as a fraction of the mean edge length")
     how.add_argument("--remesh", action="store_true", help="isotropic remeshing at the mean edge length")
-    how.add_argument("--decimate", type=float, metavar="F", help="quadric decimation to fraction F of the faces")
-    how.add_argument("--points", type=int, metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
+    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F", help="quadric decimation to fraction F of the faces")
+    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
     how.add_argument("--glue", action="store_true",
                      help="topological noise: bring the closest geodesically distant parts into contact and "
                           "fuse them (alpha wrap)")
@@ -25,7 +28,7 @@ def register(commands) -> None:
                           "parts by a thin tube (genus + 1)")
     p.add_argument("--direction", choices=["normal", "isotropic"], default="normal",
                    help="noise along the normals (default) or in 3-D")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=integer(0), default=0)
     p.add_argument("--out", type=Path, required=True, help="output mesh (.off, .obj, .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
 
@@ -33,7 +36,7 @@ def register(commands) -> None:
 
     p = command(commands, run_synth)
     p.add_argument("name", choices=sorted(SHAPES), help="which shape")
-    p.add_argument("--resolution", type=int, default=None,
+    p.add_argument("--resolution", type=integer(1), default=None,
                    help="tessellation resolution (each shape's default when omitted)")
     p.add_argument("--remeshed", action="store_true",
                    help="isotropic remeshing (pymeshlab): same surface, non-symmetric tessellation; "
@@ -76,6 +79,32 @@ def run_perturb(args) -> None:
     print(f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
 
 
+def synth_vertices(name: str, resolution: int) -> int:
+    """About how many vertices ``gisif synth NAME --resolution R`` makes (the sphere's 10·4^R + 2, else ∝ R²).
+
+    Examples
+    --------
+    >>> synth_vertices("sphere", 5)
+    10242
+    """
+    import inspect
+
+    from ...synthetic import SHAPES
+
+    if name == "sphere":
+        return 10 * 4**resolution + 2
+    default = inspect.signature(SHAPES[name]).parameters["resolution"].default
+    return int(SHAPES[name]().shape.n_vertices * (resolution / default) ** 2)
+
+
+def check_resolution(name: str, resolution: int) -> None:
+    """Refuse a resolution that would make more than ``MAX_SYNTH_VERTICES`` vertices, before building it."""
+    vertices = synth_vertices(name, resolution)
+    if vertices > MAX_SYNTH_VERTICES:
+        raise ParameterError(f"--resolution {resolution} would make about {vertices:.2g} vertices for {name}, "
+                             f"more than {MAX_SYNTH_VERTICES:.0e}; pass a smaller --resolution")
+
+
 def run_synth(args) -> None:
     """Write a synthetic shape with its exact symmetry group.
 
@@ -85,6 +114,8 @@ def run_synth(args) -> None:
     from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
 
     make = SHAPES[args.name]
+    if args.resolution is not None:
+        check_resolution(args.name, args.resolution)
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
         symmetric = remeshed(symmetric)

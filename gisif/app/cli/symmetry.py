@@ -10,19 +10,19 @@ from ...errors import ParameterError
 from ...shapes.io import atomic_paths, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
     write_npz, write_ply
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
-                     refine_k, spectrum_cache, stage_printer)
+                     integer, refine_k, spectrum_cache, stage_printer)
 
 
 def register(commands) -> None:
     p = command(commands, run_orbits)
     add_shape_options(p)
-    p.add_argument("--source", type=int, action="append", required=True, help="source vertex id (repeatable)")
+    p.add_argument("--source", type=integer(0), action="append", required=True, help="source vertex id (repeatable)")
     p.add_argument("--out", type=Path, default=None, help="JSON file (default gisif-out/STEM.orbits.json)")
 
     p = command(commands, run_segment)
     add_shape_options(p)
-    p.add_argument("--clusters", type=int, required=True, help="number of segments K")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--clusters", type=integer(1), required=True, help="number of segments K")
+    p.add_argument("--seed", type=integer(0), default=0, help="random seed (default 0)")
     add_smoothing_option(p)
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default ./{DEFAULT_OUT})")
 
@@ -37,10 +37,10 @@ def register(commands) -> None:
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
                        help="symmetric pairs: line i of A and of B (1-based ids)")
     truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
-    p.add_argument("--sources", type=int, default=50, help="random sources for the orbit scores (default 50)")
+    p.add_argument("--sources", type=integer(1), default=50, help="random sources for the orbit scores (default 50)")
     add_refine_option(p)
     add_smoothing_option(p)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=integer(0), default=0)
     p.add_argument("--out", type=Path, default=None, help="JSON file")
 
 
