@@ -74,7 +74,7 @@ def test_debug_shows_the_traceback(tmp_path):
 
 def test_too_large_k_is_a_clear_error(capsys, tmp_path):
     status, _, err = run(capsys, "analyze", SYNTHETIC / "sphere.off", "--k", 5000, "--out", tmp_path)
-    assert status == 2 and "pass --k below" in err
+    assert status == 2 and "pass --k <= " in err
 
 
 @pytest.mark.slow

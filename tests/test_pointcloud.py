@@ -82,7 +82,7 @@ def test_far_outliers_are_named(sphere_cloud):
 
 
 def test_fewer_points_than_k():
-    with pytest.raises(InvalidShapeError, match="pass k below"):
+    with pytest.raises(InvalidShapeError, match="pass k <= "):
         analyze(Shape(np.random.default_rng(1).normal(size=(50, 3))), k=100)
 
 

@@ -111,7 +111,7 @@ def test_boundary_is_allowed_and_reported(ball):
 
 
 def test_too_few_vertices(ball):
-    with pytest.raises(InvalidShapeError, match="pass k below"):
+    with pytest.raises(InvalidShapeError, match="pass k <= "):
         check_analyzable(ball, k=500)
 
 

@@ -19,7 +19,7 @@ from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups
-from ..shapes.shape import Shape, check_analyzable, mesh_components, validate
+from ..shapes.shape import REPAIR, Shape, check_analyzable, mesh_components, scale_exponent, unit_scaled, validate
 from ..spectral.cache import SpectrumCache, cached_eigenpairs
 from ..spectral.operators import default_operator, laplace_beltrami
 from ..spectral.spectrum import Spectrum
@@ -27,6 +27,8 @@ from .params import DEFAULT_K, Params
 from .result import Analysis
 
 COMPONENT_POLICIES = ("largest", "all")
+#: The advice in place of ``REPAIR`` for what is left after a repair.
+UNREPAIRABLE = "the repair could not fix it; edit these faces in a mesh editor"
 
 
 def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -> tuple[np.ndarray, list]:
@@ -107,7 +109,11 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     -------
     Analysis
         ``warnings`` lists what validation reported but allowed (e.g. boundaries); each is
-        also issued as a ``GisifWarning``.
+        also issued as a ``GisifWarning``. A shape whose largest coordinate is beyond
+        ``2^±20`` (``gisif.shapes.shape.SCALE_BAND``) is analyzed divided by a power of two
+        (exact): its result's shape, spectrum and fields are those of the scaled shape, and
+        ``spectrum.info["scale"]`` is the factor (input = scale × result coordinates;
+        eigenvalues ÷ scale², mass × scale², eigenvectors ÷ scale in input units).
 
     Raises
     ------
@@ -135,6 +141,8 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     found = [f.message for f in check_analyzable(shape, params.k)]
     for message in found:
         warnings.warn(message, GisifWarning, stacklevel=2)
+    exponent = scale_exponent(shape.V)
+    shape = unit_scaled(shape)
     timings = {}
     clock = time.perf_counter()
 
@@ -150,6 +158,9 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     lap("operators")
     report("spectrum")
     extended = cached_eigenpairs(shape, L, s, params.k + 1, params.operator, params.mass, cache)
+    if exponent:
+        extended = Spectrum(extended.eigenvalues, extended.eigenvectors, extended.mass,
+                            {**extended.info, "scale": 2.0**exponent})
     lap("spectrum")
     groups, evidence = choose_groups(extended, shape.V, params.eps, params.k)
     spectrum = extended.head(params.k)
@@ -260,7 +271,8 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
     splittable = ("components", "unreferenced_vertex")
     errors = [f for f in findings if f.severity == "error" and f.code not in splittable]
     if errors:  # report with the input's own vertex ids, before any split
-        raise InvalidShapeError("\n".join(f.message for f in errors), findings=errors,
+        messages = [f.message.replace(REPAIR, UNREPAIRABLE) if repair else f.message for f in errors]
+        raise InvalidShapeError("\n".join(messages), findings=errors,
                                 arguments=tuple(a for f in errors for a in f.arguments))
     if shape.is_point_cloud or not any(f.code in splittable for f in findings):
         return [shape], notes, report

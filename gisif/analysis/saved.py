@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -72,7 +73,7 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
                           Params.from_json(record), float(record["next_eigenvalue"]),
                           summary_data.get("timings", {}), evidence if any(evidence) else [],
                           tuple(record.get("warnings", ())), record.get("gisif_version", "unknown"))
-    except (OSError, ValueError, KeyError, ParameterError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, ParameterError) as exc:
         raise ShapeFileError(f"{npz_path}: not a gisif result with its .json beside it ({exc})") from exc
     if spectrum.eigenvectors.shape[0] != shape.n_vertices:
         raise ShapeFileError(f"{npz_path} holds {spectrum.eigenvectors.shape[0]} vertices, the shape has "

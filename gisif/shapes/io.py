@@ -16,12 +16,13 @@ import os
 import re
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 import plyfile
 
-from ..errors import InvalidShapeError, OutputExistsError, ShapeFileError
+from ..errors import GisifWarning, InvalidShapeError, OutputExistsError, ShapeFileError
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
@@ -67,8 +68,7 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
     162
     """
     path = Path(path)
-    if not path.is_file():
-        raise ShapeFileError(f"{path}: no such file")
+    _check_regular_file(path)
     suffix = path.suffix.lower()
     readers = {".obj": _read_obj, ".off": _read_off, ".stl": _read_stl, ".ply": _read_ply,
                ".xyz": _read_xyz, ".txt": _read_xyz, ".pts": _read_xyz, ".npy": _read_npy}
@@ -88,9 +88,23 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
         raise ShapeFileError(f"{path}: could not be read as {suffix[1:].upper()} ({type(exc).__name__}: {exc})") from exc
     if len(V) == 0:
         raise ShapeFileError(f"{path}: no vertices found; is it a {suffix[1:].upper()} file?")
+    if F is not None and len(F) == 0 and not as_points:
+        warnings.warn(f"{path}: a mesh file without faces; analyzed as the point cloud of its {len(V)} vertices",
+                      GisifWarning, stacklevel=2)
     if as_points:
         F = None
     return Shape(V, F if F is not None and len(F) else None, name=path.stem, normals=normals)
+
+
+def _check_regular_file(path: Path) -> None:
+    """Refuse a missing path, a folder, a FIFO or a device with a message that says which."""
+    if path.is_file():
+        return
+    if path.is_dir():
+        raise ShapeFileError(f"{path}: is a folder, not a shape file (gisif batch takes folders)")
+    if path.exists():
+        raise ShapeFileError(f"{path}: not a regular file (a FIFO, socket or device); pass a shape file")
+    raise ShapeFileError(f"{path}: no such file")
 
 
 def _read_xyz(path: Path):

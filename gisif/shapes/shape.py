@@ -261,6 +261,43 @@ def mesh_components(shape: Shape) -> list[np.ndarray]:
     return sorted(groups, key=len, reverse=True)
 
 
+#: Shapes whose largest coordinate lies outside ``[2^-SCALE_BAND, 2^SCALE_BAND]`` are analyzed scaled.
+SCALE_BAND = 20
+
+
+def scale_exponent(V: np.ndarray) -> int:
+    """The power of two ``e`` that ``unit_scaled`` divides by: 0 for ordinary sizes, else that of the largest coordinate.
+
+    The method is scale-invariant up to known factors (λ ∝ c⁻², mass ∝ c², φ ∝ c⁻¹ for
+    ``V → cV``); a power of two scales every coordinate exactly, so exact symmetries stay exact.
+
+    Examples
+    --------
+    >>> scale_exponent(np.array([[1.0, 2, 3]])), scale_exponent(np.array([[1e-150, 0, 0]]))
+    (0, -498)
+    """
+    largest = float(np.abs(V).max())
+    if largest == 0 or 2.0**-SCALE_BAND <= largest <= 2.0**SCALE_BAND:
+        return 0
+    return int(np.frexp(largest)[1])
+
+
+def unit_scaled(shape: Shape) -> Shape:
+    """``shape`` divided by ``2**scale_exponent(shape.V)`` (itself when that is 1).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> s = sphere(1).shape
+    >>> unit_scaled(s) is s, bool(0.5 <= abs(unit_scaled(Shape(s.V * 1e-150, s.F)).V).max() < 1)
+    (True, True)
+    """
+    exponent = scale_exponent(shape.V)
+    if exponent == 0:
+        return shape
+    return Shape(np.ldexp(shape.V, -exponent), shape.F, shape.name, shape.normals, shape.source_ids)
+
+
 def validate(shape: Shape, k: int | None = None) -> list[Finding]:
     """Everything that is wrong with ``shape`` as input for the Laplace–Beltrami operator.
 
@@ -284,7 +321,7 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
     if k is not None and shape.n_vertices <= k + 1:
         found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
                              f"{name}: {shape.n_vertices} vertices cannot give k = {k} eigenpairs; "
-                             f"pass k below {max(shape.n_vertices - 2, 1)}", ("k",)))
+                             f"pass k <= {max(shape.n_vertices - 2, 1)}", ("k",)))
     _, first, counts = np.unique(shape.V, axis=0, return_index=True, return_counts=True)
     duplicate = np.ones(shape.n_vertices, dtype=bool)
     duplicate[first] = False
@@ -299,6 +336,7 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
 
 
 def _mesh_findings(shape: Shape) -> list[Finding | None]:
+    shape = unit_scaled(shape)  # areas of a tiny shape would underflow
     V, F, name = shape.V, shape.F, shape.name
     found = []
     edges, counts = edge_face_counts(F)

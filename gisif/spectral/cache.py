@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -144,7 +145,7 @@ class SpectrumCache:
         try:
             spectrum = self._load(path)
             problem = _mismatch(spectrum, L, s, k)
-        except (OSError, ValueError, KeyError, EOFError) as exc:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             problem = f"unreadable ({type(exc).__name__})"
         if problem:
             warnings.warn(f"cache entry {path} is bad ({problem}); it was removed and the spectrum recomputed",

@@ -14,8 +14,9 @@ import argparse
 import os
 import signal
 import sys
+import warnings
 
-from ...errors import GisifError, Interrupted
+from ...errors import GisifError, GisifWarning, Interrupted
 from ...version import __version__
 from . import analyze, batch, cache, pictures, shapes, symmetry
 from .messages import for_cli, os_error_message
@@ -50,9 +51,21 @@ def _raise_interrupted(signum, frame):
     raise Interrupted(signum)
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """gisif's warnings as one ``warning:`` line in the command's words; others as Python prints them."""
+    if issubclass(category, GisifWarning):
+        print(f"warning: {for_cli(str(message))}", file=sys.stderr)
+    else:
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
+_PYTHON_SHOWWARNING = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (2 for bad input, 128 + signal when stopped)."""
     previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    warnings.showwarning = _show_warning
     try:
         args = build_parser().parse_args(argv)
         status = _run(args)
@@ -68,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
         return BROKEN_PIPE
     finally:
         signal.signal(signal.SIGTERM, previous)
+        warnings.showwarning = _PYTHON_SHOWWARNING
 
 
 def _run(args) -> int:

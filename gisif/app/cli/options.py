@@ -202,13 +202,10 @@ def analyzed(shape, args) -> Analysis:
     """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
     params = params_from(args)
     print_estimate(shape.n_vertices, params.k + 1)
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
-        warnings.simplefilter("always", CacheWarning)
+        warnings.simplefilter("always", CacheWarning)  # one line each (``gisif.app.cli`` shows them)
         analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=stage_printer(shape))
-    for warning in caught:
-        if issubclass(warning.category, CacheWarning):
-            print(f"warning: {warning.message}", file=sys.stderr)
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
+from ...errors import ParameterError
 from ...shapes.io import read_shape, refuse_existing
 from ..viewer import VIEWS
 from .options import add_shape_options, analysis_of, command, integer
@@ -41,8 +42,10 @@ def run_render(args) -> None:
     from ..fields import named_field
     from ..viewer import render
 
-    analysis = analysis_of(args)
+    if args.out.suffix.lower() != ".png":
+        raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
     refuse_existing([args.out], args.force)
+    analysis = analysis_of(args)
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks)

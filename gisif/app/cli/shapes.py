@@ -68,6 +68,9 @@ def run_perturb(args) -> None:
     Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
     vertex (identity for noise, nearest original vertex otherwise). Seeded.
     """
+    if args.out.resolve() == args.shape.resolve():
+        raise ParameterError(f"--out {args.out} is the input shape; perturb never overwrites its input (not even "
+                             "with --force); pass another --out")
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
