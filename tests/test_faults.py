@@ -301,9 +301,8 @@ def _alive(pids) -> list[int]:
     return alive
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
-def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, signum):
+def _batch_until_first_result(tmp_path):
+    """A running ``gisif batch --jobs 2`` of eight small shapes, once its first shape is done; and its workers."""
     folder = tmp_path / "in"
     folder.mkdir()
     for i in range(8):
@@ -317,7 +316,25 @@ def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, sign
     while time.time() < deadline and not list(out.glob("*.manifest.json")):
         workers |= _children(batch.pid)
         time.sleep(0.05)
-    workers |= _children(batch.pid)
+    return batch, workers | _children(batch.pid), folder, out, env
+
+
+@pytest.mark.slow
+def test_sigkill_of_a_batch_takes_its_workers_along(tmp_path):
+    batch, workers, *_ = _batch_until_first_result(tmp_path)
+    assert workers
+    batch.kill()
+    batch.communicate(timeout=30)
+    deadline = time.time() + 10
+    while _alive(workers) and time.time() < deadline:
+        time.sleep(0.1)
+    assert _alive(workers) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, signum):
+    batch, workers, folder, out, env = _batch_until_first_result(tmp_path)
     start = time.time()
     batch.send_signal(signum)
     _, stderr = batch.communicate(timeout=30)

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError, ShapeFileError
+from ..errors import ShapeFileError
 from ..shapes.io import atomic_paths, claim_outputs, to_json, write_npz, write_ply
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
@@ -73,7 +72,7 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
                           Params.from_json(record), float(record["next_eigenvalue"]),
                           summary_data.get("timings", {}), evidence if any(evidence) else [],
                           tuple(record.get("warnings", ())), record.get("gisif_version", "unknown"))
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, ParameterError) as exc:
+    except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "not a result"
         raise ShapeFileError(f"{npz_path}: not a gisif result with its .json beside it ({exc})") from exc
     if spectrum.eigenvectors.shape[0] != shape.n_vertices:
         raise ShapeFileError(f"{npz_path} holds {spectrum.eigenvectors.shape[0]} vertices, the shape has "

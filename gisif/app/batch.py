@@ -31,6 +31,8 @@ from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outpu
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: Linux's prctl option that sends a signal to a process when its parent dies.
+PR_SET_PDEATHSIG = 1
 
 
 @dataclass(frozen=True)
@@ -330,9 +332,21 @@ def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
     return [rows.get(p, {"shape": str(p), "name": name, "status": "interrupted"}) for p, name in named.items()]
 
 
-def _ignore_sigint() -> None:
-    """Pool workers leave Ctrl-C to the batch, which stops them itself."""
+def _worker_setup(batch_pid: int) -> None:
+    """Pool workers leave Ctrl-C to the batch, which stops them itself, and die with it (even by SIGKILL).
+
+    On Linux ``prctl(PR_SET_PDEATHSIG, SIGTERM)`` has the kernel terminate a worker when
+    the batch process ends; elsewhere a worker finishes its shape and then finds its pipe closed.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != batch_pid:  # the batch died before the line above ran
+        os._exit(1)
 
 
 def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
@@ -341,7 +355,7 @@ def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
     previous = _limited_threads_env(params.threads)
     try:
         pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_ignore_sigint)
+                                   initializer=_worker_setup, initargs=(os.getpid(),))
     finally:
         _restore_env(previous)
     try:

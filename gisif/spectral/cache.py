@@ -16,7 +16,6 @@ import hashlib
 import json
 import os
 import warnings
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -145,7 +144,7 @@ class SpectrumCache:
         try:
             spectrum = self._load(path)
             problem = _mismatch(spectrum, L, s, k)
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "bad"
             problem = f"unreadable ({type(exc).__name__})"
         if problem:
             warnings.warn(f"cache entry {path} is bad ({problem}); it was removed and the spectrum recomputed",

@@ -1,0 +1,184 @@
+"""Fault injection, the slow part: long property-based fuzzing and a kill-at-random-moments loop.
+
+1. Fuzzing: the hypothesis tests of ``tests/test_faults.py`` (readers, parameters, cache damage)
+   with ``--examples`` cases each (default 400, three tests: 1200 cases).
+2. Kills: ``--kills`` runs (default 20) of ``gisif analyze`` and ``gisif batch --jobs 2``, alternating,
+   each sent SIGKILL or SIGTERM at a random moment (seeded) of its run. After each: every result set
+   is complete and valid or absent, no process of the run is left, and a rerun succeeds and leaves
+   no ``.part`` or claim file.
+
+Writes ``OUT/fault_injection.json`` and ``.csv`` (default ``benchmarks``); see
+docs/experiments/fault_injection.md. Exit status 1 when a check failed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from common import ROOT, experiment_parser, write_rows
+from gisif.analysis.saved import read_analysis
+from gisif.shapes.io import read_shape, write_mesh
+from gisif.synthetic import sphere, star
+
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+RESULT_SUFFIXES = (".npz", ".ply", ".json")
+
+
+def command(kind: str, work: Path) -> list[str]:
+    """The command line of one run: ``analyze`` of a 2562-vertex sphere, or ``batch`` of six small shapes."""
+    gisif = [sys.executable, "-m", "gisif"]
+    if kind == "analyze":
+        return gisif + ["analyze", str(work / "in" / "s4.off"), "--k", "100", "--out", str(work / "out"), "--force"]
+    return gisif + ["batch", str(work / "in"), "--k", "40", "--out", str(work / "out"), "--jobs", "2"]
+
+
+def make_inputs(work: Path) -> None:
+    """The input shapes: sphere(4) for analyze, plus five small shapes that batch also analyzes."""
+    (work / "in").mkdir(parents=True, exist_ok=True)
+    shapes = {"s4": sphere(4), "s2": sphere(2), "s3": sphere(3), "t1": star(1), "t2": star(2), "s1": sphere(1)}
+    for name, symmetric in shapes.items():
+        write_mesh(work / "in" / f"{name}.off", symmetric.shape)
+
+
+def descendants(pid: int) -> set[int]:
+    """Every live process below ``pid`` (read from /proc)."""
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {child for child, parent in parents.items() if parent in frontier} - found
+        found |= frontier
+    return found
+
+
+def alive(pids) -> list[int]:
+    """The processes of ``pids`` that still run (zombies do not)."""
+    running = []
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            running.append(pid)
+    return running
+
+
+def result_problems(out: Path, inputs: Path) -> list[str]:
+    """Result sets that are neither complete and valid nor absent."""
+    problems = []
+    stems = {p.name.split(".")[0] for p in out.glob("*") if p.suffix in RESULT_SUFFIXES and p.name[0] != "."}
+    for stem in sorted(stems - {"summary"}):
+        present = [s for s in RESULT_SUFFIXES if (out / f"{stem}{s}").is_file()]
+        if len(present) != len(RESULT_SUFFIXES):
+            problems.append(f"{stem}: only {', '.join(present)}")
+            continue
+        try:
+            read_analysis(read_shape(inputs / f"{stem}.off"), out / f"{stem}.npz")
+            json.loads((out / f"{stem}.json").read_text())
+        except Exception as exc:  # any failure to read back is what this loop looks for
+            problems.append(f"{stem}: unreadable ({type(exc).__name__}: {exc})")
+    return problems
+
+
+def duration(kind: str, work: Path) -> float:
+    """Seconds of one uninterrupted run (the window the kill times are drawn from)."""
+    start = time.perf_counter()
+    subprocess.run(command(kind, work), env=ENV, capture_output=True, check=True)
+    return time.perf_counter() - start
+
+
+def one_kill(kind: str, work: Path, signum: int, delay: float) -> dict:
+    """Run, send ``signum`` after ``delay`` seconds, check what is left, rerun, check again."""
+    run = subprocess.Popen(command(kind, work), env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True)
+    seen: set[int] = set()
+    end = time.perf_counter() + delay
+    while time.perf_counter() < end and run.poll() is None:
+        seen |= descendants(run.pid)
+        time.sleep(0.02)
+    finished_first = run.poll() is not None
+    if not finished_first:
+        run.send_signal(signum)
+    _, stderr = run.communicate(timeout=60)
+    time.sleep(1.0)
+    orphans = alive(seen)
+    for pid in orphans:
+        os.kill(pid, signal.SIGKILL)
+    left = result_problems(work / "out", work / "in")
+    rerun = subprocess.run(command(kind, work), env=ENV, capture_output=True, text=True, timeout=600)
+    leftovers = [p.name for p in (work / "out").glob(".*") if p.name.endswith(("part.npz", "part.ply", "part.json",
+                                                                                "claim"))]
+    after = result_problems(work / "out", work / "in")
+    ok = not orphans and not left and rerun.returncode == 0 and not after and not leftovers and \
+        "Traceback" not in stderr + rerun.stderr
+    return {"kind": kind, "signal": signal.Signals(signum).name, "delay_s": round(delay, 3),
+            "finished_before_signal": finished_first, "exit": run.returncode, "workers_seen": len(seen),
+            "orphans": len(orphans), "bad_results": "; ".join(left), "rerun_exit": rerun.returncode,
+            "bad_after_rerun": "; ".join(after), "leftovers_after_rerun": len(leftovers), "ok": ok}
+
+
+def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
+    """``kills`` runs alternating analyze/batch and SIGKILL/SIGTERM at seeded random moments."""
+    rng = np.random.default_rng(seed)
+    make_inputs(work)
+    windows = {kind: duration(kind, work) for kind in ("analyze", "batch")}
+    rows = []
+    for i in range(kills):
+        kind = ("analyze", "batch")[i % 2]
+        signum = (signal.SIGKILL, signal.SIGTERM)[(i // 2) % 2]
+        if kind == "batch":
+            for path in (work / "out").glob("*.manifest.json"):
+                path.unlink()  # let each batch run have shapes to compute
+        row = one_kill(kind, work, signum, float(rng.uniform(0.05, 1.1) * windows[kind]))
+        rows.append(row)
+        print(f"{i + 1:2d} {kind:7s} {row['signal']:7s} at {row['delay_s']:6.2f} s: "
+              f"{'ok' if row['ok'] else 'FAILED ' + json.dumps(row)}", flush=True)
+    return rows
+
+
+def fuzz(examples: int) -> dict:
+    """Run the fuzz tests of tests/test_faults.py with ``examples`` hypothesis cases each."""
+    start = time.perf_counter()
+    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-k", "fuzz",
+                             str(ROOT / "tests" / "test_faults.py")], cwd=ROOT, capture_output=True, text=True,
+                            env={**ENV, "GISIF_FUZZ_EXAMPLES": str(examples)})
+    tests = result.stdout.count("passed") and int(result.stdout.rsplit(" passed", 1)[0].split()[-1])
+    return {"fuzz_tests": tests, "cases": tests * examples, "ok": result.returncode == 0,
+            "seconds": round(time.perf_counter() - start, 1), "output": result.stdout[-2000:]}
+
+
+def main() -> int:
+    parser = experiment_parser(__doc__, ROOT / "benchmarks")
+    parser.add_argument("--examples", type=int, default=400, help="hypothesis cases per fuzz test (default 400)")
+    parser.add_argument("--kills", type=int, default=20, help="runs interrupted at random moments (default 20)")
+    parser.add_argument("--seed", type=int, default=20)
+    parser.add_argument("--work", type=Path, default=None, help="scratch folder (default a new temporary one)")
+    args = parser.parse_args()
+    import tempfile
+
+    work = args.work or Path(tempfile.mkdtemp(prefix="gisif-faults-"))
+    start = time.perf_counter()
+    fuzzed = fuzz(args.examples) if args.examples else {"cases": 0, "ok": True}
+    print(f"fuzzing: {fuzzed['cases']} cases, {'ok' if fuzzed['ok'] else 'FAILED'}\n{fuzzed.get('output', '')}")
+    rows = kill_loop(args.kills, args.seed, work) if args.kills else []
+    write_rows(rows or [{"ok": True}], args.out, "fault_injection")
+    failed = [r for r in rows if not r["ok"]]
+    print(f"kills: {len(rows)} runs, {len(failed)} failed; {time.perf_counter() - start:.0f} s in all")
+    return 0 if fuzzed["ok"] and not failed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
