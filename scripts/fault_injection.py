@@ -27,6 +27,7 @@ from common import ROOT, experiment_parser, write_rows
 from gisif.analysis.saved import read_analysis
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.synthetic import sphere, star
+from tests.processes import alive, descendants
 
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 RESULT_SUFFIXES = (".npz", ".ply", ".json")
@@ -46,34 +47,6 @@ def make_inputs(work: Path) -> None:
     shapes = {"s4": sphere(4), "s2": sphere(2), "s3": sphere(3), "t1": star(1), "t2": star(2), "s1": sphere(1)}
     for name, symmetric in shapes.items():
         write_mesh(work / "in" / f"{name}.off", symmetric.shape)
-
-
-def descendants(pid: int) -> set[int]:
-    """Every live process below ``pid`` (read from /proc)."""
-    parents = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
-        except (OSError, ValueError, IndexError):
-            continue
-    found, frontier = set(), {pid}
-    while frontier:
-        frontier = {child for child, parent in parents.items() if parent in frontier} - found
-        found |= frontier
-    return found
-
-
-def alive(pids) -> list[int]:
-    """The processes of ``pids`` that still run (zombies do not)."""
-    running = []
-    for pid in pids:
-        try:
-            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if state != "Z":
-            running.append(pid)
-    return running
 
 
 def result_problems(out: Path, inputs: Path) -> list[str]:

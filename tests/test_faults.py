@@ -33,6 +33,8 @@ from gisif.spectral.cache import CacheWarning, SpectrumCache, entry_checksum, sp
 from gisif.spectral.operators import laplace_beltrami
 from gisif.synthetic import sphere, star
 
+from .processes import alive, descendants
+
 FUZZ = settings(max_examples=int(os.environ.get("GISIF_FUZZ_EXAMPLES", "100")), deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 K = 12
@@ -277,30 +279,6 @@ def test_leftovers_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
 
 # 6. interrupting a batch
 
-def _children(pid: int) -> set[int]:
-    found = set()
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            found.add(int(stat.parent.name))
-    return found
-
-
-def _alive(pids) -> list[int]:
-    alive = []
-    for pid in pids:
-        try:
-            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if state != "Z":
-            alive.append(pid)
-    return alive
-
-
 def _batch_until_first_result(tmp_path):
     """A running ``gisif batch --jobs 2`` of eight small shapes, once its first shape is done; and its workers."""
     folder = tmp_path / "in"
@@ -310,13 +288,14 @@ def _batch_until_first_result(tmp_path):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     batch = subprocess.Popen([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out", str(out),
-                              "--jobs", "2", "--no-cache"], stderr=subprocess.PIPE, text=True, env=env)
+                              "--jobs", "2", "--no-cache"], stderr=subprocess.PIPE, text=True, env=env,
+                             start_new_session=True)
     workers: set[int] = set()
     deadline = time.time() + 90
     while time.time() < deadline and not list(out.glob("*.manifest.json")):
-        workers |= _children(batch.pid)
+        workers |= descendants(batch.pid)
         time.sleep(0.05)
-    return batch, workers | _children(batch.pid), folder, out, env
+    return batch, workers | descendants(batch.pid), folder, out, env
 
 
 @pytest.mark.slow
@@ -326,9 +305,9 @@ def test_sigkill_of_a_batch_takes_its_workers_along(tmp_path):
     batch.kill()
     batch.communicate(timeout=30)
     deadline = time.time() + 10
-    while _alive(workers) and time.time() < deadline:
+    while alive(workers) and time.time() < deadline:
         time.sleep(0.1)
-    assert _alive(workers) == []
+    assert alive(workers) == []
 
 
 @pytest.mark.slow
@@ -336,13 +315,16 @@ def test_sigkill_of_a_batch_takes_its_workers_along(tmp_path):
 def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, signum):
     batch, workers, folder, out, env = _batch_until_first_result(tmp_path)
     start = time.time()
-    batch.send_signal(signum)
+    if signum == signal.SIGINT:
+        os.killpg(batch.pid, signum)  # Ctrl-C reaches the whole process group, workers included
+    else:
+        batch.send_signal(signum)
     _, stderr = batch.communicate(timeout=30)
     assert time.time() - start < 10
     assert batch.returncode == 128 + signum, stderr
     assert "Traceback" not in stderr and stderr.strip().splitlines()[-1].startswith("gisif: stopped by")
     time.sleep(0.5)
-    assert _alive(workers) == []
+    assert alive(workers) == []
     summary = json.loads((out / "summary.json").read_text())["shapes"]
     finished = [r for r in summary if r["status"] == "done"]
     assert finished and all((out / f"{r['name']}.manifest.json").is_file() for r in finished)
@@ -380,9 +362,18 @@ def test_out_naming_an_existing_file_is_one_error_line(tmp_path, command):
     assert "taken" in line
 
 
-def test_unwritable_output_folder_is_one_error_line(tmp_path):
+@pytest.mark.parametrize("args", [
+    ["analyze", "S", "--k", K, "--out", "/proc/gisif-out"],
+    ["segment", "S", "--k", K, "--m", 4, "--clusters", 2, "--out", "/proc/gisif-out"],
+    ["groups", "S", "--k", K, "--json", "/proc/gisif-out/g.json"],
+    ["orbits", "S", "--k", K, "--source", 0, "--out", "/proc/gisif-out/o.json"],
+    ["batch", "S", "--k", K, "--out", "/proc/gisif-out"],
+    ["perturb", "S", "--noise", 0.1, "--out", "/proc/gisif-out/p.off"],
+    ["synth", "star", "--resolution", 1, "--out", "/proc/gisif-out/s.off"],
+])
+def test_unwritable_output_folder_is_one_error_line(tmp_path, args):
     write_mesh(tmp_path / "s.off", sphere(1).shape)
-    line = one_error_line(cli("analyze", tmp_path / "s.off", "--k", K, "--out", "/proc/gisif-out"))
+    line = one_error_line(cli(*[tmp_path / "s.off" if a == "S" else a for a in args]))
     assert "/proc/gisif-out" in line
 
 
