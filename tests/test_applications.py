@@ -226,7 +226,7 @@ def test_cli_orbits_segment_mirror_evaluate(tmp_path, capsys):
     assert np.load(tmp_path / "star.segments.npz")["labels"].shape == (1982,)
     assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "80", "--out", str(tmp_path / "m.npz")]) == 0
     assert np.load(tmp_path / "m.npz")["refined"].shape == (1442,)
-    assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "0", "--out", str(tmp_path / "n.npz")]) == 2
+    assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "3", "--out", str(tmp_path / "n.npz")]) == 2
     assert not (tmp_path / "n.npz").exists()
     assert main(["evaluate", star_file, "--symmetry", str(SYNTHETIC / "star.off.symmetry.npz"), "--sources", "5",
                  "--out", str(tmp_path / "e.json")]) == 0

@@ -460,15 +460,29 @@ def test_a_tiny_or_huge_shape_is_analyzed_like_at_scale_one():
         assert result.spectrum.info["scale"] == pytest.approx(scale, rel=1)
 
 
-def test_after_repair_the_message_does_not_suggest_repair():
-    s = sphere(1).shape
-    V = np.vstack([s.V, [[0, 0, 3.0], [0, 0, 4.0], [0, 0, 5.0]]])
-    F = np.vstack([s.F, [[42, 43, 44]]])  # a collinear zero-area triangle, apart from the sphere
+def test_repair_of_a_tiny_shape_keeps_its_faces():
     pytest.importorskip("pymeshlab")
-    try:
+    from gisif.shapes.repair import repair
+
+    s = sphere(2).shape
+    fixed, _ = repair(Shape(s.V * 1e-150, s.F))
+    assert len(fixed.F) == len(s.F)
+    np.testing.assert_allclose(fixed.V, s.V * 1e-150, rtol=1e-6)
+
+
+def test_after_repair_the_message_does_not_suggest_repair(monkeypatch):
+    import gisif.shapes.repair
+
+    s = sphere(1).shape
+    a, b, _ = s.F[0]
+    V = np.vstack([s.V, (s.V[a] + s.V[b]) / 2])  # a collinear zero-area triangle on an edge
+    F = np.vstack([s.F, [[a, len(s.V), b]]])
+    with pytest.raises(InvalidShapeError, match="pass repair=True"):
+        prepare(Shape(V, F), k=10)
+    monkeypatch.setattr(gisif.shapes.repair, "repair", lambda shape: (shape, {"steps": []}))  # a repair that fails
+    with pytest.raises(InvalidShapeError) as caught:
         prepare(Shape(V, F), k=10, repair=True)
-    except InvalidShapeError as exc:
-        assert "repair" not in str(exc).replace("the repair could not fix it", "")
+    assert "repair=True" not in str(caught.value) and "could not fix" in str(caught.value)
 
 
 def test_k_advice_is_not_off_by_one():

@@ -6,7 +6,7 @@ import numpy as np
 import pymeshlab
 
 from ..errors import InvalidShapeError
-from .shape import Shape, validate
+from .shape import Shape, scale_exponent, validate
 
 #: pymeshlab filters applied in order, with what each one fixes.
 STEPS = (
@@ -54,7 +54,8 @@ def repair(shape: Shape) -> tuple[Shape, dict]:
         raise InvalidShapeError(f"{shape.name}: a point cloud has no faces to repair")
     origin = np.arange(shape.n_vertices) if shape.source_ids is None else shape.source_ids
     meshes = pymeshlab.MeshSet()
-    meshes.add_mesh(pymeshlab.Mesh(shape.V, shape.F, v_scalar_array=origin.astype(np.float64)))
+    exponent = scale_exponent(shape.V)  # MeshLab's thresholds are absolute: repair at unit scale
+    meshes.add_mesh(pymeshlab.Mesh(np.ldexp(shape.V, -exponent), shape.F, v_scalar_array=origin.astype(np.float64)))
     steps = []
     for filter_name, what in STEPS:
         before = meshes.current_mesh()
@@ -68,7 +69,7 @@ def repair(shape: Shape) -> tuple[Shape, dict]:
     if mesh.face_number() == 0:
         raise InvalidShapeError(f"{shape.name}: nothing is left after repair; the mesh has no valid faces")
     ids = np.rint(mesh.vertex_scalar_array()).astype(np.int64)
-    fixed = Shape(mesh.vertex_matrix(), mesh.face_matrix(), shape.name, source_ids=ids)
+    fixed = Shape(np.ldexp(mesh.vertex_matrix(), exponent), mesh.face_matrix(), shape.name, source_ids=ids)
     report = {
         "steps": steps,
         "before": _counts(validate(shape)),
