@@ -342,7 +342,9 @@ def test_ctrl_c_and_closed_pipe_print_no_traceback(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     run_ = subprocess.Popen([sys.executable, "-m", "gisif", "analyze", str(tmp_path / "s.off"), "--k", "300",
                              "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(3)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.*.claim")):
+        time.sleep(0.05)  # the claim is taken just before the solve, so Ctrl-C arrives during it
     run_.send_signal(signal.SIGINT)
     _, stderr = run_.communicate(timeout=30)
     assert run_.returncode == 130 and "Traceback" not in stderr and "stopped by SIGINT" in stderr

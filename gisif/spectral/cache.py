@@ -145,7 +145,7 @@ class SpectrumCache:
             spectrum = self._load(path)
             problem = _mismatch(spectrum, L, s, k)
         except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "bad"
-            problem = f"unreadable ({type(exc).__name__})"
+            problem = f"unreadable: {type(exc).__name__}: {exc}"[:120]
         if problem:
             warnings.warn(f"cache entry {path} is bad ({problem}); it was removed and the spectrum recomputed",
                           CacheWarning, stacklevel=2)
