@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, ShapeFileError
-from ..shapes.io import atomic_paths, refuse_existing, to_json, write_npz, write_ply, write_vtu
+from ..shapes.io import atomic_paths, claim_outputs, to_json, write_npz, write_ply, write_vtu
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from ..version import versions
@@ -41,7 +41,8 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
 
     The files are written to temporary names and renamed together when all
     are complete, so an interrupted run leaves none of them. If any of them exists
-    and ``force`` is false, nothing is written.
+    and ``force`` is false, or another run claims them (``gisif.shapes.io.claim_outputs``;
+    take the claim before the computation to fail early), nothing is written.
 
     When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
@@ -55,9 +56,8 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
         ``{"npz": path, "ply": path, "json": path}`` (``"vtu"`` with that format)
     """
     paths = output_paths(out_dir, analysis.shape.name, tuple(formats))
-    refuse_existing(paths.values(), force)
     fields = {"gisif": analysis.gisifs, "sfe": analysis.sfe}
-    with atomic_paths(list(paths.values())) as files:
+    with claim_outputs(paths.values(), force), atomic_paths(list(paths.values())) as files:
         written = dict(zip(paths, files))
         write_npz(written["npz"], _arrays(analysis, float32), atomic=False, compressed=compressed)
         if "ply" in written:
@@ -108,7 +108,7 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
                           Params.from_json(record), float(record["next_eigenvalue"]),
                           summary_data.get("timings", {}), evidence if any(evidence) else [],
                           tuple(record.get("warnings", ())), record.get("gisif_version", "unknown"))
-    except (OSError, ValueError, KeyError, ParameterError) as exc:
+    except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "not a result"
         raise ShapeFileError(f"{npz_path}: not a gisif result with its .json beside it ({exc})") from exc
     if spectrum.eigenvectors.shape[0] != shape.n_vertices:
         raise ShapeFileError(f"{npz_path} holds {spectrum.eigenvectors.shape[0]} vertices, the shape has "

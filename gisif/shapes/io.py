@@ -10,16 +10,20 @@ interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import contextlib
+import glob
 import hashlib
 import json
 import os
+import re
 import tempfile
+import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 import plyfile
 
-from ..errors import InvalidShapeError, OutputExistsError, ShapeFileError
+from ..errors import GisifWarning, InvalidShapeError, OutputExistsError, ShapeFileError
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
@@ -65,8 +69,7 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
     162
     """
     path = Path(path)
-    if not path.is_file():
-        raise ShapeFileError(f"{path}: no such file")
+    _check_regular_file(path)
     suffix = path.suffix.lower()
     readers = {".obj": _read_obj, ".off": _read_off, ".stl": _read_stl, ".ply": _read_ply,
                ".xyz": _read_xyz, ".txt": _read_xyz, ".pts": _read_xyz, ".npy": _read_npy}
@@ -86,9 +89,23 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
         raise ShapeFileError(f"{path}: could not be read as {suffix[1:].upper()} ({type(exc).__name__}: {exc})") from exc
     if len(V) == 0:
         raise ShapeFileError(f"{path}: no vertices found; is it a {suffix[1:].upper()} file?")
+    if F is not None and len(F) == 0 and not as_points:
+        warnings.warn(f"{path}: a mesh file without faces; analyzed as the point cloud of its {len(V)} vertices",
+                      GisifWarning, stacklevel=2)
     if as_points:
         F = None
     return Shape(V, F if F is not None and len(F) else None, name=path.stem, normals=normals)
+
+
+def _check_regular_file(path: Path) -> None:
+    """Refuse a missing path, a folder, a FIFO or a device with a message that says which."""
+    if path.is_file():
+        return
+    if path.is_dir():
+        raise ShapeFileError(f"{path}: is a folder, not a shape file (gisif batch takes folders)")
+    if path.exists():
+        raise ShapeFileError(f"{path}: not a regular file (a FIFO, socket or device); pass a shape file")
+    raise ShapeFileError(f"{path}: no such file")
 
 
 def _read_xyz(path: Path):
@@ -287,7 +304,8 @@ def atomic_paths(targets: list[Path]):
 @contextlib.contextmanager
 def _pending(target: Path):
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part" + target.suffix)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.",
+                               suffix=".part" + target.suffix)
     os.close(fd)
     tmp = Path(tmp)
     try:
@@ -309,6 +327,121 @@ def _read_umask() -> int:
 
 #: Read once at import, so that writing files never touches the process umask (threads write concurrently).
 UMASK = _read_umask()
+
+
+#: A ``.part`` or claim file whose owner still runs (or whose owner is unknown) is removed after this long.
+STALE_SECONDS = 24 * 3600
+_LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(?:[^.]+\.part(?:\.\w+)?|claim)$")
+#: Claim files this process holds (a claim taken twice by one process is taken once).
+_HELD: set[Path] = set()
+
+
+def process_alive(pid: int) -> bool:
+    """Whether a process with id ``pid`` runs on this machine.
+
+    Examples
+    --------
+    >>> process_alive(os.getpid())
+    True
+    """
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return pid < 2**31
+    return True
+
+
+def clean_leftovers(folder: Path) -> list[Path]:
+    """Remove ``.part`` and claim files of dead runs in ``folder``; return what was removed.
+
+    A leftover belongs to the process whose id is in its name: it is removed when that
+    process is gone, or when it is older than ``STALE_SECONDS`` (the id was reused).
+    Another live run's files are left alone.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> _ = (d / f".a.npz.{2**22 + 1}.x1.part.npz").write_bytes(b"")  # no such process
+    >>> _ = (d / f".b.npz.{os.getpid()}.x2.part.npz").write_bytes(b"")  # this one runs
+    >>> [p.name[:5] for p in clean_leftovers(d)]
+    ['.a.np']
+    """
+    removed = []
+    try:
+        candidates = [p for p in Path(folder).iterdir() if p.name.startswith(".")]
+    except OSError:
+        return removed
+    now = time.time()
+    for path in candidates:
+        match = _LEFTOVER.match(path.name)
+        if match is None or path in _HELD:
+            continue
+        try:
+            stale = now - path.stat().st_mtime > STALE_SECONDS or not process_alive(int(match["pid"]))
+            if stale:
+                path.unlink()
+                removed.append(path)
+        except OSError:
+            continue
+    return removed
+
+
+@contextlib.contextmanager
+def claim_outputs(paths, force: bool = False):
+    """Hold an exclusive claim on output files while they are computed and written.
+
+    Takes ``.NAME.PID.claim`` beside the first path with ``O_EXCL`` semantics, after
+    removing leftovers of dead runs; refuses (``OutputExistsError``, one line) when
+    another live run holds a claim on the same outputs, or when an output exists and
+    ``force`` is false. Take it before the long computation, so that a second run
+    fails at once instead of overwriting.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with claim_outputs([d / "a.npz"]):
+    ...     sorted(p.name.split(".")[-1] for p in d.iterdir())
+    ['claim']
+    >>> list(d.iterdir())
+    []
+    """
+    paths = [Path(p) for p in paths]
+    folder = paths[0].parent
+    if folder.exists() and not folder.is_dir():
+        raise OutputExistsError(f"{folder} exists and is not a folder; pass another output folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    clean_leftovers(folder)
+    claim = folder / f".{paths[0].name}.{os.getpid()}.claim"
+    if claim in _HELD:
+        yield
+        return
+    _refuse_claimed(paths[0], _claimants(claim))
+    os.close(os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+    _HELD.add(claim)
+    try:  # two runs that claimed at the same moment: the lower pid wins
+        _refuse_claimed(paths[0], [pid for pid in _claimants(claim) if pid < os.getpid()])
+        refuse_existing(paths, force)
+        yield
+    finally:
+        _HELD.discard(claim)
+        claim.unlink(missing_ok=True)
+
+
+def _claimants(claim: Path) -> list[int]:
+    """Process ids of the other claims on the same outputs as ``claim``."""
+    name = claim.name.rsplit(".", 2)[0]
+    found = (_LEFTOVER.match(p.name) for p in claim.parent.glob(f"{glob.escape(name)}.*.claim") if p != claim)
+    return sorted(int(match["pid"]) for match in found if match)
+
+
+def _refuse_claimed(target: Path, pids: list[int]) -> None:
+    if pids:
+        raise OutputExistsError(f"{target} is being written by another gisif run (pid {pids[0]}); wait for it "
+                                "or choose another output folder")
 
 
 def refuse_existing(paths, force: bool) -> None:
@@ -345,8 +478,27 @@ def write_npz(path: Path, arrays: dict, atomic: bool = True, compressed: bool = 
 
 
 def to_json(data: dict) -> str:
-    """Indented JSON text; numpy scalars and arrays become plain numbers and lists."""
-    return json.dumps(data, indent=2, default=_json_default) + "\n"
+    """Indented, valid JSON text: numpy scalars and arrays become plain numbers and lists, NaN and ±inf ``null``.
+
+    Examples
+    --------
+    >>> to_json({"a": float("nan"), "b": np.array([1.0, np.inf]), "c": np.int64(3)}).split()
+    ['{', '"a":', 'null,', '"b":', '[', '1.0,', 'null', '],', '"c":', '3', '}']
+    """
+    return json.dumps(_finite(data), indent=2, allow_nan=False, default=_json_default) + "\n"
+
+
+def _finite(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {key: _finite(value) for key, value in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_finite(value) for value in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
 
 
 def write_json(path: Path, data: dict) -> None:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
 from ...analysis.result import Analysis
-from ...analysis.saved import summary, write_analysis
-from ...shapes.io import file_sha256, read_shape, refuse_existing, write_json, write_mesh
+from ...analysis.saved import output_paths, summary, write_analysis
+from ...shapes.io import claim_outputs, file_sha256, read_shape, refuse_existing, write_json, write_mesh
 from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
                      command, finish, output_formats, params_from, require_extra, say)
@@ -45,8 +45,10 @@ def register(commands) -> None:
 
 def _analyze_and_write(shape, args, extra: dict | None = None) -> dict:
     """Analyze and write one shape; its summary with the files written."""
-    analysis = analyzed(shape, args)
-    paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **output_formats(args))
+    formats = output_formats(args)
+    with claim_outputs(output_paths(args.out, shape.name, formats["formats"]).values(), args.force):  # before the solve
+        analysis = analyzed(shape, args)
+        paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
     say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
     return {**summary(analysis), **(extra or {}), "files": paths}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .options import add_analysis_options, command, finish, params_from, require_extra, say
+from .options import add_analysis_options, command, finish, integer, params_from, require_extra, say
 
 
 def register(commands) -> None:
@@ -13,10 +13,10 @@ def register(commands) -> None:
     p.add_argument("inputs", nargs="+", help="shape files, folders (searched recursively) or glob patterns")
     add_analysis_options(p)
     p.add_argument("--out", type=Path, required=True, help="output folder")
-    p.add_argument("--jobs", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--jobs", type=integer(1), default=None, help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, tcp://host:port")
-    p.add_argument("--dask-workers", type=int, default=None, help="start a local Dask cluster with N workers")
-    p.add_argument("--threads", type=int, default=1, help="BLAS threads per worker (default 1)")
+    p.add_argument("--dask-workers", type=integer(1), default=None, help="start a local Dask cluster with N workers")
+    p.add_argument("--threads", type=integer(1), default=1, help="BLAS threads per worker (default 1)")
     p.add_argument("--evaluate", action="store_true",
                    help="score GISIF invariance against ground truth found beside each shape "
                         "(NAME.vts + NAME.sym.vts, or FILE.symmetry.npz)")
@@ -27,8 +27,11 @@ def run_batch(args) -> int:
     """Analyze many shapes on local processes or a Dask cluster.
 
     Run analyze on every shape in INPUTS (files, folders, globs) into DIR, skipping shapes whose results exist
-    with the same parameters. Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when every shape
-    succeeded, 1 otherwise. Shapes of several components are analyzed on their largest one.
+    with the same parameters (a manifest of the input's hash, the parameters and the outputs' checksums must
+    match; otherwise the shape is redone and said so). A shape in a folder writes DIR/PATH-IN-FOLDER.*.
+    Writes DIR/summary.csv and DIR/summary.json. Exit status 0 when every shape succeeded, 1 otherwise, 130/143
+    when stopped by Ctrl-C/SIGTERM (finished shapes and the summary are kept). Shapes of several components are
+    analyzed on their largest one.
     """
     from tqdm import tqdm
 
@@ -45,6 +48,8 @@ def run_batch(args) -> int:
         failures += row["status"] == "failed"
         bar.update(1)
         bar.set_postfix(failed=failures)
+        if row.get("redone"):
+            bar.write(f"redone: {row['shape']}: {row['redone']}", file=sys.stderr)
         if row["status"] == "failed":
             bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
 

@@ -5,9 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
+from ...errors import ParameterError
 from ...shapes.io import read_shape, refuse_existing
 from ..viewer import UPS, VIEWS
-from .options import add_shape_options, analysis_of, command, finish, say
+from .options import add_shape_options, analysis_of, command, finish, integer, say
+
+#: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
+MAX_PIXELS = 8192
 
 
 def register(commands) -> None:
@@ -15,7 +19,7 @@ def register(commands) -> None:
     add_shape_options(p)
     p.add_argument("--field", action="append", required=True,
                    help="field to draw (repeatable): gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, x, y, z")
-    p.add_argument("--source", type=int, default=None, help="source vertex: SFD field and orbit marks")
+    p.add_argument("--source", type=integer(0), default=None, help="source vertex: SFD field and orbit marks")
     p.add_argument("--view", choices=list(VIEWS), default="front",
                    help="camera direction, with the up axis drawn upwards (default front)")
     p.add_argument("--up", choices=UPS, default="y",
@@ -25,8 +29,10 @@ def register(commands) -> None:
     p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
-    p.add_argument("--width", type=int, default=800, help="width of each panel in pixels (default 800)")
-    p.add_argument("--height", type=int, default=800, help="height of each panel in pixels (default 800)")
+    p.add_argument("--width", type=integer(16, MAX_PIXELS), default=800,
+                   help="width of each panel in pixels (16 to 8192, default 800)")
+    p.add_argument("--height", type=integer(16, MAX_PIXELS), default=800,
+                   help="height of each panel in pixels (16 to 8192, default 800)")
     p.add_argument("--out", type=Path, required=True, help="PNG file")
 
     p = command(commands, run_view, extra="viewer")
@@ -43,8 +49,10 @@ def run_render(args) -> None:
     from ..fields import named_field
     from ..viewer import render
 
-    analysis = analysis_of(args)
+    if args.out.suffix.lower() != ".png":
+        raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
     refuse_existing([args.out], args.force)
+    analysis = analysis_of(args)
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,

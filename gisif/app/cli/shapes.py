@@ -6,17 +6,20 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
-from .options import command, finish, require_extra, say
+from .options import command, finish, integer, number, require_extra, say
+
+#: Most points ``perturb --points`` samples, and most vertices ``synth`` builds.
+MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000
 
 
 def register(commands) -> None:
     p = command(commands, run_perturb)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
-    how.add_argument("--noise", type=float, help="Gaussian noise, std as a fraction of the mean edge length")
+    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"), help="Gaussian noise, std as a fraction of the mean edge length")
     how.add_argument("--remesh", action="store_true", help="isotropic remeshing at the mean edge length")
-    how.add_argument("--decimate", type=float, metavar="F", help="quadric decimation to fraction F of the faces")
-    how.add_argument("--points", type=int, metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
+    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F", help="quadric decimation to fraction F of the faces")
+    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
     how.add_argument("--glue", action="store_true",
                      help="topological noise: bring the closest geodesically distant parts into contact and "
                           "fuse them (alpha wrap)")
@@ -25,7 +28,8 @@ def register(commands) -> None:
                           "parts by a thin tube (genus + 1)")
     p.add_argument("--direction", choices=["normal", "isotropic"], default="normal",
                    help="noise along the normals (default) or in 3-D")
-    p.add_argument("--seed", type=int, default=0, help="random seed of the noise, sampling or glued parts (default 0)")
+    p.add_argument("--seed", type=integer(0), default=0,
+                   help="random seed of the noise, sampling or glued parts (default 0)")
     p.add_argument("--out", type=Path, required=True, help="output mesh (.off, .obj, .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
 
@@ -33,7 +37,7 @@ def register(commands) -> None:
 
     p = command(commands, run_synth)
     p.add_argument("name", choices=sorted(SHAPES), help="which shape")
-    p.add_argument("--resolution", type=int, default=None,
+    p.add_argument("--resolution", type=integer(1), default=None,
                    help="tessellation resolution (each shape's default when omitted)")
     p.add_argument("--remeshed", action="store_true",
                    help="isotropic remeshing (pymeshlab): same surface, non-symmetric tessellation; "
@@ -65,6 +69,9 @@ def run_perturb(args) -> None:
     Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
     vertex (identity for noise, nearest original vertex otherwise). Seeded.
     """
+    if args.out.resolve() == args.shape.resolve():
+        raise ParameterError(f"--out {args.out} is the input shape; perturb never overwrites its input (not even "
+                             "with --force); pass another --out")
     if not (args.noise is not None or args.points):
         require_extra(args, "perturb", f"perturb {_how(args)}")
     shape = read_shape(args.shape)
@@ -84,6 +91,32 @@ def _how(args) -> str:
     return next(f"--{name}" for name in ("remesh", "decimate", "glue", "bridge") if getattr(args, name))
 
 
+def synth_vertices(name: str, resolution: int) -> int:
+    """About how many vertices ``gisif synth NAME --resolution R`` makes (the sphere's 10·4^R + 2, else ∝ R²).
+
+    Examples
+    --------
+    >>> synth_vertices("sphere", 5)
+    10242
+    """
+    import inspect
+
+    from ...synthetic import SHAPES
+
+    if name == "sphere":
+        return 10 * 4**resolution + 2
+    default = inspect.signature(SHAPES[name]).parameters["resolution"].default
+    return int(SHAPES[name]().shape.n_vertices * (resolution / default) ** 2)
+
+
+def check_resolution(name: str, resolution: int) -> None:
+    """Refuse a resolution that would make more than ``MAX_SYNTH_VERTICES`` vertices, before building it."""
+    vertices = synth_vertices(name, resolution)
+    if vertices > MAX_SYNTH_VERTICES:
+        raise ParameterError(f"--resolution {resolution} would make about {vertices:.2g} vertices for {name}, "
+                             f"more than {MAX_SYNTH_VERTICES:.0e}; pass a smaller --resolution")
+
+
 def run_synth(args) -> None:
     """Write a synthetic shape with its exact symmetry group.
 
@@ -95,6 +128,8 @@ def run_synth(args) -> None:
     if args.remeshed:
         require_extra(args, "perturb", "synth --remeshed")
     make = SHAPES[args.name]
+    if args.resolution is not None:
+        check_resolution(args.name, args.resolution)
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
         symmetric = remeshed(symmetric)
