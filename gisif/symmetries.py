@@ -1,0 +1,569 @@
+"""Every intrinsic symmetry of a shape as a vertex map and a functional map, and the group they form.
+
+An intrinsic symmetry ``g`` maps every eigenspace of the Laplace–Beltrami
+operator onto itself by an orthogonal transformation, so its functional map is
+block diagonal along the (certified complete) eigenvalue groups with orthogonal
+blocks. The search:
+
+1. an *anchor* vertex with the largest SFD orbit (a generic point, whose images
+   tell the group elements apart) and the orbit's points as candidate images;
+2. for each candidate image ``y`` an initial vertex map matching heat kernels
+   centred at the anchor and at ``y`` together with the SFE (both are carried
+   over by a symmetry sending the anchor to ``y``);
+3. a ZoomOut-style refinement (Melzi et al. 2019) whose functional maps are the
+   nearest block-orthogonal matrices (``gisif.mirror.symmetry_functional_map``);
+4. verification: the relative residual of the eigenspaces under the map
+   (``eigenspace_residual``), 0 for an exact symmetry;
+5. closure: compositions of the elements found that match none of them are
+   refined and verified as further candidates, until the set is closed.
+
+The group's multiplication table matches each composition to the nearest
+element; ``point_group_name`` names it from the table, which elements reverse
+orientation and which have fixed points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .errors import ParameterError
+from .mirror import functional_map, nearest_rows, sample_vertices, spectral_weights, symmetry_functional_map
+from .embedding import sfd
+from .orbits import local_minima, neighbourhood_graph, orbit_threshold
+from .point_groups import element_orders, point_group_name
+from .spectrum import Spectrum
+
+#: Largest group ``symmetries`` looks for (``gisif symmetries --max-order``).
+MAX_ORDER = 120
+
+#: Anchor candidates (area-weighted, seeded) whose orbits are compared to choose the anchor.
+ANCHOR_CANDIDATES = 16
+
+#: SFD minima of an anchor among which its orbit's gap is looked for.
+ORBIT_CANDIDATES = 256
+
+#: The search for new elements ends after this many candidate images in a row fail.
+MAX_MISSES = 10
+
+#: Heat kernel times of the initial maps, in units of the area.
+HEAT_TIMES = (0.005, 0.02, 0.08)
+
+#: Vertices the refinement iterates on (every vertex is mapped once at the end).
+REFINE_SAMPLE = 2500
+
+#: Eigenfunctions the refinement starts from (rounded up to a group boundary).
+REFINE_START = 100
+
+#: Iterations on the whole basis that end the refinement.
+REFINE_FINAL = 3
+
+#: Eigenfunctions up to which functional maps are block orthogonal along the groups (``orthogonal_fit``).
+VERIFY_K = 30
+
+#: An element is accepted when its residual is at most this many times the best non-identity element's.
+RESIDUAL_RATIO = 4.0
+
+#: ... or at most this (the residual of an exact symmetry is rounding error).
+RESIDUAL_FLOOR = 1e-6
+
+#: Largest eigenspace residual of an accepted symmetry (``acceptance_threshold``).
+MAX_RESIDUAL = 0.25
+
+#: Diffusion time (units of the area) of the coordinates that tell group elements apart (``DiffusionProbe``).
+PROBE_TIME = 0.002
+
+#: Vertices (area-weighted, seeded) on which maps are compared.
+PROBE_SAMPLE = 100
+
+#: Two maps are the same element when their images are this close (``DiffusionProbe.distance``).
+SAME_ELEMENT = 0.25
+
+
+@dataclass(frozen=True, eq=False)
+class Symmetries:
+    """The intrinsic symmetries of a shape, the identity first.
+
+    Attributes
+    ----------
+    maps : (g, n) int array, ``maps[e, i]`` the vertex element ``e`` sends vertex ``i`` to
+    functional_maps : (g, K, K) float array, block diagonal on the first ``K`` eigenfunctions,
+        ``Φ_K[maps[e]] ≈ Φ_K C_e``
+    orders : (g,) int array, the order of each element in the group table
+    reverses : (g,) bool array, whether the element reverses orientation
+    fixed_points : (g,) int array, vertices mapped within half a mean edge length of themselves
+    residual : (g,) float array, the eigenspace residual (``eigenspace_residual``)
+    distortion : (g,) float array, mean ``|d(x, y) − d(Tx, Ty)| / √area`` (geodesic)
+    confidence : (g,) float array in [0, 1]: 1 for the identity's distortion, 0 for a random map's
+    table : (g, g) int array, ``table[a, b]`` the element nearest to ``maps[a] ∘ maps[b]``
+    closure_error : float, the largest ``DiffusionProbe`` distance of a composition to its match
+    name : str, the point group's Schoenflies name or ``"unknown"``
+    params : dict, what produced the result
+    """
+
+    maps: np.ndarray
+    functional_maps: np.ndarray
+    orders: np.ndarray
+    reverses: np.ndarray
+    fixed_points: np.ndarray
+    residual: np.ndarray
+    distortion: np.ndarray
+    confidence: np.ndarray
+    table: np.ndarray
+    closure_error: float
+    name: str
+    params: dict = field(default_factory=dict)
+
+    @property
+    def order(self) -> int:
+        """Number of elements found."""
+        return len(self.maps)
+
+
+def heat_kernels(spectrum: Spectrum, K: int, source: int, times: np.ndarray) -> np.ndarray:
+    """(n, len(times)) heat kernels ``k_t(source, ·)`` from the first ``K`` eigenpairs, each divided by its
+    value at the source.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.pipeline import analyze
+    >>> a = analyze(sphere(2).shape, k=16)
+    >>> h = heat_kernels(a.spectrum, 16, 0, np.array([0.1, 0.5]))
+    >>> h.shape, bool(np.allclose(h[0], 1.0))
+    ((162, 2), True)
+    """
+    Phi = spectrum.eigenvectors[:, :K]
+    weights = np.exp(-np.outer(times, spectrum.eigenvalues[:K]))  # (t, K)
+    kernels = (Phi * Phi[source]) @ weights.T
+    return kernels / kernels[source]
+
+
+def initial_map(spectrum: Spectrum, K: int, embedding: np.ndarray, source: int, image: int,
+                times: np.ndarray) -> np.ndarray:
+    """A vertex map sending ``source`` to ``image``: nearest neighbours in heat kernels from the two
+    points (weighted ×3) together with the SFE (scaled to unit mean norm)."""
+    scale = np.sqrt((embedding**2).sum(axis=1)).mean()
+    here = np.hstack([3.0 * heat_kernels(spectrum, K, source, times), embedding / scale])
+    there = np.hstack([3.0 * heat_kernels(spectrum, K, image, times), embedding / scale])
+    return cKDTree(there).query(here)[1]
+
+
+def group_boundary(groups: np.ndarray, K: int, up: bool) -> int:
+    """The group boundary nearest to ``K`` from above (``up``) or below, within the groups' range.
+
+    Examples
+    --------
+    >>> g = np.array([[0, 1], [1, 3], [3, 4], [4, 7]])
+    >>> group_boundary(g, 2, up=True), group_boundary(g, 6, up=False), group_boundary(g, 9, up=True)
+    (3, 4, 7)
+    """
+    stops = groups[:, 1]
+    if up:
+        above = stops[stops >= K]
+        return int(above[0]) if len(above) else int(stops[-1])
+    below = stops[stops <= K]
+    return int(below[-1]) if len(below) else int(stops[0])
+
+
+def refine_schedule(groups: np.ndarray, start: int | None = None) -> list[int]:
+    """Basis sizes of the refinement: group boundaries from ``start`` growing by about 1.4× to all groups.
+
+    Examples
+    --------
+    >>> refine_schedule(np.array([[i, i + 1] for i in range(40)]))
+    [8, 12, 17, 24, 34, 40]
+    """
+    start = REFINE_START if start is None else start
+    K, top, schedule = group_boundary(groups, start, up=True), int(groups[-1, 1]), []
+    while K < top:
+        schedule.append(K)
+        K = group_boundary(groups, max(K + 1, int(round(1.4 * K))), up=True)
+    return schedule + [top] * REFINE_FINAL
+
+
+def gps(spectrum: Spectrum, K: int) -> np.ndarray:
+    """(n, K) Global Point Signature: the first ``K`` eigenfunctions scaled by ``spectral_weights``."""
+    return spectrum.eigenvectors[:, :K] * spectral_weights(spectrum.eigenvalues[:K])
+
+
+def map_from_functional(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) -> np.ndarray:
+    """The vertex map whose GPS rows are nearest to ``Φ_K C`` (over the vertices ``ids``, all by default)."""
+    K = C.shape[0]
+    ids = np.arange(len(spectrum.mass)) if ids is None else ids
+    Phi = spectrum.eigenvectors[ids, :K]
+    w = spectral_weights(spectrum.eigenvalues[:K])
+    return ids[nearest_rows((Phi @ C) * w, Phi * w)]
+
+
+def orthogonal_fit(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int, ids: np.ndarray | None = None,
+                   constrained: int | None = None) -> np.ndarray:
+    """Functional map of ``T`` on ``K`` eigenfunctions, block orthogonal along the groups up to ``constrained``
+    eigenfunctions (``VERIFY_K``) and one orthogonal block beyond (``symmetry_functional_map`` where the
+    groups can be trusted; the higher eigenvalues of a shape that is only nearly symmetric split and mix).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> from gisif.pipeline import analyze
+    >>> s = star(2)
+    >>> a = analyze(s.shape, k=40)
+    >>> C = orthogonal_fit(a.spectrum, a.groups, s.perms[2], 40)
+    >>> bool(np.allclose(C @ C.T, np.eye(40)) and np.allclose(a.spectrum.eigenvectors[s.perms[2]],
+    ...                                                       a.spectrum.eigenvectors @ C))
+    True
+    """
+    head = group_boundary(groups, min(K, VERIFY_K if constrained is None else constrained), up=False)
+    C = np.zeros((K, K))
+    C[:head, :head] = symmetry_functional_map(spectrum, groups, T, head, ids)
+    if head < K:
+        U, _, Wt = np.linalg.svd(functional_map(spectrum, T, K, ids)[head:, head:])
+        C[head:, head:] = U @ Wt
+    return C
+
+
+def refine_symmetry(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, ids: np.ndarray,
+                    start: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """ZoomOut refinement of a vertex map with block-orthogonal functional maps.
+
+    Iterates on the vertex sample ``ids`` over ``refine_schedule(groups)`` and maps
+    every vertex from the last functional map.
+
+    Returns
+    -------
+    T : (n,) int array
+    C : (K, K) block-orthogonal functional map of ``T`` on every group
+    """
+    T = T.copy()
+    for K in refine_schedule(groups, start):
+        C = orthogonal_fit(spectrum, groups, T, K, ids)
+        T[ids] = map_from_functional(spectrum, C, ids)
+    T = map_from_functional(spectrum, C)
+    K = int(groups[-1, 1])
+    return T, symmetry_functional_map(spectrum, groups, T, K)
+
+
+def eigenspace_residual(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray) -> float:
+    """How far ``T`` is from mapping the eigenspaces onto themselves: ``‖Φ[T] − Φ C‖_S / ‖Φ‖_S`` over every
+    group, with ``C = orthogonal_fit(T)`` (block orthogonal up to ``VERIFY_K`` eigenfunctions, one orthogonal
+    block beyond). 0 for an exact symmetry, about √2 for a map unrelated to the eigenspaces; the whole basis
+    is needed, as the low eigenfunctions alone may not tell some symmetric points apart.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> from gisif.pipeline import analyze
+    >>> s = star(2)
+    >>> a = analyze(s.shape, k=30)
+    >>> eigenspace_residual(a.spectrum, a.groups, s.perms[3]) < 1e-6
+    True
+    """
+    K = int(groups[-1, 1])
+    Phi = spectrum.eigenvectors[:, :K]
+    difference = Phi[T] - Phi @ orthogonal_fit(spectrum, groups, T, K)
+    return float(np.sqrt((spectrum.mass @ difference**2).sum() / K))
+
+
+def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The vertex map ``a ∘ b`` (first ``b``, then ``a``).
+
+    Examples
+    --------
+    >>> compose(np.array([1, 2, 0]), np.array([1, 2, 0])).tolist()
+    [2, 0, 1]
+    """
+    return a[b]
+
+
+class DiffusionProbe:
+    """Compares vertex maps by where they send a vertex sample, in diffusion coordinates.
+
+    The coordinates are ``exp(−λ t / 2) φ(x)`` over the spectrum (``t = PROBE_TIME·area``),
+    whose distances are diffusion distances: intrinsic, so the two sheets of a
+    thin slab are far apart although close in space. ``distance(a, b)`` is the mean
+    distance between the images of the sample under ``a`` and ``b``, divided by the
+    mean distance between random vertex pairs (about 1 for unrelated maps). On the
+    exact synthetic shapes two distinct symmetries are at least 0.45 apart.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> from gisif.pipeline import analyze
+    >>> s = star(2)
+    >>> probe = DiffusionProbe(analyze(s.shape, k=40).spectrum)
+    >>> probe.distance(s.perms[0], s.perms[0]), probe.distance(s.perms[0], s.perms[1]) > 0.3
+    (0.0, True)
+    """
+
+    def __init__(self, spectrum: Spectrum, time: float = PROBE_TIME, count: int = PROBE_SAMPLE, seed: int = 0):
+        self.coordinates = spectrum.eigenvectors * np.exp(-0.5 * time * spectrum.area * spectrum.eigenvalues)
+        self.ids = sample_vertices(spectrum.mass, count, seed)
+        rng = np.random.default_rng(seed)
+        i, j = rng.integers(0, len(spectrum.mass), (2, 2000))
+        self.scale = float(np.linalg.norm(self.coordinates[i] - self.coordinates[j], axis=1).mean())
+
+    def distances(self, T: np.ndarray, maps: np.ndarray) -> np.ndarray:
+        """``distance(T, m)`` for every row ``m`` of ``maps`` (0 where they agree on every sample vertex)."""
+        same = (maps[:, self.ids] == T[self.ids]).all(axis=1)
+        if same.any():  # exact maps: no need for coordinates
+            return np.where(same, 0.0, np.inf)
+        X = self.coordinates
+        gaps = np.linalg.norm(X[maps[:, self.ids]] - X[T[self.ids]][None], axis=2)
+        return gaps.mean(axis=1) / self.scale
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Mean diffusion distance between the sample's images under ``a`` and ``b``, relative to random pairs."""
+        return float(self.distances(a, b[None])[0])
+
+
+def orientation_reverses(shape, T: np.ndarray, ids: np.ndarray, neighbours: int = 12) -> bool:
+    """Whether the vertex map ``T`` reverses the surface's orientation.
+
+    At each vertex of ``ids`` the differential of ``T`` is fitted (least squares)
+    from its ``neighbours`` nearest vertices, in tangent frames oriented by the
+    vertex normals at the vertex and at its image; the map reverses orientation
+    when the majority of these 2×2 determinants is negative. Needs a consistently
+    oriented mesh.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> s = star(2)
+    >>> ids = np.arange(0, s.shape.n_vertices, 7)
+    >>> [orientation_reverses(s.shape, s.perms[e], ids) for e in (0, 1, s.order - 1)]
+    [False, False, True]
+    """
+    import igl
+
+    V = shape.V
+    N = igl.per_vertex_normals(V, shape.F)
+    _, near = cKDTree(V).query(V[ids], neighbours + 1)
+    near = near[:, 1:]
+
+    def frames(points):
+        n = N[points]
+        helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]])
+        u = np.cross(n, helper)
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        return u, np.cross(n, u)
+
+    u, w = frames(ids)
+    X = V[near] - V[ids][:, None, :]
+    X2 = np.stack([(X * u[:, None]).sum(2), (X * w[:, None]).sum(2)], axis=2)  # (s, k, 2)
+    image = T[ids]
+    u2, w2 = frames(image)
+    Y = V[T[near]] - V[image][:, None, :]
+    Y2 = np.stack([(Y * u2[:, None]).sum(2), (Y * w2[:, None]).sum(2)], axis=2)
+    A = np.linalg.pinv(X2) @ Y2  # (s, 2, 2): X2 A ≈ Y2
+    return bool(np.mean(np.linalg.det(A) < 0) > 0.5)
+
+
+def multiplication_table(probe: DiffusionProbe, maps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``table[a, b]``: the element nearest (``probe.distance``) to ``maps[a] ∘ maps[b]``, and that distance."""
+    g = len(maps)
+    table = np.zeros((g, g), dtype=np.int64)
+    error = np.zeros((g, g))
+    for a in range(g):
+        for b in range(g):
+            distances = probe.distances(compose(maps[a], maps[b]), maps)
+            table[a, b] = int(np.argmin(distances))
+            error[a, b] = distances[table[a, b]]
+    return table, error
+
+
+def _distortions(shape, maps: np.ndarray, area: float, sources: int, seed: int) -> tuple[np.ndarray, float]:
+    """``isometric_distortions`` of each map and of a seeded random map, from ``sources`` seeded sources."""
+    from .geodesics import GeodesicDistances
+
+    rng = np.random.default_rng(seed)
+    n = shape.n_vertices
+    chosen = rng.choice(n, size=min(sources, n), replace=False)
+    targets = np.arange(n)
+    geodesics = GeodesicDistances(shape)
+    scale = np.sqrt(area)
+    base = {int(x): geodesics.from_vertex(x) for x in chosen}
+
+    def distortion(T):
+        return float(np.mean([np.abs(base[int(x)] - geodesics.from_vertex(T[x])[T]).mean() for x in chosen]) / scale)
+
+    return np.array([distortion(T) for T in maps]), distortion(rng.integers(0, n, n))
+
+
+def acceptance_threshold(residuals: np.ndarray) -> float:
+    """The largest eigenspace residual accepted, given those of the non-identity elements accepted so far.
+
+    ``min(MAX_RESIDUAL, max(RESIDUAL_FLOOR, RESIDUAL_RATIO · min(residuals)))``: how well a map
+    preserves the eigenspaces depends on how symmetric the tessellation is, so the bar is set by the
+    best element found (rounding error on an exactly symmetric mesh).
+
+    Examples
+    --------
+    >>> acceptance_threshold(np.array([])), acceptance_threshold(np.array([0.05, 0.3]))
+    (0.25, 0.2)
+    >>> acceptance_threshold(np.array([1e-13, 0.04]))
+    1e-06
+    """
+    if len(residuals) == 0:
+        return MAX_RESIDUAL
+    return float(min(MAX_RESIDUAL, max(RESIDUAL_FLOOR, RESIDUAL_RATIO * residuals.min())))
+
+
+def candidate_images(embedding: np.ndarray, graph, source: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """Local minima of SFD(``source``, ·) other than the source, by increasing SFD, split into those below and
+    above the largest ratio gap between them (``gisif.orbits.orbit_threshold``, the source left out: on a
+    tessellation that is not symmetric the jump from the source's own 0 would dominate).
+
+    Returns ``below, above, gap``: ``len(below) + 1`` estimates the source's orbit size and ``gap`` (the
+    ratio of the first SFD above to the last below, ≥ 1) how clearly the orbit stands out.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> from gisif.pipeline import analyze
+    >>> s = star(2)
+    >>> tip = int(np.argmax(s.shape.V[:, 0]))
+    >>> below, above, gap = candidate_images(analyze(s.shape, k=60).sfe, neighbourhood_graph(s.shape), tip)
+    >>> len(below), gap > 1e6  # the four other arm tips, at rounding-error SFD
+    (4, True)
+    """
+    distance = sfd(embedding, source)
+    minima = local_minima(distance, graph)
+    minima = minima[minima != source]
+    minima = minima[np.argsort(distance[minima])]
+    noise = 1e-7 * float(np.sqrt((embedding**2).sum(axis=1)).mean())
+    if len(minima) < 2:
+        return minima, minima[:0], 1.0
+    inside = distance[minima] <= orbit_threshold(distance[minima][:ORBIT_CANDIDATES], noise)
+    below, above = minima[inside], minima[~inside]
+    if len(below) == 0 or len(above) == 0:
+        return below, above, 1.0
+    return below, above, float(distance[above[0]] / max(distance[below[-1]], noise))
+
+
+def anchor_score(below: np.ndarray, gap: float) -> float:
+    """``(len(below) + 1) · log(gap)``: prefers a large orbit that clearly stands out (a generic point).
+
+    Examples
+    --------
+    >>> anchor_score(np.arange(19), np.e) > anchor_score(np.arange(9), np.e)
+    True
+    """
+    return (len(below) + 1) * float(np.log(gap))
+
+
+def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int = 10,
+               progress: Callable[[str], None] | None = None) -> Symmetries:
+    """Every intrinsic symmetry of an analyzed mesh, the group table and the group's name.
+
+    Parameters
+    ----------
+    analysis : gisif.pipeline.Analysis
+        Of a triangle mesh (the orientation test needs faces).
+    max_order : int
+        Stop after this many elements (``MAX_ORDER``).
+    seed : int
+        Seeds the anchor candidates and the distortion sources.
+    sources : int
+        Geodesic sources of the distortion score.
+    progress : callable, optional
+        Called with the name of each stage as it starts.
+
+    Returns
+    -------
+    Symmetries
+
+    Raises
+    ------
+    ParameterError
+        If ``analysis`` is of a point cloud or ``max_order`` < 1.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import rounded_box
+    >>> from gisif.pipeline import analyze
+    >>> b = rounded_box(2)
+    >>> found = symmetries(analyze(b.shape, k=40))
+    >>> found.order, found.name
+    (8, 'D2h')
+    """
+    shape, spectrum, groups = analysis.shape, analysis.spectrum, analysis.groups
+    if shape.F is None:
+        raise ParameterError("analysis: symmetries needs a triangle mesh (orientation is tested on faces)")
+    if max_order < 1:
+        raise ParameterError(f"max_order must be >= 1, got {max_order}")
+    report = progress or (lambda stage: None)
+    V, area, n = shape.V, spectrum.area, shape.n_vertices
+    K = int(groups[-1, 1])
+    times = np.array(HEAT_TIMES) * area
+    ids = sample_vertices(spectrum.mass, REFINE_SAMPLE, seed)
+    probe = DiffusionProbe(spectrum, seed=seed)
+
+    report("anchor")
+    graph = neighbourhood_graph(shape)
+    chosen = sample_vertices(spectrum.mass, ANCHOR_CANDIDATES, seed)
+    scored = [(anchor_score(below, gap), int(x), below, above)
+              for x in chosen for below, above, gap in [candidate_images(analysis.sfe, graph, int(x))]]
+    _, anchor, below, above = max(scored, key=lambda row: row[0])
+    images = np.concatenate([below, above])[:max(max_order, MAX_MISSES)]
+
+    found: list[tuple[np.ndarray, np.ndarray, float]] = [(np.arange(n), np.eye(K), 0.0)]  # the identity, exactly
+
+    def threshold() -> float:
+        return acceptance_threshold(np.array([r for _, _, r in found[1:]]))
+
+    def known(T) -> bool:
+        return probe.distances(T, np.array([other for other, _, _ in found])).min() <= SAME_ELEMENT
+
+    def consider(T0, start=None) -> bool:
+        """Refine and verify a candidate map; False when it is no symmetry (a known one is not a miss)."""
+        T, C = refine_symmetry(spectrum, groups, T0, ids, start)
+        residual = eigenspace_residual(spectrum, groups, T)
+        if residual > threshold():
+            return False
+        if not known(T):
+            found.append((T, C, residual))
+        return True
+
+    def close() -> None:
+        done = 0
+        while done < len(found) and len(found) < max_order:
+            for a in range(len(found)):
+                product = compose(found[a][0], found[done][0])
+                if len(found) < max_order and not known(product):
+                    consider(product, start=K)  # already close: refine on the whole basis only
+            done += 1
+
+    report(f"candidates ({len(images)} SFD minima)")
+    misses = 0
+    for y in images:
+        if len(found) >= max_order or misses >= MAX_MISSES:
+            break
+        if any(T[anchor] == y for T, _, _ in found):
+            continue  # a known element already sends the anchor there
+        if consider(initial_map(spectrum, K, analysis.sfe, anchor, int(y), times)):
+            misses = 0
+            close()
+        else:
+            misses += 1
+
+    found = [element for e, element in enumerate(found) if e == 0 or element[2] <= threshold()]
+    maps = np.array([T for T, _, _ in found])
+    report("group table")
+    table, error = multiplication_table(probe, maps)
+    orders = element_orders(table)
+    reverses = np.array([orientation_reverses(shape, T, ids[:: max(1, len(ids) // 1000)]) for T in maps])
+    edge = np.linalg.norm(V[shape.F[:, 0]] - V[shape.F[:, 1]], axis=1).mean()
+    fixed = np.array([int((np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge).sum()) for T in maps])
+    report("distortion")
+    distortion, random = _distortions(shape, maps, area, sources, seed)
+    confidence = np.clip((random - distortion) / max(random - distortion[0], 1e-300), 0.0, 1.0)
+    name = point_group_name(table, reverses, fixed > 0)
+    params = {"anchor": anchor, "candidates": int(len(images)), "max_order": max_order, "seed": seed,
+              "basis": K, "verify_k": VERIFY_K, "accepted_residual": threshold(), "heat_times": list(HEAT_TIMES),
+              "distortion_sources": sources, "random_map_distortion": random}
+    return Symmetries(maps, np.array([C for _, C, _ in found]), orders, reverses, fixed,
+                      np.array([r for _, _, r in found]), distortion, confidence, table,
+                      float(error.max()), name, params)
