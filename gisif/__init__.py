@@ -6,6 +6,7 @@ from .errors import GisifError, InvalidShapeError, OutputExistsError, ParameterE
 from .shape import Shape
 from .io import read_shape
 from .pipeline import Analysis, analyze
+from .symmetry_group import Symmetries, symmetries
 
 __all__ = [
     "Analysis",
@@ -16,7 +17,9 @@ __all__ = [
     "Shape",
     "ShapeFileError",
     "SolverError",
+    "Symmetries",
     "__version__",
     "analyze",
     "read_shape",
+    "symmetries",
 ]

@@ -173,11 +173,24 @@ def build_parser() -> argparse.ArgumentParser:
     _add_refine_option(p)
     p.set_defaults(run=_run_mirror)
 
+    p = commands.add_parser("symmetries", help="every intrinsic symmetry as a map, and the group they form",
+                            description="Every intrinsic symmetry found: a vertex map and a functional map "
+                                        "(block diagonal on the eigenspaces) per element, its order, whether it "
+                                        "reverses orientation, its fixed points and a confidence; the group's "
+                                        "multiplication table and its point-group name. Writes an npz.")
+    _add_shape_options(p, **APPLICATION_DEFAULTS)
+    p.add_argument("--max-order", type=int, default=None, help="stop after this many elements (default 120)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", type=Path, required=True, help="output .npz")
+    p.set_defaults(run=_run_symmetries)
+
     p = commands.add_parser("evaluate", help="scores against ground-truth symmetries",
                             description="Invariance of every GISIF, orbit precision/recall over random sources, "
                                         "segmentation symmetry (K = 6), and with --pairs the mirror hit rate "
                                         "(raw and refined) and the mirror maps' isometric distortion (raw, "
-                                        "refined and the pairs' own map). Prints JSON and writes it with --out.")
+                                        "refined and the pairs' own map); with --symmetry also the symmetries "
+                                        "found by 'gisif symmetries' against the true group. Prints JSON and "
+                                        "writes it with --out.")
     _add_shape_options(p, **APPLICATION_DEFAULTS)
     truth = p.add_mutually_exclusive_group(required=True)
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
@@ -417,6 +430,23 @@ def _run_mirror(args) -> None:
           f"wrote {args.out}")
 
 
+def _run_symmetries(args) -> None:
+    from .io import atomic_path
+    from .symmetry_group import MAX_ORDER, symmetries
+
+    analysis = _analysis(args)
+    refuse_existing([args.out], args.force)
+    found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed,
+                       progress=_stage_printer(analysis.shape))
+    with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **found.as_arrays())
+    print(f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})")
+    for e in range(found.order):
+        print(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
+              f"{found.fixed_points[e]} fixed vertices, confidence {found.confidence[e]:.3f}")
+    print(f"wrote {args.out}")
+
+
 def _run_evaluate(args) -> None:
     from .evaluate import evaluate, pair_maps
     from .io import read_symmetry, read_vts, to_json, write_json
@@ -438,6 +468,12 @@ def _run_evaluate(args) -> None:
         refuse_existing([args.out], args.force)
     scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=_refine_k(args),
                       cache=_cache(args), smoothing=args.smoothing)
+    if args.symmetry:
+        from .evaluate import symmetry_scores
+        from .symmetry_group import symmetries
+
+        scores["symmetries"] = symmetry_scores(symmetries(analysis, seed=args.seed), maps, analysis.shape.V,
+                                               analysis.spectrum.area)
     print(to_json(scores), end="")
     if args.out:
         write_json(args.out, scores)

@@ -302,3 +302,54 @@ def grouping_scores(found: np.ndarray, truth: np.ndarray, count: int = 50) -> tu
     mine, true = owner(found), owner(truth)
     right = [mine.get(i) == true.get(i) for i in range(count)]
     return all(right), float(np.mean(right))
+
+
+def match_elements(found: np.ndarray, truth: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each true map, the found map nearest to it (mean Euclidean distance of the images) and that distance.
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])
+    >>> match_elements(np.array([[2, 1, 0], [0, 1, 2]]), np.array([[0, 1, 2]]), V)[0].tolist()
+    [1]
+    """
+    distances = np.array([np.linalg.norm(V[found] - V[T][None], axis=2).mean(axis=1) for T in truth])
+    best = distances.argmin(axis=1)
+    return best, distances[np.arange(len(truth)), best]
+
+
+def symmetry_scores(found, truth: np.ndarray, V: np.ndarray, area: float) -> dict:
+    """Scores of the symmetries ``found`` (``gisif.symmetries.Symmetries``) against the true maps ``truth``.
+
+    Each true map is matched to the nearest found one (``match_elements``).
+
+    Returns
+    -------
+    dict
+        ``found`` and ``true`` (numbers of elements), ``recovered`` (true elements whose match is
+        distinct and within 0.01·√area), ``exact_fraction`` (per true element, the fraction of vertices
+        its match maps to the same vertex), ``mean_error`` (per true element, mean Euclidean image
+        distance / √area), ``table_correct`` (every product of true elements matched to the match of
+        their product, in the found table) and ``name``.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import cup
+    >>> from gisif.pipeline import analyze
+    >>> from gisif.symmetry_group import symmetries
+    >>> c = cup(1)
+    >>> a = analyze(c.shape, k=30)
+    >>> s = symmetry_scores(symmetries(a), c.perms, c.shape.V, a.spectrum.area)
+    >>> s["recovered"], s["table_correct"], s["name"]
+    (2, True, 'Cs')
+    """
+    match, error = match_elements(found.maps, truth, V)
+    error = error / np.sqrt(area)
+    close = error <= 0.01
+    recovered = len(set(match[close].tolist()))
+    true_table = np.array([match_elements(truth, np.array([a[b] for b in truth]), V)[0] for a in truth])
+    table_correct = bool(len(set(match.tolist())) == len(truth)
+                         and np.array_equal(found.table[np.ix_(match, match)], match[true_table]))
+    return {"found": int(found.order), "true": int(len(truth)), "recovered": recovered,
+            "exact_fraction": [float(np.mean(found.maps[m] == T)) for m, T in zip(match, truth)],
+            "mean_error": error.tolist(), "table_correct": table_correct, "name": found.name}

@@ -55,8 +55,8 @@ HEAT_TIMES = (0.005, 0.02, 0.08)
 #: Vertices the refinement iterates on (every vertex is mapped once at the end).
 REFINE_SAMPLE = 2500
 
-#: Eigenfunctions the refinement starts from (rounded up to a group boundary).
-REFINE_START = 100
+#: Where a refinement that failed on the whole basis starts again, growing it (ZoomOut's schedule).
+REFINE_COARSE = 8
 
 #: Iterations on the whole basis that end the refinement.
 REFINE_FINAL = 3
@@ -71,7 +71,7 @@ RESIDUAL_RATIO = 4.0
 RESIDUAL_FLOOR = 1e-6
 
 #: Largest eigenspace residual of an accepted symmetry (``acceptance_threshold``).
-MAX_RESIDUAL = 0.25
+MAX_RESIDUAL = 0.3
 
 #: Diffusion time (units of the area) of the coordinates that tell group elements apart (``DiffusionProbe``).
 PROBE_TIME = 0.002
@@ -122,6 +122,16 @@ class Symmetries:
         """Number of elements found."""
         return len(self.maps)
 
+    def as_arrays(self) -> dict:
+        """Everything as named arrays (``gisif symmetries --out FILE.npz``); ``params`` as JSON text."""
+        from .io import to_json
+
+        return {"maps": self.maps, "functional_maps": self.functional_maps, "orders": self.orders,
+                "reverses": self.reverses, "fixed_points": self.fixed_points, "residual": self.residual,
+                "distortion": self.distortion, "confidence": self.confidence, "table": self.table,
+                "closure_error": np.float64(self.closure_error), "name": np.str_(self.name),
+                "params": np.str_(to_json(self.params))}
+
 
 def heat_kernels(spectrum: Spectrum, K: int, source: int, times: np.ndarray) -> np.ndarray:
     """(n, len(times)) heat kernels ``k_t(source, ·)`` from the first ``K`` eigenpairs, each divided by its
@@ -170,14 +180,15 @@ def group_boundary(groups: np.ndarray, K: int, up: bool) -> int:
 
 
 def refine_schedule(groups: np.ndarray, start: int | None = None) -> list[int]:
-    """Basis sizes of the refinement: group boundaries from ``start`` growing by about 1.4× to all groups.
+    """Basis sizes of the refinement: group boundaries from ``start`` (all groups by default) growing by
+    about 1.4× to all groups, then ``REFINE_FINAL`` iterations on all of them.
 
     Examples
     --------
-    >>> refine_schedule(np.array([[i, i + 1] for i in range(40)]))
-    [8, 12, 17, 24, 34, 40]
+    >>> refine_schedule(np.array([[i, i + 1] for i in range(40)]), 8)
+    [8, 11, 15, 21, 29, 40, 40, 40]
     """
-    start = REFINE_START if start is None else start
+    start = int(groups[-1, 1]) if start is None else start
     K, top, schedule = group_boundary(groups, start, up=True), int(groups[-1, 1]), []
     while K < top:
         schedule.append(K)
@@ -229,7 +240,7 @@ def refine_symmetry(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, ids: 
                     start: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """ZoomOut refinement of a vertex map with block-orthogonal functional maps.
 
-    Iterates on the vertex sample ``ids`` over ``refine_schedule(groups)`` and maps
+    Iterates on the vertex sample ``ids`` over ``refine_schedule(groups, start)`` and maps
     every vertex from the last functional map.
 
     Returns
@@ -402,7 +413,7 @@ def acceptance_threshold(residuals: np.ndarray) -> float:
     Examples
     --------
     >>> acceptance_threshold(np.array([])), acceptance_threshold(np.array([0.05, 0.3]))
-    (0.25, 0.2)
+    (0.3, 0.2)
     >>> acceptance_threshold(np.array([1e-13, 0.04]))
     1e-06
     """
@@ -519,9 +530,12 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
 
     def consider(T0, start=None) -> bool:
         """Refine and verify a candidate map; False when it is no symmetry (a known one is not a miss)."""
-        T, C = refine_symmetry(spectrum, groups, T0, ids, start)
-        residual = eigenspace_residual(spectrum, groups, T)
-        if residual > threshold():
+        for begin in ([start] if start is not None else [None, REFINE_COARSE]):
+            T, C = refine_symmetry(spectrum, groups, T0, ids, begin)
+            residual = eigenspace_residual(spectrum, groups, T)
+            if residual <= threshold():
+                break
+        else:
             return False
         if not known(T):
             found.append((T, C, residual))
@@ -533,7 +547,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
             for a in range(len(found)):
                 product = compose(found[a][0], found[done][0])
                 if len(found) < max_order and not known(product):
-                    consider(product, start=K)  # already close: refine on the whole basis only
+                    consider(product, start=K)  # already close: no coarse retry
             done += 1
 
     report(f"candidates ({len(images)} SFD minima)")

@@ -1,0 +1,129 @@
+"""gisif.symmetries: every intrinsic symmetry as a map, the group table and its name."""
+
+import numpy as np
+import pytest
+
+import gisif
+from gisif.errors import ParameterError
+from gisif.evaluate import symmetry_scores
+from gisif.pipeline import analyze
+from gisif.point_groups import element_orders, is_group_table, point_group_name
+from gisif.synthetic import cone, creature, octopus, rounded_box, star, torus, wheel
+from gisif.synthetic.symmetry import close_group, mirror, rotation_z
+
+
+def _table(matrices):
+    key = {tuple(np.round(M, 6).ravel() + 0.0): i for i, M in enumerate(matrices)}
+    return np.array([[key[tuple(np.round(A @ B, 6).ravel() + 0.0)] for B in matrices] for A in matrices])
+
+
+@pytest.mark.parametrize("generators, fixed_rule, name", [
+    ([rotation_z(2 * np.pi / 5), mirror([0, 1, 0]), mirror([0, 0, 1])], None, "D5h"),
+    ([rotation_z(2 * np.pi / 8), mirror([0, 1, 0])], None, "C8v"),
+    ([rotation_z(2 * np.pi / 4), mirror([0, 0, 1])], None, "C4h"),
+    ([rotation_z(2 * np.pi / 3)], None, "C3"),
+    ([-np.eye(3)], "inversion", "Ci"),
+    ([mirror([1, 0, 0]), mirror([0, 1, 0]), mirror([0, 0, 1])], "inversion", "D2h"),
+    ([rotation_z(np.pi / 2) @ mirror([0, 0, 1]), mirror([1, 1, 0])], None, "D2d"),
+    ([rotation_z(np.pi / 2) @ mirror([0, 0, 1])], None, "S4"),
+])
+def test_point_group_names_of_matrix_groups(generators, fixed_rule, name):
+    G = close_group(generators)
+    reverses = np.linalg.det(G) < 0
+    has_fixed = np.array([not np.allclose(M, -np.eye(3)) for M in G])  # only the inversion fixes no surface point
+    table = _table(G)
+    assert is_group_table(table)
+    assert point_group_name(table, reverses, has_fixed) == name
+
+
+def test_non_group_table_is_unknown():
+    table = np.array([[0, 1, 2], [1, 0, 2], [2, 2, 0]])
+    assert not is_group_table(table)
+    assert point_group_name(table, np.zeros(3, bool), np.ones(3, bool)) == "unknown"
+    assert element_orders(np.array([[0, 1], [1, 0]])).tolist() == [1, 2]
+
+
+@pytest.mark.parametrize("make, name", [
+    (lambda: star(2), "D5h"), (lambda: wheel(1, spokes=4), "D4h"), (lambda: octopus(1), "C8v"),
+    (lambda: creature(1), "Cs"), (lambda: torus(1), "D8h"), (lambda: rounded_box(2), "D2h"), (lambda: cone(1), "C16v"),
+])
+def test_exact_shapes_give_their_whole_group(make, name):
+    s = make()
+    a = analyze(s.shape, k=60)
+    found = gisif.symmetries(a)
+    scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
+    assert found.order == s.order and scores["recovered"] == s.order
+    assert min(scores["exact_fraction"]) >= 0.99
+    assert scores["table_correct"] and found.name == name
+    truth_reverses = np.linalg.det(s.matrices) < 0
+    match = [int(np.argmax((found.maps == P).mean(axis=1))) for P in s.perms]
+    assert np.array_equal(found.reverses[match], truth_reverses)
+    assert np.array_equal(found.orders[match], element_orders(found.table)[match])
+    assert found.residual.max() < 1e-8 and found.confidence.min() > 0.99
+    # functional maps are block orthogonal and carry the eigenfunctions
+    K = found.functional_maps.shape[1]
+    Phi = a.spectrum.eigenvectors[:, :K]
+    for T, C in zip(found.maps, found.functional_maps):
+        assert np.allclose(C @ C.T, np.eye(K), atol=1e-8)
+        assert np.allclose(Phi[T], Phi @ C, atol=1e-6)
+
+
+def test_fixed_points_and_identity_first():
+    s = creature(1)
+    found = gisif.symmetries(analyze(s.shape, k=40))
+    assert np.array_equal(found.maps[0], np.arange(s.shape.n_vertices))
+    assert found.fixed_points[0] == s.shape.n_vertices
+    on_plane = int((np.abs(s.shape.V[:, 0]) < 1e-9).sum()) if (s.perms[1] != np.arange(s.shape.n_vertices)).any() else 0
+    assert 0 < found.fixed_points[1] <= max(on_plane, 1) * 3
+    arrays = found.as_arrays()
+    assert {"maps", "functional_maps", "orders", "reverses", "fixed_points", "confidence", "table", "name"} <= set(arrays)
+
+
+def test_max_order_and_errors():
+    s = star(2)
+    a = analyze(s.shape, k=40)
+    assert gisif.symmetries(a, max_order=4).order == 4
+    with pytest.raises(ParameterError, match="max_order"):
+        gisif.symmetries(a, max_order=0)
+    cloud = analyze(gisif.Shape(s.shape.V, None, "cloud"), k=20)
+    with pytest.raises(ParameterError, match="analysis"):
+        gisif.symmetries(cloud)
+
+
+def test_seed_makes_it_reproducible():
+    s = octopus(1)
+    a = analyze(s.shape, k=40)
+    one, two = gisif.symmetries(a, seed=3), gisif.symmetries(a, seed=3)
+    assert np.array_equal(one.maps, two.maps) and np.array_equal(one.table, two.table)
+
+
+def test_cli_symmetries_writes_npz_and_refuses_to_overwrite(tmp_path, capsys):
+    from gisif.cli import main
+
+    from .conftest import SYNTHETIC
+
+    out = tmp_path / "cup.sym.npz"
+    assert main(["symmetries", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache", "--out", str(out)]) == 0
+    assert "2 symmetries, group Cs" in capsys.readouterr().out
+    with np.load(out) as data:
+        assert data["maps"].shape == (2, 1024) and str(data["name"]) == "Cs"
+        assert data["table"].tolist() == [[0, 1], [1, 0]] and data["reverses"].tolist() == [False, True]
+    assert main(["symmetries", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache", "--out", str(out)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert not list(tmp_path.glob(".*part*"))
+
+
+def test_cli_evaluate_scores_symmetries(tmp_path, capsys):
+    import json
+
+    from gisif.cli import main
+
+    from .conftest import SYNTHETIC
+
+    out = tmp_path / "scores.json"
+    argv = ["evaluate", str(SYNTHETIC / "rounded_box.off"), "--symmetry", str(SYNTHETIC / "rounded_box.off.symmetry.npz"),
+            "--k", "40", "--sources", "3", "--refine-k", "40", "--no-cache", "--out", str(out)]
+    assert main(argv) == 0
+    scores = json.loads(out.read_text())["symmetries"]
+    assert scores["recovered"] == scores["true"] == 8 and scores["table_correct"] and scores["name"] == "D2h"
+    assert min(scores["exact_fraction"]) == 1.0
