@@ -530,7 +530,8 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
 
     def consider(T0, start=None) -> bool:
         """Refine and verify a candidate map; False when it is no symmetry (a known one is not a miss)."""
-        for begin in ([start] if start is not None else [None, REFINE_COARSE]):
+        exact = threshold() <= RESIDUAL_FLOOR  # an exactly symmetric mesh: a good start converges at once
+        for begin in ([start] if start is not None or exact else [None, REFINE_COARSE]):
             T, C = refine_symmetry(spectrum, groups, T0, ids, begin)
             residual = eigenspace_residual(spectrum, groups, T)
             if residual <= threshold():
@@ -539,15 +540,18 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
             return False
         if not known(T):
             found.append((T, C, residual))
+            found[1:] = [element for element in found[1:] if element[2] <= threshold()]  # a better element lowers the bar
         return True
 
     def close() -> None:
         done = 0
         while done < len(found) and len(found) < max_order:
-            for a in range(len(found)):
+            a = 0
+            while a < len(found) and done < len(found) and len(found) < max_order:  # found may shrink
                 product = compose(found[a][0], found[done][0])
-                if len(found) < max_order and not known(product):
+                if not known(product):
                     consider(product, start=K)  # already close: no coarse retry
+                a += 1
             done += 1
 
     report(f"candidates ({len(images)} SFD minima)")
@@ -563,7 +567,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         else:
             misses += 1
 
-    found = [element for e, element in enumerate(found) if e == 0 or element[2] <= threshold()]
+    close()  # again: elements dropped by a raised bar may have hidden products
     maps = np.array([T for T, _, _ in found])
     report("group table")
     table, error = multiplication_table(probe, maps)

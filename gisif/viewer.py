@@ -140,6 +140,8 @@ class ViewerState:
     wks_index: int = 50
     clusters: int = 6
     isolines: bool = False
+    symmetry: int | None = None
+    transfer: str = "x"
     computed: dict = dataclass_field(default_factory=dict, repr=False)
 
     def __post_init__(self):
@@ -185,6 +187,39 @@ class ViewerState:
         self.computed.clear()
         if self.selected.startswith("gisif:") and int(self.selected[6:]) >= len(self.analysis.groups):
             self.selected = "gisif:1"
+
+    def symmetries(self):
+        """The shape's symmetries (``gisif.symmetries``), computed when first asked for."""
+        if "symmetries" not in self.computed:
+            from .symmetry_group import symmetries
+
+            self.computed["symmetries"] = symmetries(self.analysis)
+        return self.computed["symmetries"]
+
+    def symmetry_list(self) -> list[str]:
+        """One line per symmetry: index, order, orientation, fixed vertices, confidence; then the group's name."""
+        found = self.symmetries()
+        return [f"{e}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
+                f"{found.fixed_points[e]} fixed, conf {found.confidence[e]:.2f}" for e in range(found.order)]
+
+    def select_symmetry(self, element: int) -> None:
+        """Show symmetry ``element``: the field ``transfer`` carried through its map, and its fixed points."""
+        if not 0 <= element < self.symmetries().order:
+            raise ParameterError(f"element must be in 0..{self.symmetries().order - 1}, got {element}")
+        self.symmetry = int(element)
+
+    def transferred(self) -> Field:
+        """The field ``transfer`` pulled back through the selected symmetry ``T``: ``f(T(x))`` at ``x``."""
+        f = field(self.analysis, self.transfer)
+        T = self.symmetries().maps[self.symmetry or 0]
+        return Field(f.values[T], f"{f.label} through symmetry {self.symmetry or 0}", f.categorical)
+
+    def fixed_points(self) -> np.ndarray:
+        """Vertices the selected symmetry maps within half a mean edge length of themselves."""
+        V, F = self.analysis.shape.V, self.analysis.shape.F
+        T = self.symmetries().maps[self.symmetry or 0]
+        edge = np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1).mean()
+        return np.flatnonzero(np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge)
 
     def group_table(self) -> list[str]:
         return [gisif_label(self.analysis, g) for g in range(len(self.analysis.groups))]
@@ -234,6 +269,12 @@ def view(analysis) -> None:
         elif ps.has_point_cloud("orbit points"):
             ps.remove_point_cloud("orbit points")
 
+    def show_symmetry():
+        f = state.transferred()
+        structure.add_scalar_quantity("symmetry transfer", f.values, cmap="jet", enabled=True)
+        ps.register_point_cloud("fixed points", analysis.shape.V[state.fixed_points()],
+                                radius=0.006).set_color((1.0, 1.0, 1.0))
+
     def callback():
         io = psim.GetIO()
         if io.MouseClicked[0] and not io.WantCaptureMouse:
@@ -266,6 +307,15 @@ def view(analysis) -> None:
                 f"{i} ({d:.2g})" for i, d in zip(orbit.ids.tolist(), orbit.sfd.tolist())))
         for line in state.group_table()[:40]:
             psim.TextUnformatted(line)
+        if state.symmetry is None and psim.Button("find symmetries"):
+            state.select_symmetry(0)
+            show_symmetry()
+        if state.symmetry is not None:
+            psim.TextUnformatted(f"group {state.symmetries().name}")
+            for e, line in enumerate(state.symmetry_list()):
+                if psim.Selectable(line, e == state.symmetry)[0]:
+                    state.select_symmetry(e)
+                    show_symmetry()
         if psim.Button("save screenshot and fields"):
             for path in state.save(Path.cwd()):
                 print(f"wrote {path}")

@@ -127,3 +127,32 @@ def test_cli_evaluate_scores_symmetries(tmp_path, capsys):
     scores = json.loads(out.read_text())["symmetries"]
     assert scores["recovered"] == scores["true"] == 8 and scores["table_correct"] and scores["name"] == "D2h"
     assert min(scores["exact_fraction"]) == 1.0
+
+
+def test_viewer_symmetry_list_transfer_and_fixed_points(monkeypatch):
+    import polyscope as ps
+
+    import gisif.viewer as viewer
+
+    s = creature(1)
+    state = viewer.ViewerState(analyze(s.shape, k=40))
+    lines = state.symmetry_list()
+    assert len(lines) == 2 and "reverses" in lines[1]
+    state.select_symmetry(1)
+    x = state.analysis.shape.V[:, 0]
+    assert np.allclose(state.transferred().values, x[s.perms[1]])
+    assert len(state.fixed_points()) == state.symmetries().fixed_points[1]
+    with pytest.raises(ParameterError):
+        state.select_symmetry(5)
+
+    def start(headless):  # the polyscope mock backend, as in tests/test_viewer.py
+        if not ps.is_initialized():
+            ps.init("openGL_mock")
+        ps.remove_all_structures()
+
+    frames = []
+    monkeypatch.setattr(viewer, "_start", start)
+    monkeypatch.setattr(ps, "show", lambda *a, **k: frames.append(ps.frame_tick()))
+    viewer.view(state.analysis)
+    assert frames
+    ps.set_user_callback(None)
