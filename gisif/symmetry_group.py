@@ -10,10 +10,14 @@ blocks. The search:
 2. for each candidate image ``y`` an initial vertex map matching heat kernels
    centred at the anchor and at ``y`` together with the SFE (both are carried
    over by a symmetry sending the anchor to ``y``);
-3. a ZoomOut-style refinement (Melzi et al. 2019) whose functional maps are the
-   nearest block-orthogonal matrices (``gisif.mirror.symmetry_functional_map``);
+3. a ZoomOut-style refinement (Melzi et al. 2019) whose functional maps are
+   block orthogonal (``orthogonal_fit``): on the whole basis at once (growing
+   the basis from a few eigenfunctions would lose what only the higher ones see,
+   such as the two sheets of a thin slab), and from ``REFINE_COARSE``
+   eigenfunctions upwards when that fails on a mesh that is not exactly symmetric;
 4. verification: the relative residual of the eigenspaces under the map
-   (``eigenspace_residual``), 0 for an exact symmetry;
+   (``eigenspace_residual``), 0 for an exact symmetry, accepted up to
+   ``acceptance_threshold`` (a multiple of the best element's);
 5. closure: compositions of the elements found that match none of them are
    refined and verified as further candidates, until the set is closed.
 
@@ -31,7 +35,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .errors import ParameterError
-from .mirror import functional_map, nearest_rows, sample_vertices, spectral_weights, symmetry_functional_map
+from .mirror import functional_map, point_map, sample_vertices, symmetry_functional_map
 from .embedding import sfd
 from .orbits import local_minima, neighbourhood_graph, orbit_threshold
 from .point_groups import element_orders, point_group_name
@@ -196,20 +200,6 @@ def refine_schedule(groups: np.ndarray, start: int | None = None) -> list[int]:
     return schedule + [top] * REFINE_FINAL
 
 
-def gps(spectrum: Spectrum, K: int) -> np.ndarray:
-    """(n, K) Global Point Signature: the first ``K`` eigenfunctions scaled by ``spectral_weights``."""
-    return spectrum.eigenvectors[:, :K] * spectral_weights(spectrum.eigenvalues[:K])
-
-
-def map_from_functional(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) -> np.ndarray:
-    """The vertex map whose GPS rows are nearest to ``Φ_K C`` (over the vertices ``ids``, all by default)."""
-    K = C.shape[0]
-    ids = np.arange(len(spectrum.mass)) if ids is None else ids
-    Phi = spectrum.eigenvectors[ids, :K]
-    w = spectral_weights(spectrum.eigenvalues[:K])
-    return ids[nearest_rows((Phi @ C) * w, Phi * w)]
-
-
 def orthogonal_fit(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int, ids: np.ndarray | None = None,
                    constrained: int | None = None) -> np.ndarray:
     """Functional map of ``T`` on ``K`` eigenfunctions, block orthogonal along the groups up to ``constrained``
@@ -251,8 +241,8 @@ def refine_symmetry(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, ids: 
     T = T.copy()
     for K in refine_schedule(groups, start):
         C = orthogonal_fit(spectrum, groups, T, K, ids)
-        T[ids] = map_from_functional(spectrum, C, ids)
-    T = map_from_functional(spectrum, C)
+        T[ids] = point_map(spectrum, C, ids)
+    T = point_map(spectrum, C)
     K = int(groups[-1, 1])
     return T, symmetry_functional_map(spectrum, groups, T, K)
 
