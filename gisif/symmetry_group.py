@@ -18,7 +18,10 @@ blocks. The search:
 4. verification: the relative residual of the eigenspaces under the map
    (``eigenspace_residual``), 0 for an exact symmetry, accepted up to
    ``acceptance_threshold`` (a multiple of the best element's);
-5. closure: compositions of the elements found that match none of them are
+5. after the anchor's candidates, gisif mirror's map (``gisif.mirror``: raw SFD
+   matches refined among involutions) as one more: on a nearly bilateral shape
+   (FAUST) the anchor's maps do not converge to the mirror, this one does;
+6. closure: compositions of the elements found that match none of them are
    refined and verified as further candidates, until the set is closed.
 
 The group's multiplication table matches each composition to the nearest
@@ -35,7 +38,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .errors import ParameterError
-from .mirror import functional_map, point_map, sample_vertices, symmetry_functional_map
+from .mirror import (functional_map, point_map, raw_mirror_map, refine_mirror_map, sample_vertices,
+                     symmetry_functional_map)
 from .embedding import sfd
 from .orbits import local_minima, neighbourhood_graph, orbit_threshold
 from .point_groups import element_orders, point_group_name
@@ -46,6 +50,9 @@ MAX_ORDER = 120
 
 #: Anchor candidates (area-weighted, seeded) whose orbits are compared to choose the anchor.
 ANCHOR_CANDIDATES = 16
+
+#: Anchors (the best by ``anchor_score``) whose candidate images are tried.
+ANCHORS = 2
 
 #: SFD minima of an anchor among which its orbit's gap is looked for.
 ORBIT_CANDIDATES = 256
@@ -507,8 +514,9 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
     chosen = sample_vertices(spectrum.mass, ANCHOR_CANDIDATES, seed)
     scored = [(anchor_score(below, gap), int(x), below, above)
               for x in chosen for below, above, gap in [candidate_images(analysis.sfe, graph, int(x))]]
-    _, anchor, below, above = max(scored, key=lambda row: row[0])
-    images = np.concatenate([below, above])[:max(max_order, MAX_MISSES)]
+    scored.sort(key=lambda row: -row[0])
+    anchors = [(anchor, np.concatenate([below, above])[:max(max_order, MAX_MISSES)])
+               for _, anchor, below, above in scored[:ANCHORS]]
 
     found: list[tuple[np.ndarray, np.ndarray, float]] = [(np.arange(n), np.eye(K), 0.0)]  # the identity, exactly
 
@@ -544,20 +552,24 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
                 a += 1
             done += 1
 
-    report(f"candidates ({len(images)} SFD minima)")
-    misses = 0
-    for y in images:
-        if len(found) >= max_order or misses >= MAX_MISSES:
-            break
-        if any(T[anchor] == y for T, _, _ in found):
-            continue  # a known element already sends the anchor there
-        if consider(initial_map(spectrum, K, analysis.sfe, anchor, int(y), times)):
-            misses = 0
-            close()
-        else:
-            misses += 1
+    for anchor, images in anchors:  # a second anchor: its stabilizer may differ (no vertex of a coarse mesh is generic)
+        report(f"candidates ({len(images)} SFD minima of vertex {anchor})")
+        misses = 0
+        for y in images:
+            if len(found) >= max_order or misses >= MAX_MISSES:
+                break
+            if any(T[anchor] == y for T, _, _ in found):
+                continue  # a known element already sends the anchor there
+            if consider(initial_map(spectrum, K, analysis.sfe, anchor, int(y), times)):
+                misses = 0
+                close()
+            else:
+                misses += 1
 
-    close()  # again: elements dropped by a raised bar may have hidden products
+    report("mirror candidate")  # a dominant reflection (gisif mirror's map), where the anchor's maps do not converge
+    if len(found) < max_order:
+        consider(refine_mirror_map(spectrum, groups, raw_mirror_map(analysis.sfe, V, 0.1 * np.sqrt(area))), start=K)
+    close()  # again: elements dropped by a lowered bar may have hidden products
     maps = np.array([T for T, _, _ in found])
     report("group table")
     table, error = multiplication_table(probe, maps)
@@ -569,7 +581,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
     distortion, random = _distortions(shape, maps, area, sources, seed)
     confidence = np.clip((random - distortion) / max(random - distortion[0], 1e-300), 0.0, 1.0)
     name = point_group_name(table, reverses, fixed > 0)
-    params = {"anchor": anchor, "candidates": int(len(images)), "max_order": max_order, "seed": seed,
+    params = {"anchors": [a for a, _ in anchors], "candidates": [int(len(i)) for _, i in anchors], "max_order": max_order, "seed": seed,
               "basis": K, "verify_k": VERIFY_K, "accepted_residual": threshold(), "heat_times": list(HEAT_TIMES),
               "distortion_sources": sources, "random_map_distortion": random}
     return Symmetries(maps, np.array([C for _, C, _ in found]), orders, reverses, fixed,

@@ -45,7 +45,7 @@ def test_non_group_table_is_unknown():
 
 @pytest.mark.parametrize("make, name", [
     (lambda: star(2), "D5h"), (lambda: wheel(1, spokes=4), "D4h"), (lambda: octopus(1), "C8v"),
-    (lambda: creature(1), "Cs"), (lambda: torus(1), "D8h"), (lambda: rounded_box(2), "D2h"), (lambda: cone(1), "C16v"),
+    (lambda: creature(1), "Cs"), (lambda: torus(2), "D16h"), (lambda: rounded_box(2), "D2h"), (lambda: cone(1), "C16v"),
 ])
 def test_exact_shapes_give_their_whole_group(make, name):
     s = make()
@@ -129,10 +129,8 @@ def test_cli_evaluate_scores_symmetries(tmp_path, capsys):
     assert min(scores["exact_fraction"]) == 1.0
 
 
-def test_viewer_symmetry_list_transfer_and_fixed_points(monkeypatch):
-    import polyscope as ps
-
-    import gisif.viewer as viewer
+def test_viewer_symmetry_list_transfer_and_fixed_points():
+    import gisif.viewer as viewer  # the panel's logic; polyscope itself is left to tests/test_viewer.py
 
     s = creature(1)
     state = viewer.ViewerState(analyze(s.shape, k=40))
@@ -144,15 +142,3 @@ def test_viewer_symmetry_list_transfer_and_fixed_points(monkeypatch):
     assert len(state.fixed_points()) == state.symmetries().fixed_points[1]
     with pytest.raises(ParameterError):
         state.select_symmetry(5)
-
-    def start(headless):  # the polyscope mock backend, as in tests/test_viewer.py
-        if not ps.is_initialized():
-            ps.init("openGL_mock")
-        ps.remove_all_structures()
-
-    frames = []
-    monkeypatch.setattr(viewer, "_start", start)
-    monkeypatch.setattr(ps, "show", lambda *a, **k: frames.append(ps.frame_tick()))
-    viewer.view(state.analysis)
-    assert frames
-    ps.set_user_callback(None)
