@@ -32,6 +32,7 @@ from .spectral.operators import laplace_beltrami
 from .spectral.spectrum import Spectrum, eigenpairs
 from .symmetry.mirror import mirror_maps
 from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
+from .symmetry.group import Symmetries, symmetries
 from .symmetry.segmentation import segment, segment_analysis
 from .version import __version__
 
@@ -44,7 +45,8 @@ __all__ = [
     "laplace_beltrami", "eigenpairs", "Spectrum", "SpectrumCache", "group_eigenvalues", "auto_groups",
     "gisifs", "sfe", "sfd", "hks", "wks", "adf",
     # symmetry applications
-    "symmetry_orbit", "Orbit", "neighbourhood_graph", "mirror_maps", "segment", "segment_analysis",
+    "symmetry_orbit", "Orbit", "neighbourhood_graph", "mirror_maps", "segment", "segment_analysis", "symmetries",
+    "Symmetries",
     # errors and warnings
     "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError", "ResourceError",
     "OutputExistsError", "GisifWarning",

@@ -103,6 +103,27 @@ def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) 
     return ids[nearest_rows((Phi @ C) * w, Phi * w)]
 
 
+def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, K: int,
+                            ids: np.ndarray | None = None) -> np.ndarray:
+    """The isometry-constrained functional map of ``T`` on the first ``K`` eigenfunctions.
+
+    An intrinsic symmetry maps every eigenspace onto itself by an orthogonal
+    transformation, so its functional map is block diagonal along the groups,
+    with orthogonal blocks (±1 for simple eigenvalues). Each block is the
+    orthogonal matrix nearest (Procrustes) to the block of ``T``'s functional map
+    (over the vertex sample ``ids``, see ``functional_map``).
+    """
+    raw = functional_map(spectrum, T, K, ids)
+    C = np.zeros((K, K))
+    for a, b in groups:
+        if a >= K:
+            break
+        b = min(b, K)
+        U, _, Wt = np.linalg.svd(raw[a:b, a:b])
+        C[a:b, a:b] = U @ Wt
+    return C
+
+
 def nearest_involution(C: np.ndarray) -> np.ndarray:
     """The orthogonal involution nearest to ``C`` (Frobenius): ``sign`` of its symmetric part.
 

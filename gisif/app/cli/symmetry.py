@@ -32,6 +32,13 @@ def register(commands) -> None:
     p.add_argument("--out", type=Path, required=True, help="output .npz file (arrays 'raw' and 'refined')")
     add_refine_option(p)
 
+    p = command(commands, run_symmetries)
+    add_shape_options(p)
+    p.add_argument("--max-order", type=integer(1), default=None,
+                   help="stop after this many elements (default 120)")
+    p.add_argument("--seed", type=integer(0), default=0, help="random seed of the anchors and probes (default 0)")
+    p.add_argument("--out", type=Path, required=True, help="output .npz")
+
     p = command(commands, run_evaluate)
     add_shape_options(p)
     truth = p.add_mutually_exclusive_group(required=True)
@@ -123,6 +130,28 @@ def run_mirror(args) -> None:
                   "files": [args.out]})
 
 
+def run_symmetries(args) -> None:
+    """Every intrinsic symmetry as a map, and the group they form.
+
+    Every intrinsic symmetry found: a vertex map and a functional map (block diagonal on the eigenspaces) per
+    element, its order, whether it reverses orientation, its fixed points and a confidence; the group's
+    multiplication table and its point-group name. Writes an npz.
+    """
+    from ...symmetry.group import MAX_ORDER, symmetries
+
+    analysis = analysis_of(args)
+    refuse_existing([args.out], args.force)
+    with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
+        found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed, progress=progress)
+    write_npz(args.out, found.as_arrays())
+    say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
+        *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
+          f"{found.fixed_points[e]} fixed vertices, confidence {found.confidence[e]:.3f}" for e in range(found.order)),
+        f"wrote {args.out}")
+    finish(args, {"shape": str(args.shape), "order": int(found.order), "name": found.name,
+                  "closure_error": float(found.closure_error), "files": [args.out]})
+
+
 def _ground_truth(args, n: int):
     """The ground-truth maps and, with ``--pairs``, the pairs themselves."""
     from ...experiments.evaluate import pair_maps
@@ -144,7 +173,8 @@ def run_evaluate(args) -> None:
 
     Invariance of every GISIF, orbit precision/recall over random sources, segmentation symmetry (K = 6), and
     with --pairs the mirror hit rate (raw and refined) and the mirror maps' isometric distortion (raw, refined
-    and the pairs' own map). Prints JSON and writes it with --out.
+    and the pairs' own map); with --symmetry also the symmetries found by 'gisif symmetries' against the true
+    group. Prints JSON and writes it with --out.
     """
     from ...experiments.evaluate import evaluate
 
@@ -156,6 +186,12 @@ def run_evaluate(args) -> None:
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
                           cache=spectrum_cache(args), smoothing=args.smoothing, progress=progress)
+        if args.symmetry:
+            from ...experiments.evaluate import symmetry_scores
+            from ...symmetry.group import symmetries
+
+            found = symmetries(analysis, seed=args.seed, progress=progress)
+            scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
     say(args, to_json(scores).rstrip("\n"))
     if args.out:
         write_json(args.out, scores)
