@@ -468,7 +468,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
 
     Parameters
     ----------
-    analysis : gisif.pipeline.Analysis
+    analysis : gisif.Analysis
         Of a triangle mesh (the orientation test needs faces).
     max_order : int
         Stop after this many elements (``MAX_ORDER``).
