@@ -33,6 +33,7 @@ from gisif.spectral.cache import CacheWarning, SpectrumCache, entry_checksum, sp
 from gisif.spectral.operators import laplace_beltrami
 from gisif.synthetic import sphere, star
 
+from .conftest import needs_viewer
 from .processes import alive, descendants
 
 FUZZ = settings(max_examples=int(os.environ.get("GISIF_FUZZ_EXAMPLES", "100")), deadline=None,
@@ -534,6 +535,7 @@ def test_library_accepts_numpy_integers_and_arrays():
 
 # 12. render, zero faces, perturb onto its input
 
+@needs_viewer
 def test_render_refuses_other_picture_formats(tmp_path):
     write_mesh(tmp_path / "s.off", sphere(1).shape)
     assert "PNG" in one_error_line(cli("render", tmp_path / "s.off", "--field", "x", "--out", tmp_path / "r.jpg"))

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ..analysis.params import Params
 from ..errors import GisifError, GisifWarning, Interrupted, ParameterError
-from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outputs, to_json, write_json
+from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outputs, file_sha256, to_json, write_json
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -116,23 +116,6 @@ def ground_truth(path: Path) -> dict | None:
     return None
 
 
-def file_digest(path: Path) -> str:
-    """SHA-256 of a file's bytes.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x"; _ = p.write_bytes(b"")
-    >>> file_digest(p)[:8]
-    'e3b0c442'
-    """
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
     """The outputs of the input named ``name`` (``a/cat``): ``out_dir/a/cat.{npz,ply,json}`` and its manifest."""
     base = Path(out_dir) / name
@@ -141,8 +124,8 @@ def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
 
 def manifest(path: Path, paths: dict[str, Path], params: BatchParams, row: dict) -> dict:
     """What a result was made from and what it holds: input hash, parameters hash, output checksums, the row."""
-    return {"input": str(path), "input_sha256": file_digest(path), "parameters_hash": params.digest(),
-            "outputs": {ext: file_digest(paths[ext]) for ext in ("npz", "ply", "json")}, "row": row}
+    return {"input": str(path), "input_sha256": file_sha256(path), "parameters_hash": params.digest(),
+            "outputs": {ext: file_sha256(paths[ext]) for ext in ("npz", "ply", "json")}, "row": row}
 
 
 def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tuple[str, dict | None]:
@@ -164,9 +147,9 @@ def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tup
     if record.get("parameters_hash") != params.digest():
         return "other parameters", None
     try:
-        if record.get("input_sha256") != file_digest(path):
+        if record.get("input_sha256") != file_sha256(path):
             return "the input changed", None
-        changed = [ext for ext, digest in record.get("outputs", {}).items() if file_digest(paths[ext]) != digest]
+        changed = [ext for ext, digest in record.get("outputs", {}).items() if file_sha256(paths[ext]) != digest]
     except (OSError, KeyError):
         return "its results are incomplete", None
     if changed or not record.get("outputs"):
