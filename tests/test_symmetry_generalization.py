@@ -108,3 +108,45 @@ def test_cat_orbits_hold_the_mirror():
     for source, mirror in zip(a_ids[far], b_ids[far]):
         orbit = symmetry_orbit(a.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * scale)
         assert np.linalg.norm(shape.V[orbit.ids] - shape.V[mirror], axis=1).min() < 0.05 * scale
+
+
+def test_orbits_take_the_verified_maps_only_without_an_exact_gap(exact_star):
+    """A near symmetry's orbit is the source and its image under the given map; an exact one stays the SFD's."""
+    from gisif.shapes.shape import Shape
+
+    c = creature(2)
+    rng = np.random.default_rng(0)
+    scale = np.linalg.norm(np.ptp(c.shape.V, axis=0))
+    noisy = Shape(c.shape.V + 2e-3 * scale * rng.standard_normal(c.shape.V.shape), c.shape.F, name="noisy")
+    a = analyze(noisy, k=60, eps="auto", select="auto")
+    source = int(np.argmax(np.linalg.norm(c.shape.V[c.perms[1]] - c.shape.V, axis=1)))  # far from the plane
+    orbit = a.orbit(source, c.perms[1][None, :])
+    assert orbit.by == "maps" and orbit.ids.tolist() == [source, int(c.perms[1][source])]
+    assert orbit.confidence[0] == 1.0 and 0 <= orbit.confidence[1] <= 1
+    n = exact_star.shape.n_vertices
+    wrong = np.roll(np.arange(n), 7)[None, :]
+    tip = int(np.argmax(exact_star.shape.V[:, 0]))
+    star_orbit = analyze(exact_star.shape, k=60).orbit(tip, wrong)
+    assert star_orbit.by == "sfd" and len(star_orbit.ids) == 5  # the exact gap decides; the map is not used
+
+
+def test_cat_orbits_from_the_verified_mirror_are_the_source_and_its_mirror():
+    """tosca_cat0 (no exact gap): with the accepted refined mirror map each orbit is two points, the second
+    within 0.05·√area of the true mirror for nearly every far source."""
+    from gisif.symmetry.mirror import accepted_mirror, mirror_maps
+
+    shape = read_shape(shared_file("meshes/tosca_cat0.off"))
+    a_ids = read_vts(shared_file("symmetry/tosca_cat0.vts"))
+    b_ids = read_vts(shared_file("symmetry/tosca_cat0.sym.vts"))
+    a = analyze(shape, eps="auto", select="auto")
+    scale = np.sqrt(a.spectrum.area)
+    maps = accepted_mirror(mirror_maps(a)[1], shape, a.spectrum.mass)
+    assert maps is not None
+    far = np.flatnonzero(np.linalg.norm(shape.V[a_ids] - shape.V[b_ids], axis=1) > 0.15 * scale)[::50]
+    hits = []
+    for source, mirror in zip(a_ids[far], b_ids[far]):
+        orbit = a.orbit(int(source), maps)
+        assert orbit.by == "maps" and len(orbit.ids) == 2 and orbit.ids[0] == source
+        assert np.all((orbit.confidence >= 0) & (orbit.confidence <= 1))
+        hits.append(np.linalg.norm(shape.V[orbit.ids[1]] - shape.V[mirror]) < 0.05 * scale)
+    assert np.mean(hits) > 0.9  # measured 1.0 (refined hit rate 1.000 on cat0)

@@ -135,11 +135,12 @@ class Analysis:
         """Vertex adjacency (mesh edges or a k-NN graph), built once for the orbit searches."""
         return neighbourhood_graph(self.shape)
 
-    def orbit(self, source: int) -> Orbit:
+    def orbit(self, source: int, maps: np.ndarray | None = None) -> Orbit:
         """The detected symmetry orbit of vertex ``source`` (``gisif.symmetry_orbit``; minima within
-        ``SOURCE_BASIN``·√area of the source count as its own basin, as in ``gisif orbits``)."""
+        ``SOURCE_BASIN``·√area of the source count as its own basin, as in ``gisif orbits``). ``maps``:
+        verified symmetry maps (e.g. ``gisif.symmetry.mirror.accepted_mirror``) for near symmetries."""
         basin = SOURCE_BASIN * np.sqrt(self.spectrum.area)
-        return symmetry_orbit(self.sfe, self.graph, source, V=self.shape.V, basin=basin)
+        return symmetry_orbit(self.sfe, self.graph, source, V=self.shape.V, basin=basin, maps=maps)
 
     def segment(self, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..invariants.groups import ranges
 from ..shapes.geodesics import GeodesicDistances
-from ..symmetry.mirror import REFINE_K, map_report, mirror_maps
+from ..symmetry.mirror import REFINE_K, accepted_mirror, map_report, mirror_maps
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
@@ -236,7 +236,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         then use only the vertices the pairs list (``maps`` sends the others to themselves,
         which would count as symmetric).
     sources : int
-        Random source vertices (seeded) for the orbit scores.
+        Random source vertices (seeded) for the orbit scores (orbits as ``gisif orbits`` finds them: with
+        the refined mirror map as a verified map when ``map_report`` accepts it).
     clusters : int
         K of the segmentation scored by ``segmentation_symmetry``.
     refine_k : int
@@ -260,8 +261,10 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     from ..symmetry.orbits import SOURCE_BASIN, neighbourhood_graph, symmetry_orbit
 
     report = progress or (lambda stage: None)
-    report("orbits")
     shape, spectrum = analysis.shape, analysis.spectrum
+    raw, refined = mirror_maps(analysis, refine_k, cache, progress)
+    verified = accepted_mirror(refined, shape, spectrum.mass)
+    report("orbits")
     geodesics = GeodesicDistances(shape)
     area = spectrum.area
     rng = np.random.default_rng(seed)
@@ -272,7 +275,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     precision, recall = [], []
     candidates = np.flatnonzero(known)
     for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
-        orbit = symmetry_orbit(analysis.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * np.sqrt(area))
+        orbit = symmetry_orbit(analysis.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * np.sqrt(area),
+                               maps=verified)
         p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), geodesics, area)  # with itself
         precision.append(p)
         recall.append(r)
@@ -283,7 +287,6 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     scores["segmentation_symmetry"] = segmentation_symmetry(labels, maps, known)
     if pairs is not None:
         a, b = pairs
-        raw, refined = mirror_maps(analysis, refine_k, cache, progress)
         mappings = {"raw": raw, "refined": refined}
         _, errors = mirror_errors(mappings, a, b, geodesics, area)
         scores["mirror_hit_rate"] = {name: float(np.mean(e <= HIT_RADIUS)) if len(e) else float("nan")

@@ -329,6 +329,22 @@ def map_report(T: np.ndarray, shape, mass: np.ndarray) -> dict:
     return {"fixed_fraction": fixed, "orientation": orientation, "accepted": bool(accepted)}
 
 
+def accepted_mirror(T: np.ndarray, shape, mass: np.ndarray) -> np.ndarray | None:
+    """``T`` as a (1, n) array of verified symmetry maps when ``map_report`` accepts it as a mirror, else None
+    (the form ``gisif.symmetry_orbit`` takes as ``maps``).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> c = creature(1)
+    >>> mass = laplace_beltrami(c.shape)[1]
+    >>> accepted_mirror(c.perms[1], c.shape, mass).shape, accepted_mirror(c.perms[0], c.shape, mass)
+    ((1, 338), None)
+    """
+    return T[None, :] if map_report(T, shape, mass)["accepted"] else None
+
+
 def orientation_terms(analysis) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The refinement's symmetric functions (the first ``ORIENTATION_FIELDS`` SFE columns) and their
     ``orientation_functions``; ``(None, None)`` for a point cloud."""

@@ -1,4 +1,5 @@
-"""Symmetry orbits: near-zero local minima of the symmetry-factored distance, with an automatic threshold."""
+"""Symmetry orbits: near-zero local minima of the symmetry-factored distance, with an automatic threshold, or on a
+near symmetry the images under verified symmetry maps."""
 
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ class Orbit:
     source : int
     ids : (s,) int array, the orbit's vertices (the source first), by increasing SFD
     sfd : (s,) float array, their symmetry-factored distances to the source
-    threshold : float, the SFD below which a local minimum counts as symmetric
+    threshold : float, the SFD below which a local minimum counts as symmetric (``by == "maps"``: the orbit's largest)
     confidence : (s,) float array in [0, 1]: 1 − sfd / (SFD of the nearest minimum left out)
+    by : str, ``"sfd"`` (minima below the threshold) or ``"maps"`` (images under verified symmetry maps)
     """
 
     source: int
@@ -29,10 +31,11 @@ class Orbit:
     sfd: np.ndarray
     threshold: float
     confidence: np.ndarray
+    by: str = "sfd"
 
     def as_dict(self) -> dict:
         return {"source": self.source, "ids": self.ids.tolist(), "sfd": self.sfd.tolist(),
-                "threshold": self.threshold, "confidence": self.confidence.tolist()}
+                "threshold": self.threshold, "confidence": self.confidence.tolist(), "by": self.by}
 
 
 def neighbourhood_graph(shape: Shape, k: int = 8) -> sp.csr_matrix:
@@ -69,6 +72,24 @@ NEAR_CANDIDATES = 4
 SOURCE_BASIN = 0.1
 
 
+def floored_ratios(minima_values: np.ndarray, noise: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ascending SFDs of the minima floored at ``noise``, and the ratios between consecutive ones."""
+    floored = np.maximum(np.sort(minima_values), noise)
+    return floored, floored[1:] / floored[:-1]
+
+
+def is_exact(minima_values: np.ndarray, noise: float) -> bool:
+    """Whether the SFDs of the minima other than the source show an exact symmetry's gap (``EXACT_RATIO``).
+
+    Examples
+    --------
+    >>> is_exact(np.array([1e-13, 2e-13, 0.3, 0.4]), 1e-9), is_exact(np.array([0.002, 0.008, 0.05]), 1e-9)
+    (True, False)
+    """
+    _, ratios = floored_ratios(minima_values, noise)
+    return bool(len(ratios)) and bool(ratios.max() >= EXACT_RATIO)
+
+
 def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:
     """The SFD threshold of an orbit from the SFDs of the local minima *other than the source*, ascending.
 
@@ -86,19 +107,49 @@ def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:
     >>> float(f"{orbit_threshold(np.array([0.002, 0.008, 0.009, 0.010, 0.05]), 1e-9):.3g}")  # the mirror alone
     0.004
     """
-    floored = np.maximum(np.sort(minima_values), noise)
+    floored, ratios = floored_ratios(minima_values, noise)
     if len(floored) < 2:
         return float(floored[-1]) if len(floored) else float(noise)
-    ratios = floored[1:] / floored[:-1]
     if ratios.max() < EXACT_RATIO:
         ratios = ratios[:NEAR_CANDIDATES - 1]
     cut = int(np.argmax(ratios))
     return float(np.sqrt(floored[cut] * floored[cut + 1]))
 
 
+def candidate_minima(distance: np.ndarray, graph: sp.csr_matrix, source: int, noise: float,
+                     V: np.ndarray | None = None, basin: float = 0.0) -> np.ndarray:
+    """The local minima of ``distance`` other than ``source`` and outside its basin, by increasing distance.
+
+    With ``V`` and ``basin`` > 0, minima within ``basin`` (Euclidean) of the source are left
+    out unless their distance is at the ``noise`` level (an exact copy is never the basin).
+    """
+    minima = local_minima(distance, graph)
+    minima = minima[minima != source]
+    if V is not None and basin > 0:
+        far = np.linalg.norm(V[minima] - V[source], axis=1) > basin
+        minima = minima[far | (distance[minima] <= noise)]
+    return minima[np.argsort(distance[minima], kind="stable")]
+
+
+def away_from(minima: np.ndarray, ids: np.ndarray, V: np.ndarray | None, basin: float) -> np.ndarray:
+    """The ``minima`` farther than ``basin`` (Euclidean) from every vertex of ``ids`` (without ``V``: not in ``ids``)."""
+    if V is None or basin <= 0:
+        return minima[~np.isin(minima, ids)]
+    gaps = np.linalg.norm(V[minima][:, None, :] - V[ids][None, :, :], axis=2)
+    return minima[(gaps > basin).all(axis=1)]
+
+
 def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noise: float | None = None,
-                   candidates: int = 64, V: np.ndarray | None = None, basin: float = 0.0) -> Orbit:
-    """The symmetry orbit of ``source``: local minima of SFD(source, ·) below an automatic threshold.
+                   candidates: int = 64, V: np.ndarray | None = None, basin: float = 0.0,
+                   maps: np.ndarray | None = None) -> Orbit:
+    """The symmetry orbit of ``source``: local minima of SFD(source, ·) below an automatic threshold, or, on a
+    near symmetry, the source's images under verified symmetry maps.
+
+    An exact symmetry shows in the SFD minima as a gap of ``EXACT_RATIO`` or more; then
+    the orbit is the minima below the threshold (``orbit_threshold``). Without such a gap
+    the SFE alone rarely singles out the mirror (the lowest minimum outside the basin is
+    the mirror for about two thirds of the sources on the 45 shared FAUST/TOSCA shapes),
+    so where ``maps`` are given the orbit is the source and its images under them.
 
     Parameters
     ----------
@@ -115,10 +166,16 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
         around the source on a real shape).
     basin : float
         See ``V`` (``SOURCE_BASIN``·√area in ``gisif orbits`` and ``gisif evaluate``).
+    maps : (s, n) int array, optional
+        Vertex maps of symmetries found and verified otherwise (e.g. an accepted refined
+        mirror map, ``gisif.mirror_maps`` and ``gisif.symmetry.mirror.map_report``).
 
     Returns
     -------
     Orbit
+        ``by`` says which rule made it: ``"sfd"`` or ``"maps"``. The confidence of each
+        point is ``1 − sfd / s`` where ``s`` is the SFD of the lowest minimum left out
+        (outside the basin of every orbit point).
 
     Examples
     --------
@@ -133,16 +190,18 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     distance = sfd(embedding, source)
     scale = float(np.sqrt((embedding**2).sum(axis=1)).mean())
     noise = 1e-7 * scale if noise is None else noise
-    minima = local_minima(distance, graph)
-    minima = minima[minima != source]
-    if V is not None and basin > 0:  # an exact copy (SFD at the noise level) is never the source's basin
-        far = np.linalg.norm(V[minima] - V[source], axis=1) > basin
-        minima = minima[far | (distance[minima] <= noise)]
-    minima = minima[np.argsort(distance[minima], kind="stable")][:candidates]
-    threshold = orbit_threshold(distance[minima], noise)
-    inside = distance[minima] <= threshold
-    ids = np.concatenate([[source], minima[inside]]).astype(np.int64)
-    outside = distance[minima][~inside]
-    nearest_out = outside.min() if len(outside) else np.inf
+    minima = candidate_minima(distance, graph, source, noise, V, basin)[:candidates]
+    if maps is None or is_exact(distance[minima], noise):
+        threshold = orbit_threshold(distance[minima], noise)
+        ids = np.concatenate([[source], minima[distance[minima] <= threshold]]).astype(np.int64)
+        by = "sfd"
+    else:
+        images = np.unique(np.asarray(maps)[:, source])
+        images = images[images != source]
+        ids = np.concatenate([[source], images[np.argsort(distance[images], kind="stable")]]).astype(np.int64)
+        threshold = float(distance[ids].max())
+        by = "maps"
+    left_out = away_from(minima, ids, V, basin) if by == "maps" else minima[distance[minima] > threshold]
+    nearest_out = distance[left_out].min() if len(left_out) else np.inf
     confidence = np.clip(1.0 - distance[ids] / nearest_out, 0.0, 1.0)
-    return Orbit(int(source), ids, distance[ids], threshold, confidence)
+    return Orbit(int(source), ids, distance[ids], threshold, confidence, by)

@@ -18,6 +18,10 @@ def register(commands) -> None:
     add_shape_options(p)
     p.add_argument("--source", type=integer(0), action="append", required=True, help="source vertex id (repeatable)")
     p.add_argument("--out", type=Path, default=None, help="JSON file (default gisif-out/STEM.orbits.json)")
+    p.add_argument("--no-mirror", action="store_true",
+                   help="SFD minima only (the paper's rule); by default a source without an exact symmetry's gap "
+                        "gets its image under the refined mirror map when that map is accepted as a mirror")
+    add_refine_option(p)
 
     p = command(commands, run_segment)
     add_shape_options(p)
@@ -60,20 +64,32 @@ def check_sources(sources: list[int], n: int) -> None:
 
 
 def run_orbits(args) -> None:
-    """Symmetry orbits of source vertices (automatic threshold).
+    """Symmetry orbits of source vertices (automatic threshold, verified by the mirror map).
 
-    The symmetry orbit of each source: the local minima of SFD(source, .) below a threshold chosen per source
-    at the largest gap of the minima other than the source (minima within 0.1*sqrt(area) of the source are its
-    own basin). Writes JSON with the orbit ids, their SFD, the threshold and a confidence per orbit point.
+    The symmetry orbit of each source: where the SFD minima other than the source show an exact symmetry's
+    gap, the local minima of SFD(source, .) below the threshold at that gap (minima within 0.1*sqrt(area) of
+    the source are its own basin); otherwise (a near symmetry) the source and its image under the refined
+    mirror map, when that map is accepted as a mirror (as gisif mirror reports; --no-mirror: the largest gap
+    among the first minima). Writes JSON with the orbit ids, their SFD, the threshold, a confidence per orbit
+    point and which rule made it ('by': sfd or maps).
     """
+    from ...symmetry.mirror import accepted_mirror, mirror_maps
+
+    refine = refine_k(args)
     analysis = analysis_of(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
     refuse_existing([out], args.force)
     check_sources(args.source, analysis.shape.n_vertices)
-    orbits = [analysis.orbit(s) for s in args.source]
-    say(args, *(f"source {orbit.source}: {len(orbit.ids)} points, threshold {orbit.threshold:.3g}: "
+    maps = None
+    if not args.no_mirror:
+        with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
+            _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
+        maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
+    orbits = [analysis.orbit(s, maps) for s in args.source]
+    say(args, *(f"source {orbit.source}: {len(orbit.ids)} points ({orbit.by}), threshold {orbit.threshold:.3g}: "
                 f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
-    result = {"shape": str(args.shape), "parameters": analysis.record(), "orbits": [o.as_dict() for o in orbits]}
+    result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
+              "orbits": [o.as_dict() for o in orbits]}
     write_json(out, result)
     say(args, f"wrote {out}")
     finish(args, {**result, "files": [out]})
