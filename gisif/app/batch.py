@@ -164,7 +164,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     ``force`` is false; otherwise recomputed, with the reason in ``row["redone"]``.
     Never raises for a bad shape.
     """
-    from threadpoolctl import threadpool_limits
+    from .. import threads
 
     start = time.perf_counter()
     name = name or path.stem
@@ -176,7 +176,8 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
     try:
-        with threadpool_limits(params.threads):
+        threads.set_budget(params.threads)
+        with threads.blas_threads(params.threads):
             row.update(_analyze_one(path, paths, params))
         row["status"] = "done"
     except (GisifError, MemoryError, OSError) as exc:

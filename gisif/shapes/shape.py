@@ -221,9 +221,30 @@ def directed_edges(F: np.ndarray) -> np.ndarray:
     return np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
 
 
+def unique_rows(rows: np.ndarray, return_index: bool = False, return_counts: bool = False):
+    """``np.unique(rows, axis=0, ...)`` for non-negative integer rows, through one int64 key per row where the
+    key fits (5-10x faster than comparing rows).
+
+    Examples
+    --------
+    >>> unique_rows(np.array([[1, 2], [0, 5], [1, 2]]), return_counts=True)[1].tolist()
+    [1, 2]
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    base = int(rows.max()) + 1 if rows.size else 1
+    if rows.shape[1] * np.log2(base) >= 62:
+        return np.unique(rows, axis=0, return_index=return_index, return_counts=return_counts)
+    keys = np.zeros(len(rows), dtype=np.int64)
+    for column in rows.T:
+        keys = keys * base + column
+    found = np.unique(keys, return_index=True, return_counts=return_counts)
+    result = (rows[found[1]],) + ((found[1],) if return_index else ()) + ((found[2],) if return_counts else ())
+    return result if len(result) > 1 else result[0]
+
+
 def edge_face_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique undirected edges (sorted pairs) and how many faces use each."""
-    return np.unique(np.sort(directed_edges(F), axis=1), axis=0, return_counts=True)
+    return unique_rows(np.sort(directed_edges(F), axis=1), return_counts=True)
 
 
 def euler_characteristic(shape: Shape) -> int:
@@ -322,7 +343,8 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
         found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
                              f"{name}: {shape.n_vertices} vertices cannot give k = {k} eigenpairs; "
                              f"pass k <= {max(shape.n_vertices - 2, 1)}", ("k",)))
-    _, first, counts = np.unique(shape.V, axis=0, return_index=True, return_counts=True)
+    rows = np.ascontiguousarray(shape.V + 0.0)  # one byte string per position (+0.0: −0.0 equals 0.0)
+    _, first = np.unique(rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel(), return_index=True)
     duplicate = np.ones(shape.n_vertices, dtype=bool)
     duplicate[first] = False
     advice = ("unwelded, they cut the surface open (repair=True welds them; a split pinch vertex stays doubled "
@@ -350,7 +372,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
     found.append(_finding("degenerate_face", "error", repeated | (area <= 1e-14 * shape.diameter**2),
                           "degenerate faces (zero area or a repeated corner)", REPAIR, name))
-    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    _, first = unique_rows(np.sort(F, axis=1), return_index=True)
     duplicate = np.ones(len(F), dtype=bool)
     duplicate[first] = False
     found.append(_finding("duplicate_face", "error", duplicate, "faces repeat another face", REPAIR, name))
@@ -360,7 +382,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     if len(over) == 0 and not repeated.any():
         found.append(_finding("non_manifold_vertex", "error", _pinch_vertices(F, shape.n_vertices),
                               "non-manifold (pinch) vertices where separate sheets of faces touch", REPAIR, name))
-        _, dcounts = np.unique(directed_edges(F), axis=0, return_counts=True)
+        _, dcounts = unique_rows(directed_edges(F), return_counts=True)
         flipped = int((dcounts > 1).sum())
         if flipped:
             found.append(Finding("inconsistent_orientation", "warning", flipped, (),
@@ -384,15 +406,34 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
 
 
 def _pinch_vertices(F: np.ndarray, n: int) -> np.ndarray:
-    """Vertices whose incident faces form more than one fan (assumes an edge-manifold mesh)."""
-    import igl
+    """Vertices whose incident faces form more than one fan (assumes an edge-manifold mesh).
 
-    manifold = np.asarray(igl.is_vertex_manifold(F)).ravel().astype(bool)
-    pinch = np.zeros(n, dtype=bool)
-    pinch[: len(manifold)] = ~manifold
-    referenced = np.zeros(n, dtype=bool)
-    referenced[F.ravel()] = True
-    return pinch & referenced
+    Corners (a face at one of its vertices) are joined when their faces share an edge at
+    that vertex; a vertex is a pinch when its corners fall into more than one component.
+
+    Examples
+    --------
+    >>> bowtie = np.array([[0, 1, 2], [0, 3, 4]])  # two triangles touching at vertex 0
+    >>> np.flatnonzero(_pinch_vertices(bowtie, 5)).tolist()
+    [0]
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    corners = 3 * np.arange(len(F))[:, None]
+    start, end = F.ravel(), F[:, [1, 2, 0]].ravel()  # half-edge j of a face runs from corner j to corner j + 1
+    start_corner, end_corner = (corners + [0, 1, 2]).ravel(), (corners + [1, 2, 0]).ravel()
+    keys = np.minimum(start, end).astype(np.int64) * n + np.maximum(start, end)
+    order = np.argsort(keys, kind="stable")
+    paired = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    a, b = order[paired], order[paired + 1]
+    same = start[a] == start[b]  # both faces run the edge the same way (inconsistent orientation)
+    rows = np.concatenate([start_corner[a], end_corner[a]])
+    cols = np.concatenate([np.where(same, start_corner[b], end_corner[b]), np.where(same, end_corner[b], start_corner[b])])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * len(F), 3 * len(F)))
+    labels = connected_components(graph, directed=False)[1]
+    fans = unique_rows(np.column_stack([F.ravel(), labels]))[:, 0]
+    return np.bincount(fans, minlength=n)[:n] > 1
 
 
 def check_analyzable(shape: Shape, k: int | None = None) -> list[Finding]:

@@ -11,6 +11,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, ResourceError, SolverError
+from ..threads import blas_threads, budget
+from .slicing import slice_count, sliced_eigenpairs
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -253,7 +255,7 @@ def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
     return int(np.count_nonzero(pivots < 0))
 
 
-def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
+def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None) -> Spectrum:
     """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
     Shift-invert Lanczos (ARPACK) at a shift just below 0 computes the pairs; the
@@ -271,6 +273,11 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
     L : (n, n) sparse, symmetric positive semidefinite stiffness
     mass : (n,) positive lumped mass
     k : number of eigenpairs, ``1 <= k < n``
+    workers : int, optional
+        Processes the solve may use (``gisif.threads.budget()`` by default: the idle
+        cores). With two or more, meshes of ``SLICE_MIN_VERTICES`` or more are solved as
+        ``k / SLICE_PAIRS`` slices side by side (``gisif.spectral.slicing``); the result
+        is certified the same way.
 
     Returns
     -------
@@ -310,16 +317,24 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
     n = L.shape[0]
     _check_problem(L, mass, k)
     check_memory(n, k)
+    workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
+    slices, pieces = slice_count(n, k, workers), None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
         values, vectors = _dense_eigenpairs(L, mass, k)
+    elif slices > 1:
+        solver, sigma = "arpack-shift-invert-sliced", lanczos_shift(mass)
+        values, vectors, pieces = sliced_eigenpairs(L, mass, k, slices, workers)
     else:
         solver = "arpack-shift-invert"
         sigma = lanczos_shift(mass)
-        values, vectors = _shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma)
+        with blas_threads(1):
+            values, vectors = _shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma)
     seconds = time.perf_counter() - start
     values, vectors = _checked_pairs(L, mass, values, vectors)
+    if len(values) < k:  # the slices fell short of k: the next pairs, as the count's fill fetches them
+        values, vectors = extended_pairs(L, mass, values, vectors, k)
     values, vectors, certificate = certify_complete(L, mass, values, vectors)
     values, vectors = values[:k], vectors[:, :k]
     info = {
@@ -329,8 +344,18 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100) -> Spectrum:
         "seconds": seconds,
         "max_backward_error": float(backward_errors(L, mass, values, vectors).max()),
         **certificate,
+        **({"slices": pieces} if pieces else {}),
     }
     return Spectrum(values, vectors, mass, info)
+
+
+def extended_pairs(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray, vectors: np.ndarray,
+                   k: int) -> tuple[np.ndarray, np.ndarray]:
+    """``values``/``vectors`` and the next ``k − len(values)`` smallest pairs not among them (``deflated_eigenpairs``)."""
+    with blas_threads(1):
+        solve = shifted_solver(L, mass, lanczos_shift(mass))
+        new_values, new_vectors = deflated_eigenpairs(solve, L, mass, vectors, k - len(values))
+    return _checked_pairs(L, mass, np.append(values, new_values), np.hstack([vectors, new_vectors]))
 
 
 def lanczos_shift(mass: np.ndarray) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..threads import blas_threads
 from ..spectral.operators import laplace_beltrami
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
@@ -45,7 +46,8 @@ def kmeans(X: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10,
     (True, 1.0)
     """
     rng = np.random.default_rng(seed)
-    runs = [_lloyd(X, _plus_plus(X, clusters, rng), iterations) for _ in range(restarts)]
+    with blas_threads(1):  # (n, m)·(m, K) products: a second thread only adds contention (gisif.threads)
+        runs = [_lloyd(X, _plus_plus(X, clusters, rng), iterations) for _ in range(restarts)]
     return min(runs, key=lambda run: run[1])
 
 

@@ -11,6 +11,7 @@ line, argument errors included), 130 / 143 stopped by SIGINT / SIGTERM, 141 outp
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
@@ -86,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     try:
-        return args.run(args) or 0
+        with _thread_budget(args):
+            return args.run(args) or 0
     except BrokenPipeError:
         raise
     except (GisifError, OSError, MemoryError) as exc:
@@ -95,6 +97,19 @@ def _run(args) -> int:
         for line in user_message(exc).splitlines() or [""]:
             print(f"gisif: error: {line}", file=sys.stderr)
         return 2
+
+
+@contextlib.contextmanager
+def _thread_budget(args):
+    """The command's cores (``--threads``, else the idle ones) for the solver's slices and as BLAS threads."""
+    from ... import threads
+
+    threads.set_budget(getattr(args, "threads", None))
+    try:
+        with threads.blas_threads(threads.budget()):
+            yield
+    finally:
+        threads.set_budget(None)
 
 
 def user_message(exc: BaseException) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
@@ -43,14 +44,18 @@ def register(commands) -> None:
     add_output_options(p, DEFAULT_OUT / "demo")
 
 
-def _analyze_and_write(shape, args, extra: dict | None = None) -> dict:
-    """Analyze and write one shape; its summary with the files written."""
+def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
+    """Analyze and write one shape; its summary with the files written and the seconds of every stage
+    (``before``: stages already timed, e.g. reading)."""
     formats = output_formats(args)
     with claim_outputs(output_paths(args.out, shape.name, formats["formats"]).values(), args.force):  # before the solve
         analysis = analyzed(shape, args)
+        start = time.perf_counter()
         paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
+        written = time.perf_counter() - start
     say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
-    return {**summary(analysis), **(extra or {}), "files": paths}
+    stages = {**(before or {}), **analysis.timings, "write": written}
+    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
 
 
 def run_analyze(args) -> None:
@@ -61,12 +66,15 @@ def run_analyze(args) -> None:
     """
     if args.repair:
         require_extra(args, "perturb", "analyze --repair")
-    shapes, notes, report = prepare(read_shape(args.shape, as_points=args.as_points), params_from(args).k,
-                                    args.repair, args.components)
+    start = time.perf_counter()
+    shape = read_shape(args.shape, as_points=args.as_points)
+    read = time.perf_counter()
+    shapes, notes, report = prepare(shape, params_from(args).k, args.repair, args.components)
+    source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
+    before = {"read": read - start, "check": time.perf_counter() - read}
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
-    finish(args, {"shapes": [_analyze_and_write(shape, args, source) for shape in shapes]})
+    finish(args, {"shapes": [_analyze_and_write(shape, args, source, before) for shape in shapes]})
 
 
 def run_repair(args) -> None:

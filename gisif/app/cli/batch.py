@@ -16,7 +16,6 @@ def register(commands) -> None:
     p.add_argument("--jobs", type=integer(1), default=None, help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, tcp://host:port")
     p.add_argument("--dask-workers", type=integer(1), default=None, help="start a local Dask cluster with N workers")
-    p.add_argument("--threads", type=integer(1), default=1, help="BLAS threads per worker (default 1)")
     p.add_argument("--evaluate", action="store_true",
                    help="score GISIF invariance against ground truth found beside each shape "
                         "(NAME.vts + NAME.sym.vts, or FILE.symmetry.npz)")
@@ -39,7 +38,7 @@ def run_batch(args) -> int:
 
     if args.scheduler or args.dask_workers:
         require_extra(args, "batch", "batch --scheduler/--dask-workers")
-    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=args.threads)
+    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=args.threads or 1)
     bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=True if args.quiet else None)
     failures = 0
 

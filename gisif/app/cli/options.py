@@ -102,7 +102,7 @@ def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
     """The sub-command ``NAME`` that ``run_NAME`` carries out; its docstring gives the help and the description.
 
     The docstring's first line (its full stop dropped, first letter lowered) is the line in ``gisif --help``,
-    the paragraph after it the command's own description. Every command gets ``--quiet`` and ``--json``;
+    the paragraph after it the command's own description. Every command gets ``--quiet``, ``--threads`` and ``--json``;
     with ``extra`` the command first checks that ``gisif[extra]`` is installed.
     """
     summary, _, description = run.__doc__.partition("\n\n")
@@ -112,6 +112,10 @@ def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
     parser.set_defaults(run=run if extra is None else _needing(extra, run))
     parser.add_argument("--quiet", action="store_true",
                         help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
+    parser.add_argument("--threads", type=integer(1), default=None,
+                        help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores less "
+                             "its 1-minute load; two or more let a large spectrum run as slices side by side; "
+                             "batch: per worker, default 1)")
     parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                         help="print a machine-readable JSON summary on stdout instead of the text (with FILE: "
                              "write it to FILE and keep the text; use --json=FILE before the shape argument)")

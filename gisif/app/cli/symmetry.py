@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ParameterError
-from ...shapes.io import atomic_paths, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
+from ...shapes.io import atomic_paths, claim_outputs, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
     write_npz, write_ply
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
                      finish, integer, refine_k, say, spectrum_cache, stages)
@@ -78,19 +78,19 @@ def run_orbits(args) -> None:
     refine = refine_k(args)
     analysis = analysis_of(args)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
-    refuse_existing([out], args.force)
     check_sources(args.source, analysis.shape.n_vertices)
-    maps = None
-    if not args.no_mirror:
-        with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-            _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
-        maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
-    orbits = [analysis.orbit(s, maps) for s in args.source]
+    with claim_outputs([out], args.force):  # before the mirror map's refinement
+        maps = None
+        if not args.no_mirror:
+            with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
+                _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
+            maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
+        orbits = [analysis.orbit(s, maps) for s in args.source]
+        result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
+                  "orbits": [o.as_dict() for o in orbits]}
+        write_json(out, result)
     say(args, *(f"source {orbit.source}: {len(orbit.ids)} points ({orbit.by}), threshold {orbit.threshold:.3g}: "
                 f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
-    result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
-              "orbits": [o.as_dict() for o in orbits]}
-    write_json(out, result)
     say(args, f"wrote {out}")
     finish(args, {**result, "files": [out]})
 

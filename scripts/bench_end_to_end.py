@@ -1,0 +1,142 @@
+"""Benchmark: what a user waits for — whole processes, `gisif analyze` against peer scripts (issue 22).
+
+Every row is one fresh process, timed from its start to its exit (wall seconds, peak resident
+memory from ``os.wait4``), on FAUST shape 000 Loop-subdivided to 20k, 80k and 320k vertices
+(written once to ``--work`` as OFF), k = 100:
+
+- ``gisif``: ``gisif analyze MESH --k 100 --no-cache --out DIR`` (default outputs: npz, PLY, JSON),
+  with its per-stage seconds (read, check, operators, spectrum, groups, gisifs, embedding, write;
+  ``start-up`` is the rest: interpreter, imports, argument parsing);
+- ``gisif-1thread``: the same under ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 --threads 1``;
+- ``scipy``: ``igl.read_triangle_mesh``, ``cotmatrix``, ``massmatrix`` (Voronoi), ``eigsh(σ = −1e-8)``;
+- ``pyfm``: ``pyFM.mesh.TriMesh(path).process(k=100)``;
+- ``lapy``: ``lapy.Solver(TriaMesh.read_off(path), lump=True).eigs(k=100)``.
+
+``--busy`` repeats everything with a competing CPU-bound process (a Python busy loop) running.
+Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
+peer). Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
+
+Run: ``python scripts/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--repeats 1]``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from common import experiment_parser, write_rows
+
+ROOT = Path(__file__).resolve().parents[1]
+MESH = ROOT.parent / "shared" / "data" / "meshes" / "faust_000.off"
+SIZES = {"20k": 1, "80k": 2, "320k": 3}  # Loop subdivisions of faust_000 (5k vertices)
+K = 100
+
+PEERS = {
+    "scipy": ("import sys, igl, scipy.sparse.linalg as sla\n"
+              "V, F = igl.read_triangle_mesh(sys.argv[1])\n"
+              "L = -igl.cotmatrix(V, F)\n"
+              "M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)\n"
+              "sla.eigsh(L, int(sys.argv[2]), M, sigma=-1e-8)\n"),
+    "pyfm": ("import sys\nfrom pyFM.mesh import TriMesh\n"
+             "TriMesh(sys.argv[1]).process(k=int(sys.argv[2]), verbose=False)\n"),
+    "lapy": ("import sys\nfrom lapy import Solver, TriaMesh\n"
+             "Solver(TriaMesh.read_off(sys.argv[1]), lump=True).eigs(k=int(sys.argv[2]))\n"),
+}
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def mesh_file(size: str, work: Path) -> Path:
+    """FAUST 000 subdivided for ``size``, written once."""
+    path = work / f"faust_000_{size}.off"
+    if not path.exists():
+        import igl
+
+        from gisif.shapes.io import read_shape, write_mesh
+        from gisif.shapes.shape import Shape
+
+        shape = read_shape(MESH)
+        V, F = shape.V, shape.F
+        for _ in range(SIZES[size]):
+            V, F = igl.loop(V, F)
+        write_mesh(path, Shape(V, F, name=path.stem))
+    return path
+
+
+def timed_process(command: list[str], env: dict | None = None) -> tuple[float, float, int]:
+    """(wall seconds, peak RSS MiB, exit status) of one process from start to exit."""
+    start = time.perf_counter()
+    process = subprocess.Popen(command, env={**os.environ, **(env or {})}, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(process.pid, 0)
+    wall = time.perf_counter() - start
+    process.returncode = os.waitstatus_to_exitcode(status)
+    if process.returncode:
+        sys.stderr.write(process.stderr.read().decode(errors="replace")[-2000:])
+    return wall, usage.ru_maxrss / 1024, process.returncode
+
+
+def gisif_row(path: Path, out: Path, env: dict | None, extra: list[str]) -> dict:
+    summary = out / "summary.json"
+    command = [sys.executable, "-m", "gisif", "analyze", str(path), "--k", str(K), "--no-cache", "--out", str(out),
+               "--force", "--quiet", f"--json={summary}", *extra]
+    wall, peak, status = timed_process(command, env)
+    row = {"seconds": wall, "peak_rss_mib": peak, "status": status}
+    if status == 0:
+        shape = json.loads(summary.read_text())["shapes"][0]
+        stages = shape["stage_seconds"]
+        row.update({f"stage_{name}": value for name, value in stages.items()})
+        row["stage_start_up"] = wall - sum(stages.values())
+        row["solver"] = shape.get("parameters", {}).get("solver", {}).get("solver")
+        row["output_mib"] = sum(Path(f).stat().st_size for f in shape["files"].values()) / 2**20
+    return row
+
+
+def peer_row(name: str, path: Path) -> dict:
+    wall, peak, status = timed_process([sys.executable, "-c", PEERS[name], str(path), str(K)])
+    return {"seconds": wall, "peak_rss_mib": peak, "status": status}
+
+
+def measure(size: str, path: Path, mode: str, out: Path) -> list[dict]:
+    rows = [{"method": "gisif", **gisif_row(path, out / "gisif", None, [])},
+            {"method": "gisif-1thread", **gisif_row(path, out / "gisif1", ONE_THREAD, ["--threads", "1"])}]
+    rows += [{"method": name, **peer_row(name, path)} for name in PEERS]
+    fastest_peer = min(r["seconds"] for r in rows if r["method"] in PEERS and r["status"] == 0)
+    for row in rows:
+        row.update(size=size, mode=mode, speedup_vs_fastest_peer=fastest_peer / row["seconds"])
+    return rows
+
+
+def main() -> None:
+    parser = experiment_parser(__doc__, ROOT / "benchmarks")
+    parser.add_argument("--sizes", default="20k,80k,320k")
+    parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (a competing CPU-bound process)")
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
+    args = parser.parse_args()
+    args.work.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for mode in args.modes.split(","):
+        competitor = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if mode == "busy" else None
+        try:
+            for size in args.sizes.split(","):
+                path = mesh_file(size, args.work)
+                for repeat in range(args.repeats):
+                    for row in measure(size, path, mode, args.work):
+                        rows.append({**row, "repeat": repeat})
+                        print(f"{mode:4} {size:>5} {row['method']:>13} {row['seconds']:7.2f} s "
+                              f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f}", flush=True)
+                    write_rows(rows, args.out, "end_to_end")
+        finally:
+            if competitor is not None:
+                competitor.kill()
+                competitor.wait()
+    write_rows(rows, args.out, "end_to_end")
+
+
+if __name__ == "__main__":
+    main()
