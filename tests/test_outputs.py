@@ -52,7 +52,9 @@ def test_meshio_reads_the_vtu_with_every_field(written):
     assert vtu.cells_dict["triangle"].shape == (3960, 3)
     for name, array in (("gisif", data["gisifs"]), ("sfe", data["sfe"])):
         for c in range(array.shape[1]):
-            np.testing.assert_array_equal(vtu.point_data[f"{name}_{c:03d}"], array[:, c])
+            column = vtu.point_data[f"{name}_{c:03d}"]
+            assert column.dtype == np.float32  # mesh files are for viewing (saved.MESH_FLOAT32)
+            np.testing.assert_allclose(column, array[:, c], rtol=1e-6, atol=1e-6 * np.abs(array).max())
 
 
 def test_json_records_the_input_hash_and_versions(written):
@@ -66,7 +68,7 @@ def test_float32_and_compressed_npz_are_smaller_and_read_back(star_analysis, tmp
     full = write_analysis(star_analysis, tmp_path / "full")
     small = write_analysis(star_analysis, tmp_path / "small", float32=True, compressed=True)
     assert small["npz"].stat().st_size < 0.6 * full["npz"].stat().st_size
-    assert small["ply"].stat().st_size < full["ply"].stat().st_size
+    assert small["ply"].stat().st_size == full["ply"].stat().st_size  # mesh fields are single precision anyway
     back = read_analysis(star_analysis.shape, small["npz"])
     assert back.gisifs.dtype == np.float64
     np.testing.assert_allclose(back.gisifs, star_analysis.gisifs, rtol=1e-6, atol=1e-6)

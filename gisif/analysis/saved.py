@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,10 @@ from .result import Analysis
 
 #: Mesh formats ``write_analysis`` writes the fields in: PLY (MeshLab) and VTU (ParaView).
 MESH_FORMATS = ("ply", "vtu")
+
+#: The mesh files are for viewing: their field columns are single precision (7 digits; half the bytes and 40% of
+#: the write time at 80k vertices). The npz keeps double precision unless ``float32``.
+MESH_FLOAT32 = True
 
 
 def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) -> dict[str, Path]:
@@ -47,8 +52,9 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
     The PLY shows the first non-constant GISIF as ``quality`` and vertex colours
-    (``gisif.shapes.io.write_ply``); ``float32`` stores the npz and mesh fields in single
-    precision, ``compressed`` deflates the npz.
+    (``gisif.shapes.io.write_ply``); its fields, and the VTU's, are single precision
+    (``MESH_FLOAT32``). ``float32`` stores the npz's fields in single precision too,
+    ``compressed`` deflates the npz. The files are written side by side (threads).
 
     Returns
     -------
@@ -59,13 +65,16 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     fields = {"gisif": analysis.gisifs, "sfe": analysis.sfe}
     with claim_outputs(paths.values(), force), atomic_paths(list(paths.values())) as files:
         written = dict(zip(paths, files))
-        write_npz(written["npz"], _arrays(analysis, float32), atomic=False, compressed=compressed)
+        jobs = [lambda: write_npz(written["npz"], _arrays(analysis, float32), atomic=False, compressed=compressed),
+                lambda: written["json"].write_text(to_json({**summary(analysis), **(extra or {})}))]
         if "ply" in written:
-            write_ply(written["ply"], analysis.shape, fields, atomic=False, quality=shown_field(analysis),
-                      float32=float32)
+            jobs.append(lambda: write_ply(written["ply"], analysis.shape, fields, atomic=False,
+                                          quality=shown_field(analysis), float32=MESH_FLOAT32))
         if "vtu" in written:
-            write_vtu(written["vtu"], analysis.shape, fields, atomic=False, float32=float32)
-        written["json"].write_text(to_json({**summary(analysis), **(extra or {})}))
+            jobs.append(lambda: write_vtu(written["vtu"], analysis.shape, fields, atomic=False, float32=MESH_FLOAT32))
+        with ThreadPoolExecutor(max_workers=len(jobs)) as pool:  # file writes release the GIL
+            for job in [pool.submit(job) for job in jobs]:
+                job.result()
     return paths
 
 

@@ -637,19 +637,32 @@ def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
         types.update(dict.fromkeys(("red", "green", "blue"), "u1"))
     for name, column in field_columns(fields).items():
         columns[name], types[name] = column, kind
-    vertex = np.empty(shape.n_vertices, dtype=[(name, types[name]) for name in columns])
+    vertex = np.empty(shape.n_vertices, dtype=[(name, "<" + types[name]) for name in columns])
     for name, column in columns.items():
         vertex[name] = column
     elements = [plyfile.PlyElement.describe(vertex, "vertex")]
+    blocks = [vertex]
     if shape.F is not None:
-        face = np.empty(len(shape.F), dtype=[("vertex_indices", "i4", (3,))])
-        face["vertex_indices"] = shape.F
-        elements.append(plyfile.PlyElement.describe(face, "face"))
+        face = np.empty(len(shape.F), dtype=[("count", "u1"), ("vertex_indices", "<i4", (3,))])
+        face["count"], face["vertex_indices"] = 3, shape.F
+        layout = np.empty(len(shape.F), dtype=[("vertex_indices", "<i4", (3,))])  # for the header only
+        elements.append(plyfile.PlyElement.describe(layout, "face", len_types={"vertex_indices": "u1"}))
+        blocks.append(face)
+    header = plyfile.PlyData(elements, text=False, byte_order="<").header.encode("ascii") + b"\n"
     if not atomic:
-        plyfile.PlyData(elements, text=False).write(str(path))
+        _write_blocks(Path(path), header, blocks)
         return
     with atomic_path(Path(path)) as tmp:
-        plyfile.PlyData(elements, text=False).write(str(tmp))
+        _write_blocks(tmp, header, blocks)
+
+
+def _write_blocks(path: Path, header: bytes, blocks: list[np.ndarray]) -> None:
+    """A binary PLY: plyfile's header, then each element's packed records in one write (plyfile writes list
+    properties face by face, 5x slower)."""
+    with open(path, "wb") as fh:
+        fh.write(header)
+        for block in blocks:
+            fh.write(block.tobytes())
 
 
 def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: bool = True,
