@@ -2,9 +2,11 @@
 
 For every mesh size each method runs in its own fresh process (so peak memory is its own):
 
-- ``gisif``: ``gisif.spectral.spectrum.eigenpairs`` (ARPACK shift-invert, CHOLMOD factor via cholespy),
-  certified complete by an eigenvalue count (one sparse LDLᵀ); its rows also give the uncertified
-  solve's seconds, the certification's seconds and their ratio (``certify_fraction``);
+- ``gisif``: ``gisif.spectral.spectrum.eigenpairs`` (ARPACK shift-invert, CHOLMOD factor via cholespy;
+  on the idle cores as spectrum slices side by side, ``gisif.spectral.slicing``), certified complete by an
+  eigenvalue count (one sparse LDLᵀ); its rows also give the uncertified solve's seconds, the
+  certification's seconds and their ratio (``certify_fraction``) and the number of slices;
+- ``gisif-single``: the same as one Lanczos run (``workers=1``);
 - ``scipy``: plain ``scipy.sparse.linalg.eigsh(L, k, M=S, sigma=σ, tol=0)`` (SuperLU) on gisif's matrices;
 - ``pyfm``: ``pyFM.mesh.TriMesh(V, F).process(k)`` (its own cotangent matrices, eigsh σ = −0.01);
 - ``lapy``: ``lapy.Solver(TriaMesh(V, F), lump=True).eigs(k)`` (its own FEM matrices).
@@ -37,7 +39,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data" / "meshes"
 SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
-METHODS = ("gisif", "scipy", "pyfm", "lapy")
+METHODS = ("gisif", "gisif-single", "scipy", "pyfm", "lapy")
 
 
 def load_mesh(name: str):
@@ -74,12 +76,13 @@ def run_method(method: str, name: str, k: int) -> dict:
     L, mass = laplace_beltrami(Shape(V, F))
     start = time.perf_counter()
     certificate = {}
-    if method == "gisif":
-        spec = eigenpairs(L, mass, k)
+    if method.startswith("gisif"):
+        spec = eigenpairs(L, mass, k, workers=1 if method == "gisif-single" else None)
         values, vectors, own = spec.eigenvalues, spec.eigenvectors, (L, mass)
         certificate = {"solve_seconds": spec.info["seconds"], "certify_seconds": spec.info["certify_seconds"],
                        "certify_fraction": spec.info["certify_seconds"] / spec.info["seconds"],
-                       "filled": spec.info["filled"]}
+                       "filled": spec.info["filled"], "solver": spec.info["solver"],
+                       "slices": len(spec.info.get("slices", [])) or 1}
     elif method == "scipy":
         sigma = -1e-2 * 4 * np.pi / mass.sum()
         values, vectors = sla.eigsh(L, k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM", tol=0)
@@ -157,8 +160,9 @@ def scaling_exponents(rows: list[dict], k: int) -> dict[str, float]:
 
 def add_comparisons(rows: list[dict]) -> None:
     ok = [r for r in rows if "seconds" in r]
-    peers = [r["seconds"] for r in ok if r["method"] != "gisif"]
+    peers = [r["seconds"] for r in ok if not r["method"].startswith("gisif")]
     ours = next((r for r in ok if r["method"] == "gisif"), None)
+    scipy_seconds = [r["seconds"] for r in ok if r["method"] == "scipy"]
     reference = None
     if ours:
         reference = np.load(f"/tmp/gisif-bench-gisif-{ours['mesh']}-{ours['k']}.npy")
@@ -168,13 +172,15 @@ def add_comparisons(rows: list[dict]) -> None:
             r["max_eigenvalue_difference"] = float(np.abs(values - reference).max() / reference.max())
         if peers:
             r["speedup_vs_fastest_peer"] = min(peers) / r["seconds"]
+        if scipy_seconds:
+            r["speedup_vs_scipy"] = scipy_seconds[0] / r["seconds"]
 
 
 def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, float]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     columns = ["mesh", "vertices", "k", "method", "seconds", "peak_rss_mib", "max_relative_residual",
-               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "solve_seconds", "certify_seconds",
-               "certify_fraction", "filled", "error"]
+               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "speedup_vs_scipy", "solver", "slices",
+               "solve_seconds", "certify_seconds", "certify_fraction", "filled", "error"]
     with open(out / f"{stem}.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
@@ -182,13 +188,13 @@ def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, fl
     machine = {"cpus": os.cpu_count(), "threads": threads_report(), "date": time.strftime("%Y-%m-%d %H:%M")}
     (out / f"{stem}.json").write_text(json.dumps({"machine": machine, "runs": rows,
                                                   "scaling_exponent": exponents}, indent=2) + "\n")
-    print(f"\n{'mesh':>6} {'n':>8} {'k':>4} {'method':>6} {'seconds':>8} {'MiB':>7} {'residual':>9} "
+    print(f"\n{'mesh':>6} {'n':>8} {'k':>4} {'method':>12} {'seconds':>8} {'MiB':>7} {'residual':>9} "
           f"{'Δλ/λmax':>9} {'×fastest peer':>13} {'certify/solve':>13}")
     for r in rows:
         if "seconds" not in r:
-            print(f"{r['mesh']:>6} {'':>8} {r['k']:>4} {r['method']:>6} error: {r['error']}")
+            print(f"{r['mesh']:>6} {'':>8} {r['k']:>4} {r['method']:>12} error: {r['error']}")
             continue
-        print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>6} {r['seconds']:8.2f} "
+        print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>12} {r['seconds']:8.2f} "
               f"{r['peak_rss_mib']:7.0f} {r['max_relative_residual']:9.1e} "
               f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f} "
               f"{r.get('certify_fraction', float('nan')):13.3f}")
