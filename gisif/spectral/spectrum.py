@@ -12,7 +12,7 @@ import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, ResourceError, SolverError
 from ..threads import blas_threads, budget
-from .slicing import slice_count, sliced_eigenpairs
+from .slicing import SLICE_MARGIN, slice_count, sliced_eigenpairs
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -195,6 +195,22 @@ def check_memory(n: int, k: int) -> None:
         )
 
 
+def affordable_slices(n: int, k: int, slices: int) -> int:
+    """At most ``slices`` slices, as many as fit side by side in the memory available (each holds a factor and a
+    Lanczos basis of its own; ``estimate_solver_bytes``).
+
+    Examples
+    --------
+    >>> affordable_slices(80_000, 100, 2) in (1, 2)
+    True
+    """
+    have = available_memory_bytes()
+    while slices > 1 and have is not None and \
+            slices * estimate_solver_bytes(n, k // slices + SLICE_MARGIN) + 8 * n * k > 0.8 * have:
+        slices -= 1
+    return slices
+
+
 #: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
 ARPACK_TOL = 1e-12
 
@@ -319,7 +335,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     check_memory(n, k)
     workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
-    slices, pieces = slice_count(n, k, workers), None
+    slices, pieces = affordable_slices(n, k, slice_count(n, k, workers)), None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
         values, vectors = _dense_eigenpairs(L, mass, k)
