@@ -62,3 +62,11 @@ def test_merged_slices_take_each_eigenvalue_once():
     merged_values, merged_vectors = slicing.merged_slices([lower, upper], 8.0)
     np.testing.assert_array_equal(merged_values, values)
     assert np.allclose(merged_vectors.T @ merged_vectors, np.eye(12))
+
+
+def test_slices_in_this_process_when_asked_for():
+    """``slices=`` forces the slicing (any size); with one worker the slices run one after the other here."""
+    L, s, dense = problem_and_dense_eigenvalues("sphere3")
+    spec = eigenpairs(L, s, 49, workers=1, slices=2)
+    assert len(spec.info["slices"]) == 2
+    assert_same_as_lapack(spec, L, s, dense, 49)

@@ -271,7 +271,8 @@ def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
     return int(np.count_nonzero(pivots < 0))
 
 
-def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None) -> Spectrum:
+def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None,
+               slices: int | None = None) -> Spectrum:
     """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
     Shift-invert Lanczos (ARPACK) at a shift just below 0 computes the pairs; the
@@ -294,6 +295,9 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
         cores). With two or more, meshes of ``SLICE_MIN_VERTICES`` or more are solved as
         ``k / SLICE_PAIRS`` slices side by side (``gisif.spectral.slicing``); the result
         is certified the same way.
+    slices : int, optional
+        Run exactly this many slices (on up to ``workers`` processes, in this one when
+        ``workers`` is 1) instead of the choice above; for measurements.
 
     Returns
     -------
@@ -335,7 +339,8 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     check_memory(n, k)
     workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
-    slices, pieces = affordable_slices(n, k, slice_count(n, k, workers)), None
+    slices = affordable_slices(n, k, slice_count(n, k, workers)) if slices is None else max(1, int(slices))
+    pieces = None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
         values, vectors = _dense_eigenpairs(L, mass, k)

@@ -1,0 +1,56 @@
+"""Check: how many spectrum slices, on how many processes, for the smallest k = 100 eigenpairs (issue 22).
+
+For FAUST 000 Loop-subdivided to 20k, 80k and 320k vertices (``bench_end_to_end.mesh_file``), the certified
+spectrum (``gisif.spectral.spectrum.eigenpairs(..., workers=, slices=)``) as one Lanczos run, and as 2, 3 and 4 slices on 2 processes and 2 slices in one process,
+each from a fresh factorization. Reported: seconds, pairs filled by the certificate, the largest
+eigenvalue difference to the single run relative to λ_max. Results: ``benchmarks/slicing.{csv,json}``.
+The defaults ``SLICE_PAIRS`` and ``SLICE_MIN_VERTICES`` were chosen from this table.
+
+Run: ``python scripts/check_slicing.py [--sizes 20k,80k,320k] [--work DIR]``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from bench_end_to_end import mesh_file
+from common import ROOT, experiment_parser, write_rows
+
+from gisif.shapes.io import read_shape
+from gisif.spectral.operators import laplace_beltrami
+from gisif.spectral.spectrum import eigenpairs
+
+K = 100
+CONFIGURATIONS = [("single", 1, 1), ("2 slices, 2 processes", 2, 2), ("3 slices, 2 processes", 3, 2),
+                  ("4 slices, 2 processes", 4, 2), ("2 slices, 1 process", 2, 1)]
+
+
+def main() -> None:
+    parser = experiment_parser(__doc__, ROOT / "benchmarks")
+    parser.add_argument("--sizes", default="20k,80k,320k")
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
+    args = parser.parse_args()
+    args.work.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for size in args.sizes.split(","):
+        L, mass = laplace_beltrami(read_shape(mesh_file(size, args.work)))
+        reference = None
+        for name, slices, workers in CONFIGURATIONS:
+            start = time.perf_counter()
+            spec = eigenpairs(L, mass, K, workers=workers, slices=slices)
+            seconds = time.perf_counter() - start
+            reference = spec.eigenvalues if reference is None else reference
+            rows.append({"size": size, "vertices": L.shape[0], "configuration": name, "slices": slices,
+                         "processes": workers, "seconds": seconds, "solver": spec.info["solver"],
+                         "filled": spec.info["filled"], "complete": spec.info["complete"],
+                         "max_eigenvalue_difference": float(np.abs(spec.eigenvalues - reference).max()
+                                                            / reference.max())})
+            print(rows[-1], flush=True)
+            write_rows(rows, args.out, "slicing")
+
+
+if __name__ == "__main__":
+    main()
