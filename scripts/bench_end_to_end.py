@@ -12,7 +12,10 @@ memory from ``os.wait4``), on FAUST shape 000 Loop-subdivided to 20k, 80k and 32
 - ``pyfm``: ``pyFM.mesh.TriMesh(path).process(k=100)``;
 - ``lapy``: ``lapy.Solver(TriaMesh.read_off(path), lump=True).eigs(k=100)``.
 
-``--busy`` repeats everything with a competing CPU-bound process (a Python busy loop) running.
+``--modes idle,busy``: ``busy`` repeats everything with a competing CPU-bound process (a Python busy loop)
+running. With the shared shapes present it also times ``gisif mirror`` and ``gisif evaluate --pairs`` (every
+pair) on faust_000 and the two slowest shapes of ``bench_symmetry.py``, each process with an empty spectrum
+cache (issue 19's timing targets).
 Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
 peer). Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
 
@@ -21,6 +24,7 @@ Run: ``python scripts/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,b
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
@@ -111,12 +115,38 @@ def measure(size: str, path: Path, mode: str, out: Path) -> list[dict]:
     return rows
 
 
+SYMMETRY_SHAPES = ("faust_000", "tosca_cat3", "tosca_victoria2")  # the FAUST reference and the two slowest of
+# bench_symmetry (they need the second, orientation-constrained refinement)
+
+
+def symmetry_rows(mode: str, work: Path) -> list[dict]:
+    """``gisif mirror`` and ``gisif evaluate --pairs`` (all pairs) as whole processes, each with an empty
+    spectrum cache (both solves, k = 100 and the refinement's 200, included)."""
+    shared = MESH.parent.parent
+    rows = []
+    for name in SYMMETRY_SHAPES:
+        mesh, truth = shared / "meshes" / f"{name}.off", shared / "symmetry" / name
+        commands = {"mirror": ["mirror", str(mesh), "--out", str(work / f"{name}.mirror.npz")],
+                    "evaluate": ["evaluate", str(mesh), "--pairs", f"{truth}.vts", f"{truth}.sym.vts",
+                                 "--out", str(work / f"{name}.scores.json")]}
+        for command, arguments in commands.items():
+            with tempfile.TemporaryDirectory() as cache:
+                wall, peak, status = timed_process([sys.executable, "-m", "gisif", *arguments, "--force", "--quiet"],
+                                                   {"GISIF_CACHE_DIR": cache})
+            rows.append({"method": f"gisif {command}", "size": name, "mode": mode, "seconds": wall,
+                         "peak_rss_mib": peak, "status": status})
+            print(f"{mode:4} {name:>16} {command:>9} {wall:7.2f} s {peak:7.0f} MiB", flush=True)
+    return rows
+
+
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
     parser.add_argument("--sizes", default="20k,80k,320k")
     parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (a competing CPU-bound process)")
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
+    parser.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=True,
+                        help="also time gisif mirror and gisif evaluate on three shared 5k shapes (default on)")
     args = parser.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -131,6 +161,9 @@ def main() -> None:
                         print(f"{mode:4} {size:>5} {row['method']:>13} {row['seconds']:7.2f} s "
                               f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f}", flush=True)
                     write_rows(rows, args.out, "end_to_end")
+            if args.symmetry and MESH.exists():
+                rows += symmetry_rows(mode, args.work)
+                write_rows(rows, args.out, "end_to_end")
         finally:
             if competitor is not None:
                 competitor.kill()
