@@ -336,11 +336,10 @@ def accepted_mirror(T: np.ndarray, shape, mass: np.ndarray) -> np.ndarray | None
     Examples
     --------
     >>> from gisif.synthetic import creature
-    >>> from gisif.spectral.operators import laplace_beltrami
     >>> c = creature(1)
-    >>> mass = laplace_beltrami(c.shape)[1]
-    >>> accepted_mirror(c.perms[1], c.shape, mass).shape, accepted_mirror(c.perms[0], c.shape, mass)
-    ((1, 338), None)
+    >>> uniform = np.full(c.shape.n_vertices, 1.0 / c.shape.n_vertices)
+    >>> [None if m is None else m.shape for m in (accepted_mirror(T, c.shape, uniform) for T in c.perms)]
+    [None, (1, 338)]
     """
     return T[None, :] if map_report(T, shape, mass)["accepted"] else None
 
