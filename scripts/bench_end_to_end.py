@@ -1,7 +1,7 @@
 """Benchmark: what a user waits for — whole processes, `gisif analyze` against peer scripts (issue 22).
 
-Every row is one fresh process, timed from its start to its exit (wall seconds, peak resident
-memory from ``os.wait4``), on FAUST shape 000 Loop-subdivided to 20k, 80k and 320k vertices
+Every row is one fresh process, timed from its start to its exit (wall seconds; peak resident
+memory of the process and its children together, sampled every 0.1 s from /proc), on FAUST shape 000 Loop-subdivided to 20k, 80k and 320k vertices
 (written once to ``--work`` as OFF), k = 100:
 
 - ``gisif``: ``gisif analyze MESH --k 100 --no-cache --out DIR`` (default outputs: npz, PLY, JSON),
@@ -37,7 +37,7 @@ from common import experiment_parser, write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 MESH = ROOT.parent / "shared" / "data" / "meshes" / "faust_000.off"
-SIZES = {"20k": 1, "80k": 2, "320k": 3}  # Loop subdivisions of faust_000 (5k vertices)
+SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
 K = 100
 
 PEERS = {
@@ -71,17 +71,46 @@ def mesh_file(size: str, work: Path) -> Path:
     return path
 
 
+def tree_rss_mib(pid: int) -> float:
+    """Resident memory of ``pid`` and all its descendants now (MiB, from /proc; 0 where /proc is missing)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+        except (OSError, IndexError, ValueError):
+            continue
+    total, todo = 0, [pid]
+    while todo:
+        current = todo.pop()
+        todo += children.get(current, [])
+        try:
+            total += int(Path(f"/proc/{current}/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        except (OSError, IndexError, ValueError):
+            continue
+    return total / 2**20
+
+
 def timed_process(command: list[str], env: dict | None = None) -> tuple[float, float, int]:
-    """(wall seconds, peak RSS MiB, exit status) of one process from start to exit."""
-    start = time.perf_counter()
-    process = subprocess.Popen(command, env={**os.environ, **(env or {})}, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(process.pid, 0)
-    wall = time.perf_counter() - start
-    process.returncode = os.waitstatus_to_exitcode(status)
-    if process.returncode:
-        sys.stderr.write(process.stderr.read().decode(errors="replace")[-2000:])
-    return wall, usage.ru_maxrss / 1024, process.returncode
+    """(wall seconds, peak resident MiB of the process and its children together, exit status) of one process
+    from start to exit; the memory is sampled every 0.1 s."""
+    with tempfile.TemporaryFile() as errors:
+        start = time.perf_counter()
+        process = subprocess.Popen(command, env={**os.environ, **(env or {})}, stdout=subprocess.DEVNULL,
+                                   stderr=errors)
+        peak = 0.0
+        while True:
+            pid, status, usage = os.wait4(process.pid, os.WNOHANG)
+            if pid:
+                break
+            peak = max(peak, tree_rss_mib(process.pid))
+            time.sleep(0.1)
+        wall = time.perf_counter() - start
+        code = process.returncode = os.waitstatus_to_exitcode(status)
+        if code:
+            errors.seek(0)
+            sys.stderr.write(errors.read().decode(errors="replace")[-2000:])
+    return wall, max(peak, usage.ru_maxrss / 1024), code
 
 
 def gisif_row(path: Path, out: Path, env: dict | None, extra: list[str]) -> dict:
