@@ -47,3 +47,51 @@ def agd(geodesics, mass: np.ndarray, samples: int | None = 500, seed: int = 0) -
 def mgd(geodesics, agd_values: np.ndarray, graph) -> np.ndarray:
     """Minimal geodesic distance to the AGD's local maxima (Kim et al.'s symmetry-invariant points), (n,)."""
     return geodesics.from_set(local_minima(-agd_values, graph))
+
+
+def agd_images(values: np.ndarray, graph, sources, V: np.ndarray, basin: float) -> np.ndarray:
+    """The AGD baseline's symmetric image of each source (Kim et al. 2010 style), (len(sources),) int.
+
+    For a source ``p``, the candidates are the local minima (over ``graph``) of
+    ``‖values(·) − values(p)‖`` farther than ``basin`` (Euclidean) from ``p``; the
+    image is the candidate whose value is closest to ``p``'s. Without any such
+    minimum it is the closest-valued vertex beyond ``basin``, and the source itself
+    when nothing lies beyond it.
+
+    Parameters
+    ----------
+    values : (n,) or (n, c) float
+        A symmetry-invariant pointwise descriptor: the AGD (``agd``), or AGD and MGD as columns.
+    graph : (n, n) sparse adjacency (``gisif.symmetry.orbits.neighbourhood_graph``)
+    sources : (s,) int array_like
+    V : (n, 3) vertex positions
+    basin : float
+        Radius of the source's own basin (``SOURCE_BASIN``·√area in ``gisif evaluate``'s orbits).
+
+    Returns
+    -------
+    (s,) int array of vertex ids
+
+    Examples
+    --------
+    >>> import scipy.sparse as sp
+    >>> V = np.column_stack([np.arange(-2.0, 3.0), np.zeros(5), np.zeros(5)])  # a path x = -2 … 2
+    >>> path = sp.diags([np.ones(4), np.ones(4)], [-1, 1], format="csr")
+    >>> agd_images(np.abs(V[:, 0]), path, [0, 1, 4], V, basin=0.5).tolist()  # the mirror x → -x
+    [4, 3, 0]
+    """
+    from ..symmetry.orbits import local_minima
+
+    values = np.asarray(values, dtype=float).reshape(len(V), -1)
+    images = []
+    for p in np.asarray(sources, dtype=np.int64):
+        difference = np.linalg.norm(values - values[p], axis=1)
+        far = np.linalg.norm(V - V[p], axis=1) > basin
+        if not far.any():
+            images.append(int(p))
+            continue
+        minima = local_minima(difference, graph)
+        minima = minima[far[minima]]
+        pool = minima if len(minima) else np.flatnonzero(far)
+        images.append(int(pool[np.argmin(difference[pool])]))
+    return np.array(images, dtype=np.int64)
