@@ -53,4 +53,5 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench_batch.py
 	$(BIN)/python scripts/bench_multiplicity.py
 	$(BIN)/python scripts/bench_mirror.py
+	$(BIN)/python scripts/bench_robustness.py
 	$(BIN)/python scripts/check_ground_truth.py
