@@ -17,8 +17,8 @@ Ground truth on a perturbed mesh: noise keeps the vertices and their ids; otherw
 becomes the perturbed mesh's vertex nearest its original position (``transfer_pairs``; the bridge
 keeps every vertex outside its two holes in place), and ``transfer_error`` says how far that moved it.
 
-Writes ``OUT/robustness.csv`` and ``.json`` after every row (a killed run keeps its rows; ``--resume``
-skips the shape × condition pairs already there), a plot (``--plot``) and prints the table of
+Shapes run with FAUST and TOSCA interleaved (``balanced``). Writes ``OUT/robustness.csv`` and ``.json``
+after every row (a killed run keeps its rows; ``--resume`` skips the shape × condition pairs already there), a plot (``--plot``) and prints the table of
 ``docs/experiments/robustness_symmetry.md``; nothing is asserted.
 ``python scripts/bench_robustness.py [--pair-step 20] [--sources 20] [--shapes faust_000 ...]
 [--cache DIR] [--resume] [--plot-only]``.
@@ -184,6 +184,13 @@ def plot(rows: list[dict], out: Path) -> None:
     fig.savefig(out, dpi=120)
 
 
+def balanced(paths: list[Path]) -> list[Path]:
+    """The shapes with the datasets interleaved in proportion (FAUST, TOSCA, TOSCA, …), so that a run stopped
+    early has covered both alike."""
+    datasets = [[p for p in paths if p.stem.split("_")[0] == d] for d in sorted({p.stem.split("_")[0] for p in paths})]
+    return sorted(paths, key=lambda p: next((chosen.index(p) + 0.5) / len(chosen) for chosen in datasets if p in chosen))
+
+
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
     parser.add_argument("--pair-step", type=int, default=20, help="score every N-th ground-truth pair (default 20)")
@@ -203,8 +210,8 @@ def main() -> None:
     if not args.plot_only:
         cache = SpectrumCache(args.cache or default_cache_dir())
         done = {(r["shape"], r["condition"]) for r in rows}
-        paths = [p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()
-                 and (args.shapes is None or p.stem in args.shapes)]
+        paths = balanced([p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()
+                          and (args.shapes is None or p.stem in args.shapes)])
         start = time.perf_counter()
         for path in paths:
             shape = read_shape(path)
