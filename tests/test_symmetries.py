@@ -142,3 +142,61 @@ def test_viewer_symmetry_list_transfer_and_fixed_points():
     assert len(state.fixed_points()) == state.symmetries().fixed_points[1]
     with pytest.raises(ParameterError):
         state.select_symmetry(5)
+
+
+def _corrupted(shape, T, fraction, seed):
+    """``T`` with a seeded ``fraction`` of its images moved to a mesh neighbour of the image."""
+    rng = np.random.default_rng(seed)
+    F = shape.F
+    neighbour = np.empty(shape.n_vertices, dtype=np.int64)
+    neighbour[F[:, 0]], neighbour[F[:, 1]], neighbour[F[:, 2]] = F[:, 1], F[:, 2], F[:, 0]
+    moved = rng.random(len(T)) < fraction
+    out = T.copy()
+    out[moved] = neighbour[T[moved]]
+    return out
+
+
+def test_polished_mirrors_repairs_a_degraded_mirror_and_keeps_an_exact_one():
+    from gisif.symmetry.group import DiffusionProbe, eigenspace_residual, polished_mirrors
+
+    s = creature(2)
+    a = analyze(s.shape, k=60)
+    probe = DiffusionProbe(a.spectrum)
+    bad = _corrupted(s.shape, s.perms[1], 0.1, seed=1)
+    residual = eigenspace_residual(a.spectrum, a.groups, bad)
+    maps = np.array([s.perms[0], bad])
+    out, residuals, polished = polished_mirrors(a, maps, np.array([0.0, residual]), np.array([False, True]), probe,
+                                                0.3, refine_k=60)
+    assert polished.tolist() == [False, True]
+    assert np.mean(out[1] == s.perms[1]) > np.mean(bad == s.perms[1]) + 0.05
+    assert residuals[1] < residual and np.array_equal(out[0], maps[0])
+    # an exact element (residual at rounding error) is not touched, nor one that keeps the orientation
+    exact = np.array([s.perms[0], s.perms[1]])
+    assert not polished_mirrors(a, exact, np.array([0.0, 1e-14]), np.array([False, True]), probe, 1e-6,
+                                refine_k=60)[2].any()
+    assert not polished_mirrors(a, maps, np.array([0.0, residual]), np.array([False, False]), probe, 0.3,
+                                refine_k=60)[2].any()
+
+
+def test_refine_k_is_checked():
+    a = analyze(creature(1).shape, k=20)
+    with pytest.raises(ParameterError, match="refine_k"):
+        gisif.symmetries(a, refine_k=4)
+
+
+def test_faust_mirror_element_is_as_good_as_gisif_mirror():
+    from gisif.experiments.evaluate import mirror_hit_rates
+    from gisif.shapes.geodesics import GeodesicDistances
+    from gisif.shapes.io import read_shape, read_vts
+    from gisif.symmetry.mirror import mirror_maps
+
+    from .conftest import shared_file
+
+    path = shared_file("meshes/faust_000.off")
+    pairs = [read_vts(shared_file(f"symmetry/faust_000{suffix}")) for suffix in (".vts", ".sym.vts")]
+    a = analyze(read_shape(path), k=100, eps="auto", select="auto")
+    found = gisif.symmetries(a)
+    assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
+    rates = mirror_hit_rates({"group": found.maps[1], "mirror": mirror_maps(a)[1]}, *pairs,
+                             GeodesicDistances(a.shape), a.spectrum.area)
+    assert rates["group"] >= rates["mirror"] - 0.01 and rates["group"] > 0.9

@@ -20,9 +20,13 @@ blocks. The search:
    ``acceptance_threshold`` (a multiple of the best element's);
 5. after the anchor's candidates, gisif mirror's map (``gisif.mirror``: raw SFD
    matches refined among involutions) as one more: on a nearly bilateral shape
-   (FAUST) the anchor's maps do not converge to the mirror, this one does;
+   (FAUST) the anchor's maps do not always converge to the mirror, this one does;
 6. closure: compositions of the elements found that match none of them are
-   refined and verified as further candidates, until the set is closed.
+   refined and verified as further candidates, until the set is closed;
+7. polish: every orientation-reversing involution that is not exact is refined
+   by gisif mirror's refinement (``gisif.mirror.refine_mirror``, involutions on
+   ``refine_k`` eigenpairs), kept where it stays the same element, reverses the
+   orientation and passes the residual bar (``polished_mirrors``).
 
 The group's multiplication table matches each composition to the nearest
 element; ``point_group_name`` names it from the table, which elements reverse
@@ -42,7 +46,8 @@ from ..invariants.embedding import sfd
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..spectral.spectrum import Spectrum
 from .group_names import element_orders, point_group_name
-from .mirror import functional_map, point_map, refine_mirror_map, symmetry_functional_map
+from .mirror import (REFINE_K, check_refine_k, functional_map, point_map, refine_mirror, refine_mirror_map,
+                     refinement_spectrum, symmetry_functional_map)
 from .orbits import local_minima, neighbourhood_graph, orbit_threshold
 
 #: Largest group ``symmetries`` looks for (``gisif symmetries --max-order``).
@@ -92,6 +97,10 @@ PROBE_SAMPLE = 100
 
 #: Two maps are the same element when their images are this close (``DiffusionProbe.distance``).
 SAME_ELEMENT = 0.25
+
+#: Geodesic sources (seeded) of the distortions that decide between a reversing involution and its mirror
+#: refinement (``polished_mirrors``); with 10 the ranking of FAUST 000's two maps changed with the seed.
+POLISH_SOURCES = 40
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,8 +246,9 @@ def refine_symmetry(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, ids: 
                     start: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """ZoomOut refinement of a vertex map with block-orthogonal functional maps.
 
-    Iterates on the vertex sample ``ids`` over ``refine_schedule(groups, start)`` and maps
-    every vertex from the last functional map.
+    Iterates on the vertex sample ``ids`` over ``refine_schedule(groups, start)`` (stopping early when an
+    iteration on the whole basis leaves the sample's images unchanged) and maps every vertex from the last
+    functional map.
 
     Returns
     -------
@@ -246,9 +256,13 @@ def refine_symmetry(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, ids: 
     C : (K, K) block-orthogonal functional map of ``T`` on every group
     """
     T = T.copy()
-    for K in refine_schedule(groups, start):
+    schedule = refine_schedule(groups, start)
+    for step, K in enumerate(schedule):
         C = orthogonal_fit(spectrum, groups, T, K, ids)
+        before = T[ids]
         T[ids] = point_map(spectrum, C, ids)
+        if K == schedule[-1] and step > 0 and np.array_equal(before, T[ids]):
+            break  # a fixed point on the whole basis: more iterations change nothing
     T = point_map(spectrum, C)
     K = int(groups[-1, 1])
     return T, symmetry_functional_map(spectrum, groups, T, K)
@@ -462,8 +476,73 @@ def anchor_score(below: np.ndarray, gap: float) -> float:
     return (len(below) + 1) * float(np.log(gap))
 
 
+def polished_mirrors(analysis, maps: np.ndarray, residuals: np.ndarray, reverses: np.ndarray, probe: DiffusionProbe,
+                     bar: float, refine_k: int = REFINE_K, cache=None, orientation_ids: np.ndarray | None = None,
+                     seed: int = 0, progress: Callable[[str], None] | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The group's orientation-reversing involutions refined as ``gisif mirror`` refines its map.
+
+    Each element that reverses the orientation, is an involution (``maps[e] ∘ maps[e]`` within
+    ``SAME_ELEMENT`` of the identity) and is not exact (residual above ``RESIDUAL_FLOOR``: an exact map
+    cannot be improved) is refined by ``gisif.symmetry.mirror.refine_mirror`` on ``refine_k`` eigenpairs
+    (``refinement_spectrum``, through ``cache``). The refined map replaces the element where it is still
+    nearest to it (``probe``, within ``SAME_ELEMENT``), still reverses the orientation, its eigenspace
+    residual on the analysis's spectrum is at most ``bar`` and its mean geodesic distortion
+    ``|d(x, y) − d(Tx, Ty)| / √area`` (``POLISH_SOURCES`` seeded sources, every target) is lower. The
+    eigenspace residual does not rank two good maps of a nearly symmetric scan (FAUST 000: 0.229 for the
+    group's map with hit rate 0.932, 0.249 for the refined one with 0.955; distortions 0.0087 and 0.0072);
+    the refinement is worse on some remeshed synthetic mirrors (remeshed creature: mean error 0.0006 →
+    0.0038 /√area) and better on others (remeshed octopus, 6 of 8 mirrors), and the distortion ranked 11
+    of these 12 pairs as their ground truth does (docs/experiments/symmetries.md).
+
+    Returns
+    -------
+    maps, residuals : copies with the polished elements replaced
+    polished : (g,) bool array, which elements were replaced
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> from gisif.analysis.pipeline import analyze
+    >>> c = creature(1)
+    >>> a = analyze(c.shape, k=40)
+    >>> maps = np.array(c.perms)
+    >>> _, _, polished = polished_mirrors(a, maps, np.array([0.0, 1e-14]), np.array([False, True]),
+    ...                                   DiffusionProbe(a.spectrum), 1e-6)
+    >>> polished.tolist()  # the exact mirror is kept as it is
+    [False, False]
+    """
+    report = progress or (lambda stage: None)
+    shape, n = analysis.shape, analysis.shape.n_vertices
+    ids = sample_vertices(analysis.spectrum.mass, 1000, 0) if orientation_ids is None else orientation_ids
+    maps, residuals = maps.copy(), residuals.astype(float).copy()
+    polished = np.zeros(len(maps), dtype=bool)
+    identity = np.arange(n)
+    spectrum = None
+    for e in range(1, len(maps)):
+        T = maps[e]
+        if not reverses[e] or residuals[e] <= RESIDUAL_FLOOR or probe.distance(compose(T, T), identity) > SAME_ELEMENT:
+            continue
+        if spectrum is None:
+            report(f"spectrum for the mirror refinement (k = {refine_k})")
+            spectrum = refinement_spectrum(analysis, refine_k, cache)
+        report(f"mirror refinement of element {e}")
+        P = refine_mirror(analysis, spectrum, T)
+        distances = probe.distances(P, maps)
+        if int(np.argmin(distances)) != e or distances[e] > SAME_ELEMENT or not orientation_reverses(shape, P, ids):
+            continue
+        residual = eigenspace_residual(analysis.spectrum, analysis.groups, P)
+        if residual > bar:
+            continue
+        distortion, _ = _distortions(shape, np.array([T, P]), analysis.spectrum.area, POLISH_SOURCES, seed)
+        if distortion[1] < distortion[0]:
+            maps[e], residuals[e], polished[e] = P, residual, True
+    return maps, residuals, polished
+
+
 def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int = 10,
-               progress: Callable[[str], None] | None = None) -> Symmetries:
+               progress: Callable[[str], None] | None = None, refine_k: int = REFINE_K,
+               cache=None) -> Symmetries:
     """Every intrinsic symmetry of an analyzed mesh, the group table and the group's name.
 
     Parameters
@@ -478,6 +557,10 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         Geodesic sources of the distortion score.
     progress : callable, optional
         Called with the name of each stage as it starts.
+    refine_k : int
+        Eigenpairs of the mirror refinement of reversing involutions (``polished_mirrors``; ``REFINE_K``,
+        as ``gisif mirror``); more than the analysis has costs one more solve, through ``cache`` when given.
+    cache : gisif.spectral.cache.SpectrumCache, optional
 
     Returns
     -------
@@ -486,7 +569,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
     Raises
     ------
     ParameterError
-        If ``analysis`` is of a point cloud or ``max_order`` < 1.
+        If ``analysis`` is of a point cloud, ``max_order`` < 1 or ``refine_k`` is too small.
 
     Examples
     --------
@@ -502,6 +585,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         raise ParameterError("analysis: symmetries needs a triangle mesh (orientation is tested on faces)")
     if max_order < 1:
         raise ParameterError(f"max_order must be >= 1, got {max_order}")
+    check_refine_k(refine_k)
     report = progress or (lambda stage: None)
     V, area, n = shape.V, spectrum.area, shape.n_vertices
     K = int(groups[-1, 1])
@@ -527,7 +611,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         return probe.distances(T, np.array([other for other, _, _ in found])).min() <= SAME_ELEMENT
 
     def consider(T0, start=None) -> bool:
-        """Refine and verify a candidate map; False when it is no symmetry (a known one is not a miss)."""
+        """Refine and verify a candidate map; True when it is a new symmetry (a known one is a miss)."""
         exact = threshold() <= RESIDUAL_FLOOR  # an exactly symmetric mesh: a good start converges at once
         for begin in ([start] if start is not None or exact else [None, REFINE_COARSE]):
             T, C = refine_symmetry(spectrum, groups, T0, ids, begin)
@@ -536,9 +620,10 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
                 break
         else:
             return False
-        if not known(T):
-            found.append((T, C, residual))
-            found[1:] = [element for element in found[1:] if element[2] <= threshold()]  # a better element lowers the bar
+        if known(T):
+            return False
+        found.append((T, C, residual))
+        found[1:] = [element for element in found[1:] if element[2] <= threshold()]  # a better element lowers the bar
         return True
 
     def close() -> None:
@@ -571,10 +656,17 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         consider(refine_mirror_map(spectrum, groups, sfd_self_map(analysis.sfe, V, EXCLUDE * np.sqrt(area))), start=K)
     close()  # again: elements dropped by a lowered bar may have hidden products
     maps = np.array([T for T, _, _ in found])
+    residuals = np.array([r for _, _, r in found])
+    functional_maps = np.array([C for _, C, _ in found])
+    orientation_ids = ids[:: max(1, len(ids) // 1000)]
+    reverses = np.array([orientation_reverses(shape, T, orientation_ids) for T in maps])
+    maps, residuals, polished = polished_mirrors(analysis, maps, residuals, reverses, probe, threshold(), refine_k,
+                                                 cache, orientation_ids, seed, report)
+    for e in np.flatnonzero(polished):
+        functional_maps[e] = symmetry_functional_map(spectrum, groups, maps[e], K)
     report("group table")
     table, error = multiplication_table(probe, maps)
     orders = element_orders(table)
-    reverses = np.array([orientation_reverses(shape, T, ids[:: max(1, len(ids) // 1000)]) for T in maps])
     edge = np.linalg.norm(V[shape.F[:, 0]] - V[shape.F[:, 1]], axis=1).mean()
     fixed = np.array([int((np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge).sum()) for T in maps])
     report("distortion")
@@ -583,7 +675,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
     name = point_group_name(table, reverses, fixed > 0)
     params = {"anchors": [a for a, _ in anchors], "candidates": [int(len(i)) for _, i in anchors], "max_order": max_order, "seed": seed,
               "basis": K, "verify_k": VERIFY_K, "accepted_residual": threshold(), "heat_times": list(HEAT_TIMES),
-              "distortion_sources": sources, "random_map_distortion": random}
-    return Symmetries(maps, np.array([C for _, C, _ in found]), orders, reverses, fixed,
-                      np.array([r for _, _, r in found]), distortion, confidence, table,
+              "distortion_sources": sources, "random_map_distortion": random, "refine_k": refine_k,
+              "polished": np.flatnonzero(polished).tolist()}
+    return Symmetries(maps, functional_maps, orders, reverses, fixed, residuals, distortion, confidence, table,
                       float(error.max()), name, params)

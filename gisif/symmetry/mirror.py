@@ -412,9 +412,45 @@ def mirror_maps(analysis, refine_k: int = REFINE_K, cache=None,
     raw = sfd_self_map(analysis.sfe, analysis.shape.V, EXCLUDE * np.sqrt(analysis.spectrum.area))
     report(f"spectrum for the refinement (k = {refine_k})")
     spectrum = refinement_spectrum(analysis, refine_k, cache)
+    return raw, refine_mirror(analysis, spectrum, raw, report, sample)
+
+
+def refine_mirror(analysis, spectrum: Spectrum, T: np.ndarray, progress: Callable[[str], None] | None = None,
+                  sample: int = SAMPLE) -> np.ndarray:
+    """``gisif mirror``'s refinement of a mirror map ``T``: ``refine_mirror_map`` on ``spectrum``, then ``reoriented``.
+
+    ``mirror_maps`` applies it to the raw SFD map, ``gisif.symmetries`` to each orientation-reversing
+    involution it finds (one code path for both).
+
+    Parameters
+    ----------
+    analysis : gisif.analysis.pipeline.Analysis
+    spectrum : Spectrum
+        The refinement's eigenpairs (``refinement_spectrum``).
+    T : (n,) int array
+        The map to refine.
+    progress : callable, optional
+        Called with the name of each stage as it starts.
+    sample : int
+        Meshes of more vertices refine on an area-weighted sample of this many.
+
+    Returns
+    -------
+    (n,) int array of vertex ids
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> from gisif.analysis.pipeline import analyze
+    >>> c = creature(2)
+    >>> a = analyze(c.shape, k=60)
+    >>> bool(np.mean(refine_mirror(a, a.spectrum, c.perms[1]) == c.perms[1]) > 0.95)
+    True
+    """
+    report = progress or (lambda stage: None)
     report("refinement")
-    refined = refine_mirror_map(spectrum, analysis.groups, raw, sample=sample)
-    return raw, reoriented(analysis, spectrum, raw, refined, report, sample)
+    refined = refine_mirror_map(spectrum, analysis.groups, T, sample=sample)
+    return reoriented(analysis, spectrum, T, refined, report, sample)
 
 
 def reoriented(analysis, spectrum: Spectrum, raw: np.ndarray, refined: np.ndarray,

@@ -38,6 +38,7 @@ def register(commands) -> None:
                    help="stop after this many elements (default 120)")
     p.add_argument("--seed", type=integer(0), default=0, help="random seed of the anchors and probes (default 0)")
     p.add_argument("--out", type=Path, required=True, help="output .npz")
+    add_refine_option(p)
 
     p = command(commands, run_evaluate)
     add_shape_options(p)
@@ -139,10 +140,12 @@ def run_symmetries(args) -> None:
     """
     from ...symmetry.group import MAX_ORDER, symmetries
 
+    refine = refine_k(args)
     analysis = analysis_of(args)
     refuse_existing([args.out], args.force)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
-        found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed, progress=progress)
+        found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed, progress=progress,
+                           refine_k=refine, cache=spectrum_cache(args))
     write_npz(args.out, found.as_arrays())
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
@@ -190,7 +193,8 @@ def run_evaluate(args) -> None:
             from ...experiments.evaluate import symmetry_scores
             from ...symmetry.group import symmetries
 
-            found = symmetries(analysis, seed=args.seed, progress=progress)
+            found = symmetries(analysis, seed=args.seed, progress=progress, refine_k=refine,
+                               cache=spectrum_cache(args))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
     say(args, to_json(scores).rstrip("\n"))
     if args.out:
