@@ -4,14 +4,19 @@ Synthetic shapes (the bundled resolutions, exact and ``--remeshed``): elements f
 true, true elements recovered (``gisif.evaluate.symmetry_scores``: a distinct match within
 0.01·√area), the smallest vertex-exact fraction, the largest mean error / √area, whether
 the group table and name are right, and the seconds of ``analyze`` and ``symmetries``.
-Shared shapes (``--shared NAME ...`` under ../shared/data/meshes): elements found, the
-name, and with ground-truth pairs the hit rate of the non-identity elements and of
-``gisif mirror``'s refined map (``gisif.evaluate.mirror_hit_rates``).
+Shared shapes (``--shared [NAME ...]``, by default the 45 FAUST/TOSCA meshes with
+ground-truth pairs under ../shared/data/symmetry, then nut and fertility): elements found,
+the name, which reverse the orientation, their residuals, which were polished by the mirror
+refinement, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
+of the group's orientation-reversing element (``mirror_hit``; the best non-identity element's
+in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``).
 
 Analyses use ``k = 100``; synthetic shapes the library's defaults (ε = 0.1, the first 15
-GISIFs), shared shapes ``--eps auto --select auto`` (the CLI's default). Writes
-``benchmarks/symmetries*.csv`` and ``.json``:
-``python scripts/bench_symmetries.py [--remeshed] [--shared faust_000 tosca_cat0 ...]``.
+GISIFs), shared shapes ``--eps auto --select auto`` (the CLI's default); spectra (also the
+k = 200 of the mirror refinement) through the default spectrum cache, so ``analyze_s`` and
+``mirror_s`` include a solve only when it was not cached. Threads are limited to one.
+Writes ``benchmarks/symmetries.csv`` / ``symmetries_shared.csv`` (and ``.json``) after every
+row: ``python scripts/bench_symmetries.py [--no-synthetic] [--remeshed] [--shared [NAME ...]]``.
 """
 
 from __future__ import annotations
@@ -20,17 +25,21 @@ import argparse
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from common import ROOT, SHARED, write_rows
+from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import mirror_hit_rates, symmetry_scores
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
-from gisif.symmetry.mirror import mirror_maps
-from gisif.analysis.pipeline import analyze, prepare
+from gisif.spectral.cache import SpectrumCache, default_cache_dir
 from gisif.symmetry.group import symmetries
+from gisif.symmetry.mirror import mirror_maps
 from gisif.synthetic import BUNDLED, remeshed
 
 SYNTHETIC = ("star", "wheel", "octopus", "cup", "bird", "creature", "torus", "rounded_box", "cone")
+TRUE_NAME = {"star": "D5h", "wheel": "D6h", "octopus": "C8v", "torus": "D16h", "rounded_box": "D2h", "cone": "C16v"}
+EXTRA = ("nut", "fertility")
 
 
 def synthetic_row(name: str, remesh: bool) -> dict:
@@ -42,51 +51,66 @@ def synthetic_row(name: str, remesh: bool) -> dict:
     found = symmetries(a)
     end = time.perf_counter()
     scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
-    truth_name = {"star": "D5h", "wheel": "D6h", "octopus": "C8v", "torus": "D16h", "rounded_box": "D2h",
-                  "cone": "C16v"}.get(name, "Cs")
+    truth_name = TRUE_NAME.get(name, "Cs")
     return {"shape": name + (" remeshed" if remesh else ""), "vertices": s.shape.n_vertices, "found": found.order,
             "true": s.order, "recovered": scores["recovered"], "min_exact": min(scores["exact_fraction"]),
-            "max_error": max(scores["mean_error"]), "table_correct": scores["table_correct"], "name": found.name,
-            "name_correct": found.name == truth_name, "analyze_s": middle - start, "symmetries_s": end - middle}
+            "mean_exact": float(np.mean(scores["exact_fraction"])), "max_error": max(scores["mean_error"]),
+            "table_correct": scores["table_correct"], "name": found.name, "name_correct": found.name == truth_name,
+            "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
 
 
-def shared_row(name: str) -> dict:
+def shared_row(name: str, cache: SpectrumCache) -> dict:
     path = next((SHARED / "meshes").glob(f"{name}.*"))
     shape = prepare(read_shape(path), 100)[0][0]
     start = time.perf_counter()
-    a = analyze(shape, k=100, eps="auto", select="auto")
+    a = analyze(shape, k=100, eps="auto", select="auto", cache=cache)
     middle = time.perf_counter()
-    found = symmetries(a)
+    found = symmetries(a, cache=cache)
     end = time.perf_counter()
     row = {"shape": name, "vertices": shape.n_vertices, "found": found.order, "name": found.name,
-           "reverses": found.reverses.tolist(), "confidence": np.round(found.confidence, 3).tolist(),
-           "analyze_s": middle - start, "symmetries_s": end - middle}
+           "reverses": found.reverses.astype(int).tolist(), "orders": found.orders.tolist(),
+           "residual": np.round(found.residual, 4).tolist(), "polished": found.params["polished"],
+           "confidence": np.round(found.confidence, 3).tolist(),
+           "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
     pairs = SHARED / "symmetry" / f"{name}.vts"
     if pairs.exists():
         a_ids, b_ids = read_vts(pairs), read_vts(SHARED / "symmetry" / f"{name}.sym.vts")
-        maps = {f"element_{e}": found.maps[e] for e in range(1, found.order)}
-        maps["gisif_mirror"] = mirror_maps(a)[1]
-        row.update(mirror_hit_rates(maps, a_ids, b_ids, GeodesicDistances(shape), a.spectrum.area))
+        start = time.perf_counter()
+        maps = {"gisif_mirror": mirror_maps(a, cache=cache)[1]}
+        row["mirror_s"] = round(time.perf_counter() - start, 2)
+        maps.update({f"element_{e}": found.maps[e] for e in range(1, found.order)})
+        rates = mirror_hit_rates(maps, a_ids, b_ids, GeodesicDistances(shape), a.spectrum.area)
+        reversing = [e for e in range(1, found.order) if found.reverses[e]]
+        row["mirror_hit"] = round(rates[f"element_{reversing[0]}"], 4) if reversing else None
+        row["best_element_hit"] = round(max(rates[f"element_{e}"] for e in range(1, found.order)), 4) \
+            if found.order > 1 else None
+        row["gisif_mirror_hit"] = round(rates["gisif_mirror"], 4)
     return row
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-synthetic", action="store_true", help="skip the exact synthetic shapes")
     parser.add_argument("--remeshed", action="store_true", help="the remeshed synthetic shapes too")
-    parser.add_argument("--shared", nargs="*", default=[], help="shared shapes by file stem")
+    parser.add_argument("--shared", nargs="*", default=None,
+                        help="shared shapes by file stem (no names: every one with ground truth, then nut, fertility)")
     args = parser.parse_args()
-    rows = [synthetic_row(name, False) for name in SYNTHETIC]
-    if args.remeshed:
-        rows += [synthetic_row(name, True) for name in SYNTHETIC]
-    for row in rows:
-        print(row, flush=True)
-    write_rows(rows, ROOT / "benchmarks", "symmetries")
-    if args.shared:
-        shared = []
-        for name in args.shared:
-            shared.append(shared_row(name))
+    threadpool_limits(1)
+    rows = []
+    names = ([] if args.no_synthetic else [(n, False) for n in SYNTHETIC]) + \
+        ([(n, True) for n in SYNTHETIC] if args.remeshed else [])
+    for name, remesh in names:
+        rows.append(synthetic_row(name, remesh))
+        print(rows[-1], flush=True)
+        write_rows(rows, ROOT / "benchmarks", "symmetries")
+    if args.shared is not None:
+        shared_names = args.shared or [p.name[:-len(".sym.vts")] for p in sorted((SHARED / "symmetry").glob("*.sym.vts"))] \
+            + list(EXTRA)
+        cache, shared = SpectrumCache(default_cache_dir()), []
+        for name in shared_names:
+            shared.append(shared_row(name, cache))
             print(shared[-1], flush=True)
-        write_rows(shared, ROOT / "benchmarks", "symmetries_shared")
+            write_rows(shared, ROOT / "benchmarks", "symmetries_shared")
 
 
 if __name__ == "__main__":
