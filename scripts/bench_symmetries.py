@@ -9,7 +9,8 @@ ground-truth pairs under ../shared/data/symmetry, then nut and fertility): eleme
 the name, which reverse the orientation, their residuals, which were polished by the mirror
 refinement, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
 of the group's orientation-reversing element (``mirror_hit``; the best non-identity element's
-in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``).
+in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``, and its eigenspace
+residual ``gisif_mirror_residual``).
 
 Analyses use ``k = 100``; synthetic shapes the library's defaults (ε = 0.1, the first 15
 GISIFs), shared shapes ``--eps auto --select auto`` (the CLI's default); spectra (also the
@@ -33,7 +34,7 @@ from gisif.experiments.evaluate import mirror_hit_rates, symmetry_scores
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.group import symmetries
+from gisif.symmetry.group import eigenspace_residual, symmetries
 from gisif.symmetry.mirror import mirror_maps
 from gisif.synthetic import BUNDLED, remeshed
 
@@ -79,6 +80,7 @@ def shared_row(name: str, cache: SpectrumCache) -> dict:
         maps = {"gisif_mirror": mirror_maps(a, cache=cache)[1]}
         row["mirror_s"] = round(time.perf_counter() - start, 2)
         maps.update({f"element_{e}": found.maps[e] for e in range(1, found.order)})
+        row["gisif_mirror_residual"] = round(eigenspace_residual(a.spectrum, a.groups, maps["gisif_mirror"]), 4)
         rates = mirror_hit_rates(maps, a_ids, b_ids, GeodesicDistances(shape), a.spectrum.area)
         reversing = [e for e in range(1, found.order) if found.reverses[e]]
         row["mirror_hit"] = round(rates[f"element_{reversing[0]}"], 4) if reversing else None

@@ -18,9 +18,14 @@ blocks. The search:
 4. verification: the relative residual of the eigenspaces under the map
    (``eigenspace_residual``), 0 for an exact symmetry, accepted up to
    ``acceptance_threshold`` (a multiple of the best element's);
-5. after the anchor's candidates, gisif mirror's map (``gisif.mirror``: raw SFD
-   matches refined among involutions) as one more: on a nearly bilateral shape
-   (FAUST) the anchor's maps do not always converge to the mirror, this one does;
+5. after the anchor's candidates, gisif mirror's map (``gisif.mirror.mirror_maps``: raw
+   SFD matches refined among involutions on ``refine_k`` eigenpairs) as one more: on a
+   nearly bilateral shape (FAUST, TOSCA) the anchors' maps do not always converge to the
+   mirror, this one does. Where nothing but the identity was found it is accepted by
+   gisif mirror's own test (``map_report``: reverses the orientation, fixes at most 30% of
+   the area) even above the residual bar: true mirrors of bent TOSCA cats and of FAUST 044
+   have residuals 0.46–0.49, above any bar that rejects the remeshed wheel's wrong
+   elements (0.348);
 6. closure: compositions of the elements found that match none of them are
    refined and verified as further candidates, until the set is closed;
 7. polish: every orientation-reversing involution that is not exact is refined
@@ -46,7 +51,7 @@ from ..invariants.embedding import sfd
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..spectral.spectrum import Spectrum
 from .group_names import element_orders, point_group_name
-from .mirror import (REFINE_K, check_refine_k, functional_map, point_map, refine_mirror, refine_mirror_map,
+from .mirror import (REFINE_K, check_refine_k, functional_map, map_report, point_map, refine_mirror,
                      refinement_spectrum, symmetry_functional_map)
 from .orbits import local_minima, neighbourhood_graph, orbit_threshold
 
@@ -97,10 +102,6 @@ PROBE_SAMPLE = 100
 
 #: Two maps are the same element when their images are this close (``DiffusionProbe.distance``).
 SAME_ELEMENT = 0.25
-
-#: Geodesic sources (seeded) of the distortions that decide between a reversing involution and its mirror
-#: refinement (``polished_mirrors``); with 10 the ranking of FAUST 000's two maps changed with the seed.
-POLISH_SOURCES = 40
 
 
 @dataclass(frozen=True, eq=False)
@@ -478,22 +479,22 @@ def anchor_score(below: np.ndarray, gap: float) -> float:
 
 def polished_mirrors(analysis, maps: np.ndarray, residuals: np.ndarray, reverses: np.ndarray, probe: DiffusionProbe,
                      bar: float, refine_k: int = REFINE_K, cache=None, orientation_ids: np.ndarray | None = None,
-                     seed: int = 0, progress: Callable[[str], None] | None = None
+                     progress: Callable[[str], None] | None = None, spectrum: Spectrum | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The group's orientation-reversing involutions refined as ``gisif mirror`` refines its map.
 
     Each element that reverses the orientation, is an involution (``maps[e] ∘ maps[e]`` within
     ``SAME_ELEMENT`` of the identity) and is not exact (residual above ``RESIDUAL_FLOOR``: an exact map
-    cannot be improved) is refined by ``gisif.symmetry.mirror.refine_mirror`` on ``refine_k`` eigenpairs
-    (``refinement_spectrum``, through ``cache``). The refined map replaces the element where it is still
-    nearest to it (``probe``, within ``SAME_ELEMENT``), still reverses the orientation, its eigenspace
-    residual on the analysis's spectrum is at most ``bar`` and its mean geodesic distortion
-    ``|d(x, y) − d(Tx, Ty)| / √area`` (``POLISH_SOURCES`` seeded sources, every target) is lower. The
-    eigenspace residual does not rank two good maps of a nearly symmetric scan (FAUST 000: 0.229 for the
-    group's map with hit rate 0.932, 0.249 for the refined one with 0.955; distortions 0.0087 and 0.0072);
-    the refinement is worse on some remeshed synthetic mirrors (remeshed creature: mean error 0.0006 →
-    0.0038 /√area) and better on others (remeshed octopus, 6 of 8 mirrors), and the distortion ranked 11
-    of these 12 pairs as their ground truth does (docs/experiments/symmetries.md).
+    cannot be improved) is refined by ``gisif.symmetry.mirror.refine_mirror`` on ``spectrum`` (by default
+    ``refine_k`` eigenpairs, ``refinement_spectrum`` through ``cache``). The refined map replaces the
+    element where it is still nearest to it (``probe``, within ``SAME_ELEMENT``), still reverses the
+    orientation and its eigenspace
+    residual on the analysis's spectrum is at most ``bar``: the group's mirror of a nearly bilateral shape
+    is then ``gisif mirror``'s. Neither the eigenspace residual nor the geodesic distortion ranks the two
+    maps reliably (FAUST 000: residual 0.229 for the group's map with hit rate 0.932, 0.249 for the refined
+    one with 0.955; keeping the less distorted of the two, from 40 seeded sources, kept FAUST 060's map at
+    0.946 against the refined 0.962), so the refined map is kept whenever it passes
+    (docs/experiments/symmetries.md).
 
     Returns
     -------
@@ -518,7 +519,6 @@ def polished_mirrors(analysis, maps: np.ndarray, residuals: np.ndarray, reverses
     maps, residuals = maps.copy(), residuals.astype(float).copy()
     polished = np.zeros(len(maps), dtype=bool)
     identity = np.arange(n)
-    spectrum = None
     for e in range(1, len(maps)):
         T = maps[e]
         if not reverses[e] or residuals[e] <= RESIDUAL_FLOOR or probe.distance(compose(T, T), identity) > SAME_ELEMENT:
@@ -532,10 +532,7 @@ def polished_mirrors(analysis, maps: np.ndarray, residuals: np.ndarray, reverses
         if int(np.argmin(distances)) != e or distances[e] > SAME_ELEMENT or not orientation_reverses(shape, P, ids):
             continue
         residual = eigenspace_residual(analysis.spectrum, analysis.groups, P)
-        if residual > bar:
-            continue
-        distortion, _ = _distortions(shape, np.array([T, P]), analysis.spectrum.area, POLISH_SOURCES, seed)
-        if distortion[1] < distortion[0]:
+        if residual <= bar:
             maps[e], residuals[e], polished[e] = P, residual, True
     return maps, residuals, polished
 
@@ -604,8 +601,14 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
 
     found: list[tuple[np.ndarray, np.ndarray, float]] = [(np.arange(n), np.eye(K), 0.0)]  # the identity, exactly
 
+    dominant: list[np.ndarray] = []  # gisif mirror's map where accepted by its own test: exempt from the bar
+
     def threshold() -> float:
-        return acceptance_threshold(np.array([r for _, _, r in found[1:]]))
+        return acceptance_threshold(np.array([r for T, _, r in found[1:] if not any(T is d for d in dominant)]))
+
+    def prune() -> None:  # a better element lowers the bar
+        found[1:] = [element for element in found[1:] if element[2] <= threshold()
+                     or any(element[0] is d for d in dominant)]
 
     def known(T) -> bool:
         return probe.distances(T, np.array([other for other, _, _ in found])).min() <= SAME_ELEMENT
@@ -623,7 +626,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         if known(T):
             return False
         found.append((T, C, residual))
-        found[1:] = [element for element in found[1:] if element[2] <= threshold()]  # a better element lowers the bar
+        prune()
         return True
 
     def close() -> None:
@@ -651,17 +654,30 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
             else:
                 misses += 1
 
-    report("mirror candidate")  # a dominant reflection (gisif mirror's map), where the anchor's maps do not converge
-    if len(found) < max_order:
-        consider(refine_mirror_map(spectrum, groups, sfd_self_map(analysis.sfe, V, EXCLUDE * np.sqrt(area))), start=K)
+    refinement, refined = None, []  # refined: elements that already are gisif mirror's map (not polished again)
+    if len(found) < max_order:  # a dominant reflection (gisif mirror's map), where the anchors' maps do not converge
+        report(f"mirror candidate (spectrum k = {refine_k})")
+        refinement = refinement_spectrum(analysis, refine_k, cache)
+        M = refine_mirror(analysis, refinement, sfd_self_map(analysis.sfe, V, EXCLUDE * np.sqrt(area)))
+        if not known(M):
+            residual = eigenspace_residual(spectrum, groups, M)
+            alone = len(found) == 1 and map_report(M, shape, spectrum.mass)["accepted"]
+            if residual <= threshold() or alone:
+                found.append((M, symmetry_functional_map(spectrum, groups, M, K), residual))
+                dominant.extend([M] if residual > threshold() else [])
+                refined.append(M)
+                prune()
+            else:
+                consider(M, start=K)
     close()  # again: elements dropped by a lowered bar may have hidden products
     maps = np.array([T for T, _, _ in found])
     residuals = np.array([r for _, _, r in found])
     functional_maps = np.array([C for _, C, _ in found])
     orientation_ids = ids[:: max(1, len(ids) // 1000)]
     reverses = np.array([orientation_reverses(shape, T, orientation_ids) for T in maps])
-    maps, residuals, polished = polished_mirrors(analysis, maps, residuals, reverses, probe, threshold(), refine_k,
-                                                 cache, orientation_ids, seed, report)
+    as_mirror = np.array([any(T is M for M in refined) for T, _, _ in found])
+    maps, residuals, polished = polished_mirrors(analysis, maps, residuals, reverses & ~as_mirror, probe, threshold(),
+                                                 refine_k, cache, orientation_ids, report, refinement)
     for e in np.flatnonzero(polished):
         functional_maps[e] = symmetry_functional_map(spectrum, groups, maps[e], K)
     report("group table")
