@@ -21,7 +21,8 @@ blocks. The search:
 5. after the anchor's candidates, gisif mirror's map (``gisif.mirror.mirror_maps``: raw
    SFD matches refined among involutions on ``refine_k`` eigenpairs) as one more: on a
    nearly bilateral shape (FAUST, TOSCA) the anchors' maps do not always converge to the
-   mirror, this one does. Where nothing but the identity was found it is accepted by
+   mirror, this one does; it replaces a known element whose map has a larger residual.
+   Where nothing but the identity was found it is accepted by
    gisif mirror's own test (``map_report``: reverses the orientation, fixes at most 30% of
    the area) even above the residual bar: true mirrors of bent TOSCA cats and of FAUST 044
    have residuals 0.46–0.49, above any bar that rejects the remeshed wheel's wrong
@@ -659,8 +660,15 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
         report(f"mirror candidate (spectrum k = {refine_k})")
         refinement = refinement_spectrum(analysis, refine_k, cache)
         M = refine_mirror(analysis, refinement, sfd_self_map(analysis.sfe, V, EXCLUDE * np.sqrt(area)))
-        if not known(M):
-            residual = eigenspace_residual(spectrum, groups, M)
+        residual = eigenspace_residual(spectrum, groups, M)
+        distances = probe.distances(M, np.array([other for other, _, _ in found]))
+        e = int(np.argmin(distances))
+        if distances[e] <= SAME_ELEMENT:
+            if e > 0 and residual < found[e][2]:  # a better map of a known element (TOSCA wolf1: 0.046 vs 0.222)
+                found[e] = (M, symmetry_functional_map(spectrum, groups, M, K), residual)
+                refined.append(M)
+                prune()
+        else:
             alone = len(found) == 1 and map_report(M, shape, spectrum.mass)["accepted"]
             if residual <= threshold() or alone:
                 found.append((M, symmetry_functional_map(spectrum, groups, M, K), residual))
