@@ -1,17 +1,20 @@
 """How many cores the numerical stages use: a per-process budget, the idle cores by default.
 
-Measured on the 2-core development machine (docs/experiments/end_to_end.md): BLAS threads
-inside Lanczos (ARPACK's orthogonalization, one vector at a time) and inside k-means buy
-nothing and cost 2-3x when another process competes for the cores; a second core pays
-when it runs a second spectrum slice (``gisif.spectral.slicing``). So the solver runs its
-slices in up to ``budget()`` processes of one BLAS thread each, and the command's other
-stages run with ``budget()`` BLAS threads.
+Measured on the 2-core development machine (docs/experiments/end_to_end.md): on idle cores a
+second BLAS thread makes one Lanczos run 1.4-1.5x faster, about what two spectrum slices in
+two processes give (``gisif.spectral.slicing``); with another process competing for the
+cores, BLAS threads beyond the idle cores cost 2-3x. So the budget is the idle cores, counted
+when the command starts: large spectra run as that many slices of one BLAS thread each,
+everything else with that many BLAS threads (k-means always with one).
 """
 
 from __future__ import annotations
 
 import os
+import time
 from contextlib import contextmanager
+
+import numpy as np
 
 _budget: int | None = None
 
@@ -24,19 +27,38 @@ def machine_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _others_running(samples: int = 5, interval: float = 0.002) -> float | None:
+    """Processes running or runnable now besides this one (median of a few reads of /proc/stat's
+    ``procs_running``), or None where /proc is missing."""
+    counts = []
+    for i in range(samples):
+        try:
+            with open("/proc/stat", "rb") as fh:
+                line = next(line for line in fh if line.startswith(b"procs_running"))
+            counts.append(int(line.split()[1]) - 1)
+        except (OSError, StopIteration, ValueError, IndexError):
+            return None
+        if i + 1 < samples:
+            time.sleep(interval)
+    return float(np.median(counts))
+
+
 def idle_cores() -> int:
-    """Cores not kept busy by other processes: ``machine_cores()`` less the rounded 1-minute load, at least 1.
+    """Cores not kept busy by other processes now: ``machine_cores()`` less the other running processes
+    (``/proc/stat``; elsewhere the rounded 1-minute load, which lags by a minute), at least 1.
 
     Examples
     --------
     >>> 1 <= idle_cores() <= machine_cores()
     True
     """
-    try:
-        load = os.getloadavg()[0]
-    except (AttributeError, OSError):
-        load = 0.0
-    return max(1, min(machine_cores(), machine_cores() - int(load + 0.5)))
+    others = _others_running()
+    if others is None:
+        try:
+            others = os.getloadavg()[0]
+        except (AttributeError, OSError):
+            others = 0.0
+    return max(1, min(machine_cores(), machine_cores() - int(others + 0.5)))
 
 
 def set_budget(threads: int | None) -> None:

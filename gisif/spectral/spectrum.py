@@ -350,7 +350,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     else:
         solver = "arpack-shift-invert"
         sigma = lanczos_shift(mass)
-        with blas_threads(1):
+        with blas_threads(workers):
             values, vectors = _shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma)
     seconds = time.perf_counter() - start
     values, vectors = _checked_pairs(L, mass, values, vectors)
