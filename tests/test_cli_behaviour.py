@@ -73,7 +73,15 @@ def test_json_file_keeps_the_text(tmp_path, capsys):
 def test_groups_out_and_the_older_json_file_write_the_same_table(tmp_path, capsys):
     assert run(capsys, ["groups", STAR, *ANALYSIS, "--out", tmp_path / "a.json"])[0] == 0
     assert run(capsys, ["groups", STAR, *ANALYSIS, "--json", tmp_path / "b.json"])[0] == 0
-    assert json.loads((tmp_path / "a.json").read_text()) == json.loads((tmp_path / "b.json").read_text())
+    a, b = (json.loads((tmp_path / name).read_text()) for name in ("a.json", "b.json"))
+    assert {k: v for k, v in a.items() if k != "groups"} == {k: v for k, v in b.items() if k != "groups"}
+    assert [(g["start"], g["stop"]) for g in a["groups"]] == [(g["start"], g["stop"]) for g in b["groups"]]
+    for row_a, row_b in zip(a["groups"], b["groups"]):  # the idle cores set the BLAS threads: last bits may differ
+        for key, value in row_a.items():
+            if isinstance(value, float):
+                assert value == pytest.approx(row_b[key], rel=1e-6, abs=1e-9), key
+            else:
+                assert value == row_b[key], key
 
 
 def _parsers(parser, path="gisif"):

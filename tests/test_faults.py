@@ -281,11 +281,12 @@ def test_leftovers_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
 # 6. interrupting a batch
 
 def _batch_until_first_result(tmp_path):
-    """A running ``gisif batch --jobs 2`` of eight small shapes, once its first shape is done; and its workers."""
+    """A running ``gisif batch --jobs 2`` of twelve shapes (each about half a second: the signal must find the
+    batch still running), once its first shape is done; and its workers."""
     folder = tmp_path / "in"
     folder.mkdir()
-    for i in range(8):
-        write_mesh(folder / f"s{i}.off", star(1).shape if i % 2 else sphere(2).shape)
+    for i in range(12):
+        write_mesh(folder / f"s{i}.off", star(2).shape if i % 2 else sphere(3).shape)
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     batch = subprocess.Popen([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out", str(out),
@@ -339,7 +340,7 @@ def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, sign
 
 @pytest.mark.slow
 def test_ctrl_c_and_closed_pipe_print_no_traceback(tmp_path):
-    write_mesh(tmp_path / "s.off", sphere(3).shape)
+    write_mesh(tmp_path / "s.off", sphere(4).shape)  # k = 300 on 2562 vertices: a solve of a second or more
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     run_ = subprocess.Popen([sys.executable, "-m", "gisif", "analyze", str(tmp_path / "s.off"), "--k", "300",
                              "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env)
