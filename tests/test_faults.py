@@ -280,6 +280,11 @@ def test_leftovers_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
 
 # 6. interrupting a batch
 
+def default_sigint() -> None:
+    """In a test's child process: Ctrl-C as a shell gives it (pytest's own process may hold it otherwise)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _batch_until_first_result(tmp_path):
     """A running ``gisif batch --jobs 2`` of twelve shapes (each about half a second: the signal must find the
     batch still running), once its first shape is done; and its workers."""
@@ -291,7 +296,7 @@ def _batch_until_first_result(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     batch = subprocess.Popen([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out", str(out),
                               "--jobs", "2", "--no-cache"], stderr=subprocess.PIPE, text=True, env=env,
-                             start_new_session=True)
+                             start_new_session=True, preexec_fn=default_sigint)
     workers: set[int] = set()
     deadline = time.time() + 90
     while time.time() < deadline and not list(out.glob("*.manifest.json")):
@@ -343,7 +348,8 @@ def test_ctrl_c_and_closed_pipe_print_no_traceback(tmp_path):
     write_mesh(tmp_path / "s.off", sphere(4).shape)  # k = 300 on 2562 vertices: a solve of a second or more
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     run_ = subprocess.Popen([sys.executable, "-m", "gisif", "analyze", str(tmp_path / "s.off"), "--k", "300",
-                             "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env)
+                             "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=default_sigint)
     deadline = time.time() + 120
     while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.*.claim")):
         time.sleep(0.05)  # the claim is taken just before the solve, so Ctrl-C arrives during it
