@@ -11,11 +11,13 @@ finished shape and writes the summary.
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import hashlib
 import json
 import os
 import signal
+import threading
 import time
 import traceback
 import warnings
@@ -343,7 +345,9 @@ def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
     finally:
         _restore_env(previous)
     try:
-        futures = {pool.submit(process_one, path, out_dir, params, force, name): path for path, name in named.items()}
+        with _sigint_ignored():  # the workers start during the submits: Ctrl-C then must not reach their start-up
+            futures = {pool.submit(process_one, path, out_dir, params, force, name): path
+                       for path, name in named.items()}
         for future in as_completed(futures):
             path = futures[future]
             try:
@@ -356,6 +360,19 @@ def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
         _stop_workers(pool)
         raise
     pool.shutdown()
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ctrl-C ignored in the block (spawned children inherit it until ``_worker_setup`` runs); the main thread only."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
