@@ -11,10 +11,9 @@ everything else with that many BLAS threads (k-means always with one).
 from __future__ import annotations
 
 import os
+import statistics
 import time
 from contextlib import contextmanager
-
-import numpy as np
 
 _budget: int | None = None
 
@@ -40,7 +39,7 @@ def _others_running(samples: int = 5, interval: float = 0.002) -> float | None:
             return None
         if i + 1 < samples:
             time.sleep(interval)
-    return float(np.median(counts))
+    return float(statistics.median(counts))
 
 
 def idle_cores() -> int:

@@ -82,18 +82,25 @@ def slice_plan(k: int, area: float, slices: int) -> list[Slice]:
             for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
-def interior_solver(L: sp.spmatrix, mass: np.ndarray, center: float):
-    """``b ↦ (L − μS)⁻¹ b`` by a sparse LDLᵀ factor (QDLDL) and the number of eigenvalues below ``μ`` (its inertia)."""
+def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
+    """``b ↦ (L − σS)⁻¹ b`` by a sparse LDLᵀ factor (QDLDL, AMD ordering) and the number of negative pivots,
+    which by Sylvester's law is the number of eigenvalues below ``σ`` (``gisif.spectral.spectrum.eigenvalue_count``).
+
+    Raises
+    ------
+    SolverError
+        If the factorization breaks down (``sigma`` is an eigenvalue to rounding).
+    """
     import qdldl
 
-    A = sp.csc_matrix(L - center * sp.diags(mass))
+    A = sp.csc_matrix(L - sigma * sp.diags(mass))
     try:
         factor = qdldl.Solver(A)
         _, pivots, _ = factor.factors()
     except (ValueError, RuntimeError) as exc:
-        raise SolverError(f"the LDLᵀ factorization of L − μS at μ = {center:.6g} failed ({exc})") from exc
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
     if not np.isfinite(pivots).all() or np.any(pivots == 0):
-        raise SolverError(f"the LDLᵀ factorization of L − μS at μ = {center:.6g} has a zero or non-finite pivot")
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
 
     def solve(b: np.ndarray) -> np.ndarray:
         return factor.solve(np.ascontiguousarray(np.ravel(b), dtype=np.float64))
@@ -127,7 +134,7 @@ def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice) -> tuple[np.ndar
             solve, count = shifted_solver(L, mass, sigma), min(n - 2, piece.hi + SLICE_MARGIN)
         else:
             sigma = piece.center
-            solve, below = interior_solver(L, mass, sigma)
+            solve, below = ldl_solver(L, mass, sigma)
             count = interior_request(piece, below, n)
         OPinv = sla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
         v0 = np.random.default_rng(piece.lo).standard_normal(n)

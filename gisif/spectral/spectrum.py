@@ -12,7 +12,7 @@ import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, ResourceError, SolverError
 from ..threads import blas_threads, budget
-from .slicing import SLICE_MARGIN, slice_count, sliced_eigenpairs
+from .slicing import SLICE_MARGIN, ldl_solver, slice_count, sliced_eigenpairs
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -259,16 +259,7 @@ def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
     >>> eigenvalue_count(L, s, 3.0), eigenvalue_count(L, s, 10.0)  # λ = 0, 2 (×3), 6 (×5)
     (4, 9)
     """
-    import qdldl
-
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        _, pivots, _ = qdldl.Solver(A).factors()
-    except (ValueError, RuntimeError) as exc:
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
-    if not np.isfinite(pivots).all() or np.any(pivots == 0):
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
-    return int(np.count_nonzero(pivots < 0))
+    return ldl_solver(L, mass, sigma)[1]
 
 
 def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None,
