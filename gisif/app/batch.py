@@ -376,15 +376,21 @@ def _sigint_ignored():
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes at once (``shutdown`` would wait for their shapes)."""
+    """Terminate the pool's worker processes at once (``shutdown`` alone would wait for their shapes).
+
+    The pool is shut down only once its workers are gone, and waited for: its manager thread then ends
+    at once, and no longer races the interpreter's exit hook, which otherwise may write to the wake-up
+    pipe the thread is closing (CPython 3.11: "Exception ignored ... Bad file descriptor" at exit).
+    """
     processes = list((pool._processes or {}).values())  # the executor has no public handle on them
     for process in processes:
         process.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.join(timeout=5)
         if process.is_alive():
             process.kill()
+            process.join()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:
