@@ -3,17 +3,17 @@
 Synthetic shapes (the bundled resolutions, exact and ``--remeshed``): elements found and
 true, true elements recovered (``gisif.evaluate.symmetry_scores``: a distinct match within
 0.01·√area), the smallest vertex-exact fraction, the largest mean error / √area, whether
-the group table and name are right, and the seconds of ``analyze`` and ``symmetries``.
+the group table and name are right, how many accepted maps were dropped because no group table holds
+them (``dropped``), and the seconds of ``analyze`` and ``symmetries``.
 Shared shapes (``--shared [NAME ...]``, by default the 45 FAUST/TOSCA meshes with
 ground-truth pairs under ../shared/data/symmetry, then nut and fertility): elements found,
 the name, which reverse the orientation, their residuals, which were polished by the mirror
-refinement, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
+refinement, the residuals of dropped maps, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
 of the group's orientation-reversing element (``mirror_hit``; the best non-identity element's
 in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``, and its eigenspace
 residual ``gisif_mirror_residual``).
 
-Analyses use ``k = 100``; synthetic shapes the library's defaults (ε = 0.1, the first 15
-GISIFs), shared shapes ``--eps auto --select auto`` (the CLI's default); spectra (also the
+Analyses use ``k = 100`` and the defaults (``eps="auto"``, ``select="auto"``); spectra (also the
 k = 200 of the mirror refinement) through the default spectrum cache, so ``analyze_s`` and
 ``mirror_s`` include a solve only when it was not cached. Threads are limited to one.
 Writes ``benchmarks/symmetries.csv`` / ``symmetries_shared.csv`` (and ``.json``) after every
@@ -57,6 +57,7 @@ def synthetic_row(name: str, remesh: bool) -> dict:
             "true": s.order, "recovered": scores["recovered"], "min_exact": min(scores["exact_fraction"]),
             "mean_exact": float(np.mean(scores["exact_fraction"])), "max_error": max(scores["mean_error"]),
             "table_correct": scores["table_correct"], "name": found.name, "name_correct": found.name == truth_name,
+            "dropped": len(found.params["dropped_residuals"]),
             "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
 
 
@@ -71,6 +72,7 @@ def shared_row(name: str, cache: SpectrumCache) -> dict:
     row = {"shape": name, "vertices": shape.n_vertices, "found": found.order, "name": found.name,
            "reverses": found.reverses.astype(int).tolist(), "orders": found.orders.tolist(),
            "residual": np.round(found.residual, 4).tolist(), "polished": found.params["polished"],
+           "dropped_residuals": np.round(found.params["dropped_residuals"], 4).tolist(),
            "confidence": np.round(found.confidence, 3).tolist(),
            "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
     pairs = SHARED / "symmetry" / f"{name}.vts"

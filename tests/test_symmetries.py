@@ -200,3 +200,24 @@ def test_faust_mirror_element_is_as_good_as_gisif_mirror():
     rates = mirror_hit_rates({"group": found.maps[1], "mirror": mirror_maps(a)[1]}, *pairs,
                              GeodesicDistances(a.shape), a.spectrum.area)
     assert rates["group"] >= rates["mirror"] - 0.01 and rates["group"] > 0.9
+
+
+def test_a_map_no_group_table_holds_is_dropped_and_a_partial_group_shrinks_to_a_subgroup():
+    from gisif.symmetry.group import DiffusionProbe, composition_distances, consistent_elements
+
+    s = star(2)
+    a = analyze(s.shape, k=40)
+    probe = DiffusionProbe(a.spectrum)
+    perms = np.array(s.perms)
+    reverses = np.linalg.det(s.matrices) < 0
+    assert np.array_equal(perms[0], np.arange(s.shape.n_vertices))
+    wrong = np.random.default_rng(1).permutation(s.shape.n_vertices)  # a map that is no symmetry
+    with_wrong = np.vstack([perms, wrong])
+    keep = consistent_elements(composition_distances(probe, with_wrong), np.append(reverses, False),
+                               np.append(np.ones(len(perms)), 0.2))
+    assert keep.tolist() == list(range(len(perms)))
+    missing = np.delete(perms, 1, axis=0)  # one rotation lost: 19 maps are no group
+    kept = consistent_elements(composition_distances(probe, missing), np.delete(reverses, 1), np.ones(len(missing)))
+    subgroup = missing[kept]
+    products = {tuple(A[B]) for A in subgroup for B in subgroup}
+    assert products == {tuple(T) for T in subgroup} and len(perms) % len(kept) == 0 and 1 < len(kept) < 19

@@ -34,8 +34,14 @@ blocks. The search:
    ``refine_k`` eigenpairs), kept where it stays the same element, reverses the
    orientation and passes the residual bar (``polished_mirrors``).
 
-The group's multiplication table matches each composition to the nearest
-element; ``point_group_name`` names it from the table, which elements reverse
+8. a group: the multiplication table matches each composition to the nearest
+   element; while it is not a group table (a row or column repeats an entry, a
+   product's orientation is not its factors', or it is not associative), the
+   least confident element taking part is dropped (``consistent_elements``; not
+   when the search stopped at ``max_order``). On TOSCA dog1 and dog3 this drops
+   a wrong orientation-preserving map that had passed the residual bar.
+
+``point_group_name`` names the table from it, which elements reverse
 orientation and which have fixed points.
 """
 
@@ -51,7 +57,7 @@ from ..errors import ParameterError
 from ..invariants.embedding import sfd
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..spectral.spectrum import Spectrum
-from .group_names import element_orders, point_group_name
+from .group_names import element_orders, is_group_table, point_group_name
 from .mirror import (REFINE_K, check_refine_k, functional_map, map_report, point_map, refine_mirror,
                      refinement_spectrum, symmetry_functional_map)
 from .orbits import local_minima, neighbourhood_graph, orbit_threshold
@@ -123,7 +129,8 @@ class Symmetries:
     table : (g, g) int array, ``table[a, b]`` the element nearest to ``maps[a] ∘ maps[b]``
     closure_error : float, the largest ``DiffusionProbe`` distance of a composition to its match
     name : str, the point group's Schoenflies name or ``"unknown"``
-    params : dict, what produced the result
+    params : dict, what produced the result; ``dropped_residuals`` lists the residuals of maps that passed the
+        residual bar but were dropped because no group table holds them with the others (``consistent_elements``)
     """
 
     maps: np.ndarray
@@ -385,17 +392,84 @@ def orientation_reverses(shape, T: np.ndarray, ids: np.ndarray, neighbours: int 
     return bool(np.mean(np.linalg.det(A) < 0) > 0.5)
 
 
-def multiplication_table(probe: DiffusionProbe, maps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``table[a, b]``: the element nearest (``probe.distance``) to ``maps[a] ∘ maps[b]``, and that distance."""
-    g = len(maps)
-    table = np.zeros((g, g), dtype=np.int64)
-    error = np.zeros((g, g))
-    for a in range(g):
-        for b in range(g):
-            distances = probe.distances(compose(maps[a], maps[b]), maps)
-            table[a, b] = int(np.argmin(distances))
-            error[a, b] = distances[table[a, b]]
-    return table, error
+def composition_distances(probe: DiffusionProbe, maps: np.ndarray) -> np.ndarray:
+    """``D[a, b, c]``: the ``probe`` distance of ``maps[a] ∘ maps[b]`` to ``maps[c]`` (the table is its argmin over c)."""
+    return np.array([[probe.distances(compose(a, b), maps) for b in maps] for a in maps])
+
+
+def group_violations(table: np.ndarray, reverses: np.ndarray, unmatched: np.ndarray | None = None) -> np.ndarray:
+    """In how many products that break what a group table must satisfy each element takes part.
+
+    A product ``table[a, b]`` breaks it where ``unmatched[a, b]`` (it is near no element), where its row or
+    column repeats the entry (no Latin square: two elements would send something to the same place) or
+    where it does not reverse the orientation exactly when one of ``a``, ``b`` does (orientation is a
+    homomorphism to ±1); it counts for ``a``, ``b`` and the product.
+
+    Examples
+    --------
+    >>> table = np.array([[0, 1, 2], [1, 0, 2], [2, 2, 0]])  # 1 ∘ 2 = 2 would make 1 the identity
+    >>> group_violations(table, np.array([False, False, True])).tolist()  # 0 ∘ 2 repeats column 2's entry too
+    [2, 2, 8]
+    """
+    g = len(table)
+    rows, cols = np.indices(table.shape)
+    bad = reverses[table] != (reverses[:, None] ^ reverses[None, :])
+    bad |= np.zeros_like(bad) if unmatched is None else unmatched
+    for lines in (table, table.T):
+        for line in range(g):
+            values, counts = np.unique(lines[line], return_counts=True)
+            repeated = np.isin(lines[line], values[counts > 1])
+            if lines is table:
+                bad[line] |= repeated
+            else:
+                bad[:, line] |= repeated
+    return sum(np.bincount(index[bad], minlength=g) for index in (rows, cols, table))
+
+
+def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence: np.ndarray) -> np.ndarray:
+    """The elements kept so that their table is a group: least confident violators dropped one at a time.
+
+    The table of the kept elements matches each composition to the nearest kept element
+    (``distances``, from ``composition_distances``); a composition farther than ``2 · SAME_ELEMENT``
+    (halfway to unrelated maps) from every kept element has no match. While it is not a group table
+    (``is_group_table``) or has ``group_violations``, the non-identity element of lowest ``confidence``
+    (geodesic distortion, independent of how the elements were found) among those taking part is
+    dropped, of equal confidence the one in the most violations (among all elements where only
+    associativity fails). Then each dropped element, most confident first, returns where the table
+    stays a group with it (so no dropped element fits the result). No distance bar is involved: on the
+    remeshed wheel and octopus, whose tables are right, compositions lie up to 0.28 from their match,
+    on TOSCA dog1/dog3, with one wrong element, 0.32–0.34.
+
+    Returns
+    -------
+    (g',) int array of the kept indices, the identity (0) first
+
+    Examples
+    --------
+    >>> D = np.full((3, 3, 3), 1.0)
+    >>> for a, b, c in [(0, 0, 0), (0, 1, 1), (1, 0, 1), (0, 2, 2), (2, 0, 2), (1, 1, 0), (2, 2, 0), (1, 2, 2), (2, 1, 2)]:
+    ...     D[a, b, c] = 0.1
+    >>> consistent_elements(D, np.array([False, False, True]), np.array([1.0, 0.94, 0.99])).tolist()
+    [0, 2]
+    """
+    keep = np.arange(len(distances))
+    while (counts := _violations(distances, reverses, keep)) is not None:
+        counts[0] = 0
+        candidates = np.flatnonzero(counts) if counts.any() else np.arange(1, len(keep))
+        worst = np.lexsort((-counts[candidates], confidence[keep][candidates]))[0]
+        keep = np.delete(keep, candidates[worst])
+    for e in sorted(np.setdiff1d(np.arange(len(distances)), keep), key=lambda e: -confidence[e]):
+        if _violations(distances, reverses, np.append(keep, e)) is None:  # maximal: a dropped one that fits returns
+            keep = np.append(keep, e)
+    return np.sort(keep)
+
+
+def _violations(distances: np.ndarray, reverses: np.ndarray, keep: np.ndarray) -> np.ndarray | None:
+    """``group_violations`` of the table of the ``keep`` elements; None where it is a group table."""
+    among = distances[np.ix_(keep, keep, keep)]
+    table = among.argmin(axis=2)
+    counts = group_violations(table, reverses[keep], among.min(axis=2) > 2 * SAME_ELEMENT)
+    return None if not counts.any() and is_group_table(table) else counts
 
 
 def _distortions(shape, maps: np.ndarray, area: float, sources: int, seed: int) -> tuple[np.ndarray, float]:
@@ -688,18 +762,26 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
                                                  refine_k, cache, orientation_ids, report, refinement)
     for e in np.flatnonzero(polished):
         functional_maps[e] = symmetry_functional_map(spectrum, groups, maps[e], K)
-    report("group table")
-    table, error = multiplication_table(probe, maps)
-    orders = element_orders(table)
-    edge = np.linalg.norm(V[shape.F[:, 0]] - V[shape.F[:, 1]], axis=1).mean()
-    fixed = np.array([int((np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge).sum()) for T in maps])
     report("distortion")
     distortion, random = _distortions(shape, maps, area, sources, seed)
     confidence = np.clip((random - distortion) / max(random - distortion[0], 1e-300), 0.0, 1.0)
+    report("group table")
+    distances = composition_distances(probe, maps)
+    truncated = len(maps) >= max_order  # a partial list, as asked: kept whole
+    keep = np.arange(len(maps)) if truncated else consistent_elements(distances, reverses, confidence)
+    dropped_residuals = np.delete(residuals, keep)
+    maps, functional_maps, residuals, reverses, distortion, confidence, polished = (
+        x[keep] for x in (maps, functional_maps, residuals, reverses, distortion, confidence, polished))
+    distances = distances[np.ix_(keep, keep, keep)]
+    table, error = distances.argmin(axis=2), distances.min(axis=2)
+    orders = element_orders(table)
+    edge = np.linalg.norm(V[shape.F[:, 0]] - V[shape.F[:, 1]], axis=1).mean()
+    fixed = np.array([int((np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge).sum()) for T in maps])
     name = point_group_name(table, reverses, fixed > 0)
     params = {"anchors": [a for a, _ in anchors], "candidates": [int(len(i)) for _, i in anchors], "max_order": max_order, "seed": seed,
               "basis": K, "verify_k": VERIFY_K, "accepted_residual": threshold(), "heat_times": list(HEAT_TIMES),
               "distortion_sources": sources, "random_map_distortion": random, "refine_k": refine_k,
-              "polished": np.flatnonzero(polished).tolist()}
+              "polished": np.flatnonzero(polished).tolist(),
+              "dropped_residuals": [float(r) for r in dropped_residuals]}
     return Symmetries(maps, functional_maps, orders, reverses, fixed, residuals, distortion, confidence, table,
                       float(error.max()), name, params)

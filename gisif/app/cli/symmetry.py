@@ -166,6 +166,8 @@ def run_symmetries(args) -> None:
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
           f"{found.fixed_points[e]} fixed vertices, confidence {found.confidence[e]:.3f}" for e in range(found.order)),
+        *([f"  dropped {len(dropped)} map(s) that no group table holds together with these "
+           f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if (dropped := found.params['dropped_residuals']) else []),
         f"wrote {args.out}")
     finish(args, {"shape": str(args.shape), "order": int(found.order), "name": found.name,
                   "closure_error": float(found.closure_error), "files": [args.out]})
