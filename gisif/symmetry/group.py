@@ -18,7 +18,10 @@ blocks. The search:
 4. verification: the relative residual of the eigenspaces under the map
    (``eigenspace_residual``), 0 for an exact symmetry, accepted up to
    ``acceptance_threshold`` (a multiple of the best element's);
-5. after the anchor's candidates, gisif mirror's map (``gisif.mirror.mirror_maps``: raw
+5. after the anchor's candidates, unless an exact element was found (an exactly symmetric
+   mesh, where every candidate converges at once: the exact synthetic shapes lose no element
+   without this step, and the 5.7k-vertex star spent 55 of its 105 s in it),
+   gisif mirror's map (``gisif.mirror.mirror_maps``: raw
    SFD matches refined among involutions on ``refine_k`` eigenpairs) as one more: on a
    nearly bilateral shape (FAUST, TOSCA) the anchors' maps do not always converge to the
    mirror, this one does; it replaces a known element whose map has a larger residual.
@@ -730,7 +733,8 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
                 misses += 1
 
     refinement, refined = None, []  # refined: elements that already are gisif mirror's map (not polished again)
-    if len(found) < max_order:  # a dominant reflection (gisif mirror's map), where the anchors' maps do not converge
+    exact = threshold() <= RESIDUAL_FLOOR  # an exactly symmetric mesh: the anchors' maps converged at once
+    if len(found) < max_order and not exact:  # a dominant reflection (gisif mirror's map), where they do not converge
         report(f"mirror candidate (spectrum k = {refine_k})")
         refinement = refinement_spectrum(analysis, refine_k, cache)
         M = refine_mirror(analysis, refinement, sfd_self_map(analysis.sfe, V, EXCLUDE * np.sqrt(area)))
