@@ -17,6 +17,11 @@ from contextlib import contextmanager
 
 _budget: int | None = None
 
+#: How long an idle-core count stays valid for ``budget()`` (reading it takes about 10 ms).
+IDLE_COUNT_SECONDS = 1.0
+
+_idle_read: tuple[float, int] | None = None  # (when, idle cores)
+
 
 def machine_cores() -> int:
     """Cores this process may run on (its CPU affinity, else ``os.cpu_count()``)."""
@@ -67,8 +72,15 @@ def set_budget(threads: int | None) -> None:
 
 
 def budget() -> int:
-    """The cores the numerical stages may use (``set_budget``, else ``idle_cores()``)."""
-    return _budget if _budget is not None else idle_cores()
+    """The cores the numerical stages may use (``set_budget``, else ``idle_cores()``, read at most once in
+    ``IDLE_COUNT_SECONDS``: inner loops may ask often)."""
+    global _idle_read
+    if _budget is not None:
+        return _budget
+    now = time.monotonic()
+    if _idle_read is None or now - _idle_read[0] > IDLE_COUNT_SECONDS:
+        _idle_read = (now, idle_cores())
+    return _idle_read[1]
 
 
 @contextmanager

@@ -12,6 +12,7 @@ from ..invariants.selfmap import EXCLUDE, SAMPLE, sample_vertices, sfd_self_map
 from ..spectral.cache import cached_eigenpairs
 from ..spectral.operators import laplace_beltrami
 from ..spectral.spectrum import Spectrum
+from ..threads import budget
 
 #: Eigenpairs the refinement of a mirror map grows its basis to (``gisif mirror --refine-k``).
 REFINE_K = 200
@@ -93,13 +94,14 @@ def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
 def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None) -> np.ndarray:
     """The vertex map whose spectral rows best match ``Φ_K C``: ``T(i) = argmin_j ‖(Φ_K(j) − Φ_K(i) C) W‖``,
     with the Global Point Signature weights ``W`` (``spectral_weights``); ``i`` and ``j`` range over
-    ``ids`` (all vertices by default). Returns vertex ids, one per ``i``."""
+    ``ids`` (all vertices by default). Returns vertex ids, one per ``i``. The k-d tree's queries run on
+    ``gisif.threads.budget()`` threads (each query alone: the same result on any number)."""
     K = C.shape[0]
     ids = np.arange(len(spectrum.mass)) if ids is None else ids
     Phi = spectrum.eigenvectors[ids, :K]
     w = spectral_weights(spectrum.eigenvalues[:K])
     if len(ids) <= KD_TREE_LIMIT:  # a k-d tree prunes well at this size (GPS weights shrink the high dimensions)
-        return ids[cKDTree(Phi * w).query((Phi @ C) * w)[1]]
+        return ids[cKDTree(Phi * w).query((Phi @ C) * w, workers=budget())[1]]
     return ids[nearest_rows((Phi @ C) * w, Phi * w)]
 
 
