@@ -4,7 +4,7 @@ Synthetic shapes (the bundled resolutions, exact and ``--remeshed``): elements f
 true, true elements recovered (``gisif.evaluate.symmetry_scores``: a distinct match within
 0.01·√area), the smallest vertex-exact fraction, the largest mean error / √area, whether
 the group table and name are right, how many accepted maps were dropped because no group table holds
-them (``dropped``), and the seconds of ``analyze`` and ``symmetries``.
+them (``dropped``), the table's closure error, and the seconds of ``analyze`` and ``symmetries``.
 Shared shapes (``--shared [NAME ...]``, by default the 45 FAUST/TOSCA meshes with
 ground-truth pairs under ../shared/data/symmetry, then nut and fertility): elements found,
 the name, which reverse the orientation, their residuals, which were polished by the mirror
@@ -57,7 +57,7 @@ def synthetic_row(name: str, remesh: bool) -> dict:
             "true": s.order, "recovered": scores["recovered"], "min_exact": min(scores["exact_fraction"]),
             "mean_exact": float(np.mean(scores["exact_fraction"])), "max_error": max(scores["mean_error"]),
             "table_correct": scores["table_correct"], "name": found.name, "name_correct": found.name == truth_name,
-            "dropped": len(found.params["dropped_residuals"]),
+            "dropped": len(found.params["dropped_residuals"]), "closure_error": round(found.closure_error, 4),
             "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
 
 
@@ -73,6 +73,7 @@ def shared_row(name: str, cache: SpectrumCache) -> dict:
            "reverses": found.reverses.astype(int).tolist(), "orders": found.orders.tolist(),
            "residual": np.round(found.residual, 4).tolist(), "polished": found.params["polished"],
            "dropped_residuals": np.round(found.params["dropped_residuals"], 4).tolist(),
+           "closure_error": round(found.closure_error, 4),
            "confidence": np.round(found.confidence, 3).tolist(),
            "analyze_s": round(middle - start, 2), "symmetries_s": round(end - middle, 2)}
     pairs = SHARED / "symmetry" / f"{name}.vts"
