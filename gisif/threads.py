@@ -3,9 +3,10 @@
 Measured on the 2-core development machine (docs/experiments/end_to_end.md): on idle cores a
 second BLAS thread makes one Lanczos run 1.4-1.5x faster, about what two spectrum slices in
 two processes give (``gisif.spectral.slicing``); with another process competing for the
-cores, BLAS threads beyond the idle cores cost 2-3x. So the budget is the idle cores, counted
-when the command starts: large spectra run as that many slices of one BLAS thread each,
-everything else with that many BLAS threads (k-means always with one).
+cores, BLAS threads beyond the idle cores cost 2-3x. So the budget is the idle cores (counted
+when asked, at most once a second; this process's own running threads are not counted): large
+spectra run as that many slices of one BLAS thread each, everything else with that many BLAS
+threads and k-d tree queries (k-means always with one).
 """
 
 from __future__ import annotations
@@ -32,19 +33,32 @@ def machine_cores() -> int:
 
 
 def _others_running(samples: int = 5, interval: float = 0.002) -> float | None:
-    """Processes running or runnable now besides this one (median of a few reads of /proc/stat's
-    ``procs_running``), or None where /proc is missing."""
+    """Threads of other processes running or runnable now (median of a few reads of /proc/stat's
+    ``procs_running`` less this process's own running threads, such as BLAS threads still spinning
+    after a product), or None where /proc is missing."""
     counts = []
     for i in range(samples):
         try:
             with open("/proc/stat", "rb") as fh:
                 line = next(line for line in fh if line.startswith(b"procs_running"))
-            counts.append(int(line.split()[1]) - 1)
+            counts.append(max(0, int(line.split()[1]) - _own_running()))
         except (OSError, StopIteration, ValueError, IndexError):
             return None
         if i + 1 < samples:
             time.sleep(interval)
     return float(statistics.median(counts))
+
+
+def _own_running() -> int:
+    """This process's threads in state R (running or runnable), at least 1 (the caller)."""
+    running = 0
+    for task in os.listdir("/proc/self/task"):
+        try:
+            with open(f"/proc/self/task/{task}/stat", "rb") as fh:
+                running += fh.read().rsplit(b")", 1)[1].split()[0] == b"R"
+        except (OSError, IndexError):
+            continue
+    return max(1, running)
 
 
 def idle_cores() -> int:

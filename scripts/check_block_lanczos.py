@@ -3,10 +3,11 @@
 ARPACK orthogonalizes each new Lanczos vector against its basis one vector at a time (BLAS-2,
 memory-bound). The alternative measured here applies the shift-inverted operator
 ``S^½ (L − σS)⁻¹ S^½`` to a block of ``b`` vectors at once (one CHOLMOD solve with ``b`` right-hand
-sides, through cholespy), orthogonalizes the block against the whole basis by two passes of
-block Gram–Schmidt (BLAS-3), and restarts Krylov–Schur style, keeping the ``k + (m − k)/2`` best
-Ritz vectors of an ``m``-vector basis, until every wanted Ritz pair has a residual below
-``1e-12 · |θ|`` (ARPACK's ``tol``). Both run on one thread from the same factorization at the same
+sides, through cholespy), orthogonalizes the block against the whole basis by block Gram–Schmidt
+(BLAS-3; a second pass where a column lost more than 30% of its norm, ARPACK's DGKS test), and
+restarts Krylov–Schur style, keeping the ``k + (m − k)/2`` best (rounded down to whole blocks) Ritz
+vectors of an ``m``-vector basis, until every wanted Ritz pair has a residual below ``1e-12 · |θ|``
+(ARPACK's ``tol``). Both run on one thread from the same factorization at the same
 shift; seconds are split into solves, orthogonalization and restarts. Nothing here is used by the
 library: the table decides whether it should be.
 
@@ -39,23 +40,27 @@ CONFIGURATIONS = [(8, 240), (16, 320), (32, 512)]
 
 
 def block_orthonormalized(Q: np.ndarray, W: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``W`` orthogonalized against the columns of ``Q`` (two block Gram–Schmidt passes), then QR.
+    """``W`` orthogonalized against the columns of ``Q`` by block Gram–Schmidt, then QR.
 
-    Returns the coefficients ``C`` (``Qᵀ W`` of both passes), the new orthonormal block and ``R``;
-    a direction ``W`` lacks (rank-deficient block) is replaced by a random one orthogonal to all.
+    A second pass runs only where a column lost more than 30% of its norm in the first (the DGKS
+    test ARPACK applies per vector). Returns the coefficients ``C`` (``Qᵀ W`` of the passes), the new
+    orthonormal block and ``R``; a rank-deficient block raises (the random start makes it
+    improbable, and the measurement would not be valid).
     """
     C = np.zeros((Q.shape[1], W.shape[1]))
+    before = np.linalg.norm(W, axis=0)
     for _ in range(2):
         c = Q.T @ W
         W = W - Q @ c
         C += c
+        after = np.linalg.norm(W, axis=0)
+        if (after >= 0.7 * before).all():
+            break
+        before = after
     block, R = np.linalg.qr(W)
     scale = np.abs(np.diag(R))
-    for i in np.flatnonzero(scale <= 1e-10 * max(scale.max(), 1e-300)):
-        x = rng.standard_normal(Q.shape[0])
-        for _ in range(2):
-            x -= Q @ (Q.T @ x) + block @ (block.T @ x)
-        block[:, i], R[i] = x / np.linalg.norm(x), 0.0
+    if (scale <= 1e-10 * max(scale.max(), 1e-300)).any():
+        raise RuntimeError("rank-deficient block")
     return C, block, R
 
 
@@ -65,7 +70,7 @@ def block_krylov_schur(apply, n: int, k: int, block: int, basis: int, seed: int 
     m = -(-basis // block) * block
     Q = np.empty((n, m + block))
     H = np.zeros((m + block, m))
-    _, Q[:, :block], _ = block_orthonormalized(Q[:, :0], rng.standard_normal((n, block)), rng)
+    Q[:, :block] = np.linalg.qr(rng.standard_normal((n, block)))[0]
     seconds = {"solve": 0.0, "orthogonalize": 0.0, "restart": 0.0}
     j, solves = 0, 0
     for _ in range(max_restarts):

@@ -334,13 +334,15 @@ def test_signal_stops_a_batch_keeps_results_and_leaves_no_workers(tmp_path, sign
     assert alive(workers) == []
     summary = json.loads((out / "summary.json").read_text())["shapes"]
     finished = [r for r in summary if r["status"] == "done"]
-    assert finished and all((out / f"{r['name']}.manifest.json").is_file() for r in finished)
+    assert all((out / f"{r['name']}.manifest.json").is_file() for r in finished)
     assert {r["status"] for r in summary} <= {"done", "interrupted"}
+    kept = list(out.glob("*.manifest.json"))  # a shape a worker finished just before the signal: kept on disk
+    assert kept and len(kept) >= len(finished)  # (its row may still say interrupted: the result was in transit)
     rerun = subprocess.run([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out", str(out),
                             "--jobs", "2", "--no-cache"], capture_output=True, text=True, env=env, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     rows = json.loads((out / "summary.json").read_text())["shapes"]
-    assert sum(r["status"] == "skipped" for r in rows) >= len(finished)
+    assert sum(r["status"] == "skipped" for r in rows) >= len(kept)
 
 
 @pytest.mark.slow

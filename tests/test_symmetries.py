@@ -50,7 +50,9 @@ def test_non_group_table_is_unknown():
 def test_exact_shapes_give_their_whole_group(make, name):
     s = make()
     a = analyze(s.shape, k=60)
-    found = gisif.symmetries(a)
+    stages = []
+    found = gisif.symmetries(a, progress=stages.append)
+    assert not any("mirror" in stage for stage in stages)  # exact: the anchors' maps suffice, no mirror step
     scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
     assert found.order == s.order and scores["recovered"] == s.order
     assert min(scores["exact_fraction"]) >= 0.99
@@ -103,8 +105,15 @@ def test_cli_symmetries_writes_npz_and_refuses_to_overwrite(tmp_path, capsys):
     from .conftest import SYNTHETIC
 
     out = tmp_path / "cup.sym.npz"
-    assert main(["symmetries", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache", "--out", str(out)]) == 0
+    summary = tmp_path / "summary.json"
+    assert main(["symmetries", f"--json={summary}", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache",
+                 "--out", str(out)]) == 0
     assert "2 symmetries, group Cs" in capsys.readouterr().out
+    import json
+
+    row = json.loads(summary.read_text())
+    row = row["shapes"][0] if "shapes" in row else row
+    assert row["order"] == 2 and row["dropped"] == 0
     with np.load(out) as data:
         assert data["maps"].shape == (2, 1024) and str(data["name"]) == "Cs"
         assert data["table"].tolist() == [[0, 1], [1, 0]] and data["reverses"].tolist() == [False, True]
@@ -213,11 +222,26 @@ def test_a_map_no_group_table_holds_is_dropped_and_a_partial_group_shrinks_to_a_
     assert np.array_equal(perms[0], np.arange(s.shape.n_vertices))
     wrong = np.random.default_rng(1).permutation(s.shape.n_vertices)  # a map that is no symmetry
     with_wrong = np.vstack([perms, wrong])
-    keep = consistent_elements(composition_distances(probe, with_wrong), np.append(reverses, False),
-                               np.append(np.ones(len(perms)), 0.2))
-    assert keep.tolist() == list(range(len(perms)))
+    distances = composition_distances(probe, with_wrong)
+    for confidence in (0.2, 1.0):  # also when the wrong map looks more confident than the true ones (0.9)
+        keep = consistent_elements(distances, np.append(reverses, False),
+                                   np.append(np.r_[1.0, np.full(len(perms) - 1, 0.9)], confidence))
+        assert keep.tolist() == list(range(len(perms)))
     missing = np.delete(perms, 1, axis=0)  # one rotation lost: 19 maps are no group
     kept = consistent_elements(composition_distances(probe, missing), np.delete(reverses, 1), np.ones(len(missing)))
     subgroup = missing[kept]
     products = {tuple(A[B]) for A in subgroup for B in subgroup}
-    assert products == {tuple(T) for T in subgroup} and len(perms) % len(kept) == 0 and 1 < len(kept) < 19
+    # D5h's largest subgroups without a 5-fold rotation have order 4 (C2v)
+    assert products == {tuple(T) for T in subgroup} and len(kept) == 4
+
+
+@pytest.mark.slow
+def test_a_wrong_third_map_of_a_tosca_dog_is_dropped():
+    from gisif.shapes.io import read_shape
+
+    from .conftest import shared_file
+
+    a = analyze(read_shape(shared_file("meshes/tosca_dog1.off")), k=100, eps="auto", select="auto")
+    found = gisif.symmetries(a)
+    assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
+    assert len(found.params["dropped_residuals"]) == 1 and found.params["group_checked"]

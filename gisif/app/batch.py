@@ -33,6 +33,9 @@ from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outpu
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: Seconds to wait for a stopped worker, and then for the pool's manager thread.
+STOP_SECONDS = 5.0
+
 #: Linux's prctl option that sends a signal to a process when its parent dies.
 PR_SET_PDEATHSIG = 1
 
@@ -378,19 +381,22 @@ def _sigint_ignored():
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """Terminate the pool's worker processes at once (``shutdown`` alone would wait for their shapes).
 
-    The pool is shut down only once its workers are gone, and waited for: its manager thread then ends
-    at once, and no longer races the interpreter's exit hook, which otherwise may write to the wake-up
-    pipe the thread is closing (CPython 3.11: "Exception ignored ... Bad file descriptor" at exit).
+    The pool's manager thread is waited for (at most ``STOP_SECONDS``) once the workers are gone: it then
+    ends at once, and no longer races the interpreter's exit hook, which otherwise may write to the
+    wake-up pipe the thread is closing (CPython 3.11: "Exception ignored ... Bad file descriptor" at exit).
     """
     processes = list((pool._processes or {}).values())  # the executor has no public handle on them
+    manager = pool._executor_manager_thread
     for process in processes:
         process.terminate()
     for process in processes:
-        process.join(timeout=5)
+        process.join(timeout=STOP_SECONDS)
         if process.is_alive():
             process.kill()
-            process.join()
-    pool.shutdown(wait=True, cancel_futures=True)
+            process.join(timeout=STOP_SECONDS)
+    pool.shutdown(wait=False, cancel_futures=True)
+    if manager is not None:
+        manager.join(timeout=STOP_SECONDS)
 
 
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:

@@ -20,7 +20,7 @@ blocks. The search:
    ``acceptance_threshold`` (a multiple of the best element's);
 5. after the anchor's candidates, unless an exact element was found (an exactly symmetric
    mesh, where every candidate converges at once: the exact synthetic shapes lose no element
-   without this step, and the 5.7k-vertex star spent 55 of its 105 s in it),
+   without this step; a 5.7k-vertex star, order 20: 86.9 s → 44.3 s for the whole command),
    gisif mirror's map (``gisif.mirror.mirror_maps``: raw
    SFD matches refined among involutions on ``refine_k`` eigenpairs) as one more: on a
    nearly bilateral shape (FAUST, TOSCA) the anchors' maps do not always converge to the
@@ -40,8 +40,9 @@ blocks. The search:
 8. a group: the multiplication table matches each composition to the nearest
    element; while it is not a group table (a row or column repeats an entry, a
    product's orientation is not its factors', or it is not associative), the
-   least confident element taking part is dropped (``consistent_elements``; not
-   when the search stopped at ``max_order``). On TOSCA dog1 and dog3 this drops
+   least confident element taking part is dropped, and dropped elements return
+   with what they generate where that is still a group (``consistent_elements``;
+   not when the search stopped at ``max_order``). On TOSCA dog1 and dog3 this drops
    a wrong orientation-preserving map that had passed the residual bar.
 
 ``point_group_name`` names the table from it, which elements reverse
@@ -133,7 +134,8 @@ class Symmetries:
     closure_error : float, the largest ``DiffusionProbe`` distance of a composition to its match
     name : str, the point group's Schoenflies name or ``"unknown"``
     params : dict, what produced the result; ``dropped_residuals`` lists the residuals of maps that passed the
-        residual bar but were dropped because no group table holds them with the others (``consistent_elements``)
+        residual bar but were dropped because no group table holds them with the others (``consistent_elements``;
+        ``group_checked`` is False where the search stopped at ``max_order`` and that check was skipped)
     """
 
     maps: np.ndarray
@@ -403,10 +405,11 @@ def composition_distances(probe: DiffusionProbe, maps: np.ndarray) -> np.ndarray
 def group_violations(table: np.ndarray, reverses: np.ndarray, unmatched: np.ndarray | None = None) -> np.ndarray:
     """In how many products that break what a group table must satisfy each element takes part.
 
-    A product ``table[a, b]`` breaks it where ``unmatched[a, b]`` (it is near no element), where its row or
-    column repeats the entry (no Latin square: two elements would send something to the same place) or
-    where it does not reverse the orientation exactly when one of ``a``, ``b`` does (orientation is a
-    homomorphism to ±1); it counts for ``a``, ``b`` and the product.
+    A product ``table[a, b]`` breaks it where ``unmatched[a, b]`` (it is near no element), where it does
+    not reverse the orientation exactly when one of ``a``, ``b`` does (orientation is a homomorphism to
+    ±1), or where its row or column repeats the entry (no Latin square: two elements would send
+    something to the same place). It counts for ``a`` and ``b``, and for the entry only where it is
+    repeated (otherwise the entry is merely the element nearest to a product that is missing).
 
     Examples
     --------
@@ -416,17 +419,15 @@ def group_violations(table: np.ndarray, reverses: np.ndarray, unmatched: np.ndar
     """
     g = len(table)
     rows, cols = np.indices(table.shape)
-    bad = reverses[table] != (reverses[:, None] ^ reverses[None, :])
+    repeated = np.zeros(table.shape, dtype=bool)
+    for line in range(g):
+        for entries, mark in ((table[line], repeated[line]), (table[:, line], repeated[:, line])):
+            values, counts = np.unique(entries, return_counts=True)
+            mark |= np.isin(entries, values[counts > 1])
+    bad = repeated | (reverses[table] != (reverses[:, None] ^ reverses[None, :]))
     bad |= np.zeros_like(bad) if unmatched is None else unmatched
-    for lines in (table, table.T):
-        for line in range(g):
-            values, counts = np.unique(lines[line], return_counts=True)
-            repeated = np.isin(lines[line], values[counts > 1])
-            if lines is table:
-                bad[line] |= repeated
-            else:
-                bad[:, line] |= repeated
-    return sum(np.bincount(index[bad], minlength=g) for index in (rows, cols, table))
+    return np.bincount(rows[bad], minlength=g) + np.bincount(cols[bad], minlength=g) + \
+        np.bincount(table[repeated], minlength=g)
 
 
 def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence: np.ndarray) -> np.ndarray:
@@ -438,10 +439,10 @@ def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence:
     (``is_group_table``) or has ``group_violations``, the non-identity element of lowest ``confidence``
     (geodesic distortion, independent of how the elements were found) among those taking part is
     dropped, of equal confidence the one in the most violations (among all elements where only
-    associativity fails). Then each dropped element, most confident first, returns where the table
-    stays a group with it (so no dropped element fits the result). No distance bar is involved: on the
-    remeshed wheel and octopus, whose tables are right, compositions lie up to 0.28 from their match,
-    on TOSCA dog1/dog3, with one wrong element, 0.32–0.34.
+    associativity fails). Then each dropped element, most confident first, returns together with the
+    elements it generates with the kept ones (``generated``) where these still form a group. Apart from
+    the 0.5 bound no distance bar decides: on the remeshed wheel and octopus, whose tables are right,
+    compositions lie up to 0.28 from their match, on TOSCA dog1/dog3, with one wrong element, 0.32–0.34.
 
     Returns
     -------
@@ -462,9 +463,33 @@ def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence:
         worst = np.lexsort((-counts[candidates], confidence[keep][candidates]))[0]
         keep = np.delete(keep, candidates[worst])
     for e in sorted(np.setdiff1d(np.arange(len(distances)), keep), key=lambda e: -confidence[e]):
-        if _violations(distances, reverses, np.append(keep, e)) is None:  # maximal: a dropped one that fits returns
-            keep = np.append(keep, e)
+        if e not in keep and (larger := generated(distances, np.append(keep, e))) is not None \
+                and _violations(distances, reverses, larger) is None:
+            keep = larger
     return np.sort(keep)
+
+
+def generated(distances: np.ndarray, elements: np.ndarray) -> np.ndarray | None:
+    """``elements`` and every product of them, matched among all (``distances``), until closed; None where a
+    product is farther than ``2 · SAME_ELEMENT`` from every element.
+
+    Examples
+    --------
+    >>> D = np.full((3, 3, 3), 1.0)
+    >>> for a, b, c in [(0, 0, 0), (0, 1, 1), (1, 0, 1), (1, 1, 2), (0, 2, 2), (2, 0, 2), (2, 2, 1), (1, 2, 0), (2, 1, 0)]:
+    ...     D[a, b, c] = 0.0  # C3: 1 ∘ 1 = 2
+    >>> generated(D, np.array([0, 1])).tolist()
+    [0, 1, 2]
+    """
+    group = np.unique(elements)
+    while True:
+        products = distances[np.ix_(group, group)]
+        if (products.min(axis=2) > 2 * SAME_ELEMENT).any():
+            return None
+        larger = np.union1d(group, products.argmin(axis=2))
+        if len(larger) == len(group):
+            return group
+        group = larger
 
 
 def _violations(distances: np.ndarray, reverses: np.ndarray, keep: np.ndarray) -> np.ndarray | None:
@@ -786,6 +811,6 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
               "basis": K, "verify_k": VERIFY_K, "accepted_residual": threshold(), "heat_times": list(HEAT_TIMES),
               "distortion_sources": sources, "random_map_distortion": random, "refine_k": refine_k,
               "polished": np.flatnonzero(polished).tolist(),
-              "dropped_residuals": [float(r) for r in dropped_residuals]}
+              "dropped_residuals": [float(r) for r in dropped_residuals], "group_checked": not truncated}
     return Symmetries(maps, functional_maps, orders, reverses, fixed, residuals, distortion, confidence, table,
                       float(error.max()), name, params)

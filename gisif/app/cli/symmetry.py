@@ -170,7 +170,8 @@ def run_symmetries(args) -> None:
            f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if (dropped := found.params['dropped_residuals']) else []),
         f"wrote {args.out}")
     finish(args, {"shape": str(args.shape), "order": int(found.order), "name": found.name,
-                  "closure_error": float(found.closure_error), "files": [args.out]})
+                  "closure_error": float(found.closure_error), "dropped": len(found.params["dropped_residuals"]),
+                  "files": [args.out]})
 
 
 def _ground_truth(args, n: int):
