@@ -71,6 +71,23 @@ def mesh_file(size: str, work: Path) -> Path:
     return path
 
 
+def mesh_arguments(parser: argparse.ArgumentParser, sizes: str) -> None:
+    """``--sizes`` (comma-separated, of ``SIZES``; default ``sizes``) and ``--work`` (where the meshes are kept)."""
+    parser.add_argument("--sizes", default=sizes, help=f"comma-separated, of {','.join(SIZES)} (default {sizes})")
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
+                        help="folder of the subdivided meshes, written once")
+
+
+def subdivided_operators(args):
+    """``(size, L, mass)`` for each of ``args.sizes``: the Laplace–Beltrami operator of FAUST 000 subdivided."""
+    from gisif.shapes.io import read_shape
+    from gisif.spectral.operators import laplace_beltrami
+
+    args.work.mkdir(parents=True, exist_ok=True)
+    for size in args.sizes.split(","):
+        yield (size, *laplace_beltrami(read_shape(mesh_file(size, args.work))))
+
+
 def tree_rss_mib(pid: int) -> float:
     """Resident memory of ``pid`` and all its descendants now (MiB, from /proc; 0 where /proc is missing)."""
     children: dict[int, list[int]] = {}
@@ -170,10 +187,9 @@ def symmetry_rows(mode: str, work: Path) -> list[dict]:
 
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
-    parser.add_argument("--sizes", default="20k,80k,320k")
+    mesh_arguments(parser, "20k,80k,320k")
     parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (a competing CPU-bound process)")
     parser.add_argument("--repeats", type=int, default=1)
-    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
     parser.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=True,
                         help="also time gisif mirror and gisif evaluate on three shared 5k shapes (default on)")
     args = parser.parse_args()

@@ -20,18 +20,14 @@ Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python scripts/check_block_lancz
 
 from __future__ import annotations
 
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
-from bench_end_to_end import mesh_file
+from bench_end_to_end import mesh_arguments, subdivided_operators
 from common import ROOT, experiment_parser, write_rows
 
-from gisif.shapes.io import read_shape
-from gisif.spectral.operators import laplace_beltrami
 from gisif.spectral.spectrum import ARPACK_TOL, backward_errors, lanczos_shift
 
 K = 100
@@ -105,13 +101,10 @@ def main() -> None:
     from cholespy import CholeskySolverD, MatrixType
 
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
-    parser.add_argument("--sizes", default="20k,80k")
-    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
+    mesh_arguments(parser, "20k,80k")
     args = parser.parse_args()
-    args.work.mkdir(parents=True, exist_ok=True)
     rows = []
-    for size in args.sizes.split(","):
-        L, mass = laplace_beltrami(read_shape(mesh_file(size, args.work)))
+    for _, L, mass in subdivided_operators(args):
         n, sigma, root = L.shape[0], lanczos_shift(mass), np.sqrt(mass)
         A = sp.csc_matrix(L - sigma * sp.diags(mass))
         factor = CholeskySolverD(n, A.indptr.astype(np.int32), A.indices.astype(np.int32), A.data, MatrixType.CSC)

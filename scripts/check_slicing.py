@@ -11,16 +11,12 @@ Run: ``python scripts/check_slicing.py [--sizes 20k,80k,320k] [--work DIR]``.
 
 from __future__ import annotations
 
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
-from bench_end_to_end import mesh_file
+from bench_end_to_end import mesh_arguments, subdivided_operators
 from common import ROOT, experiment_parser, write_rows
 
-from gisif.shapes.io import read_shape
-from gisif.spectral.operators import laplace_beltrami
 from gisif.spectral.spectrum import eigenpairs
 
 K = 100
@@ -30,13 +26,10 @@ CONFIGURATIONS = [("single", 1, 1), ("2 slices, 2 processes", 2, 2), ("3 slices,
 
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
-    parser.add_argument("--sizes", default="20k,80k,320k")
-    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end")
+    mesh_arguments(parser, "20k,80k,320k")
     args = parser.parse_args()
-    args.work.mkdir(parents=True, exist_ok=True)
     rows = []
-    for size in args.sizes.split(","):
-        L, mass = laplace_beltrami(read_shape(mesh_file(size, args.work)))
+    for size, L, mass in subdivided_operators(args):
         reference = None
         for name, slices, workers in CONFIGURATIONS:
             start = time.perf_counter()
