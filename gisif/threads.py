@@ -3,8 +3,9 @@
 Measured on the 2-core development machine (docs/experiments/end_to_end.md): on idle cores a
 second BLAS thread makes one Lanczos run 1.4-1.5x faster, about what two spectrum slices in
 two processes give (``gisif.spectral.slicing``); with another process competing for the
-cores, BLAS threads beyond the idle cores cost 2-3x. So the budget is the idle cores (counted
-when asked, at most once a second; this process's own running threads are not counted): large
+cores, BLAS threads beyond the idle cores cost 2-3x. So the budget is the idle cores (a command
+counts them when it starts; library calls when asked, at most once a second; this process's own
+running threads are not counted): large
 spectra run as that many slices of one BLAS thread each, everything else with that many BLAS
 threads and k-d tree queries (k-means always with one).
 """
@@ -62,8 +63,8 @@ def _own_running() -> int:
 
 
 def idle_cores() -> int:
-    """Cores not kept busy by other processes now: ``machine_cores()`` less the other running processes
-    (``/proc/stat``; elsewhere the rounded 1-minute load, which lags by a minute), at least 1.
+    """Cores not kept busy by other processes now: ``machine_cores()`` less the running threads of other
+    processes (``/proc/stat``; elsewhere the rounded 1-minute load, which lags by a minute), at least 1.
 
     Examples
     --------

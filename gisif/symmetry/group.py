@@ -114,6 +114,9 @@ PROBE_SAMPLE = 100
 #: Two maps are the same element when their images are this close (``DiffusionProbe.distance``).
 SAME_ELEMENT = 0.25
 
+#: A composition farther than this from every element matches none (halfway to unrelated maps, which lie near 1).
+NO_MATCH = 2 * SAME_ELEMENT
+
 
 @dataclass(frozen=True, eq=False)
 class Symmetries:
@@ -425,7 +428,8 @@ def group_violations(table: np.ndarray, reverses: np.ndarray, unmatched: np.ndar
             values, counts = np.unique(entries, return_counts=True)
             mark |= np.isin(entries, values[counts > 1])
     bad = repeated | (reverses[table] != (reverses[:, None] ^ reverses[None, :]))
-    bad |= np.zeros_like(bad) if unmatched is None else unmatched
+    if unmatched is not None:
+        bad |= unmatched
     return np.bincount(rows[bad], minlength=g) + np.bincount(cols[bad], minlength=g) + \
         np.bincount(table[repeated], minlength=g)
 
@@ -434,8 +438,8 @@ def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence:
     """The elements kept so that their table is a group: least confident violators dropped one at a time.
 
     The table of the kept elements matches each composition to the nearest kept element
-    (``distances``, from ``composition_distances``); a composition farther than ``2 · SAME_ELEMENT``
-    (halfway to unrelated maps) from every kept element has no match. While it is not a group table
+    (``distances``, from ``composition_distances``); a composition farther than ``NO_MATCH``
+    from every kept element has no match. While it is not a group table
     (``is_group_table``) or has ``group_violations``, the non-identity element of lowest ``confidence``
     (geodesic distortion, independent of how the elements were found) among those taking part is
     dropped, of equal confidence the one in the most violations (among all elements where only
@@ -471,7 +475,7 @@ def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence:
 
 def generated(distances: np.ndarray, elements: np.ndarray) -> np.ndarray | None:
     """``elements`` and every product of them, matched among all (``distances``), until closed; None where a
-    product is farther than ``2 · SAME_ELEMENT`` from every element.
+    product is farther than ``NO_MATCH`` from every element.
 
     Examples
     --------
@@ -484,7 +488,7 @@ def generated(distances: np.ndarray, elements: np.ndarray) -> np.ndarray | None:
     group = np.unique(elements)
     while True:
         products = distances[np.ix_(group, group)]
-        if (products.min(axis=2) > 2 * SAME_ELEMENT).any():
+        if (products.min(axis=2) > NO_MATCH).any():
             return None
         larger = np.union1d(group, products.argmin(axis=2))
         if len(larger) == len(group):
@@ -494,10 +498,16 @@ def generated(distances: np.ndarray, elements: np.ndarray) -> np.ndarray | None:
 
 def _violations(distances: np.ndarray, reverses: np.ndarray, keep: np.ndarray) -> np.ndarray | None:
     """``group_violations`` of the table of the ``keep`` elements; None where it is a group table."""
-    among = distances[np.ix_(keep, keep, keep)]
-    table = among.argmin(axis=2)
-    counts = group_violations(table, reverses[keep], among.min(axis=2) > 2 * SAME_ELEMENT)
+    table, error = kept_table(distances, keep)
+    counts = group_violations(table, reverses[keep], error > NO_MATCH)
     return None if not counts.any() and is_group_table(table) else counts
+
+
+def kept_table(distances: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The multiplication table of the ``keep`` elements (each composition's nearest among them, as positions
+    in ``keep``) and each composition's distance to that match."""
+    among = distances[np.ix_(keep, keep, keep)]
+    return among.argmin(axis=2), among.min(axis=2)
 
 
 def _distortions(shape, maps: np.ndarray, area: float, sources: int, seed: int) -> tuple[np.ndarray, float]:
@@ -801,8 +811,7 @@ def symmetries(analysis, max_order: int = MAX_ORDER, seed: int = 0, sources: int
     dropped_residuals = np.delete(residuals, keep)
     maps, functional_maps, residuals, reverses, distortion, confidence, polished = (
         x[keep] for x in (maps, functional_maps, residuals, reverses, distortion, confidence, polished))
-    distances = distances[np.ix_(keep, keep, keep)]
-    table, error = distances.argmin(axis=2), distances.min(axis=2)
+    table, error = kept_table(distances, keep)
     orders = element_orders(table)
     edge = np.linalg.norm(V[shape.F[:, 0]] - V[shape.F[:, 1]], axis=1).mean()
     fixed = np.array([int((np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge).sum()) for T in maps])

@@ -101,10 +101,11 @@ def _run(args) -> int:
 
 @contextlib.contextmanager
 def _thread_budget(args):
-    """The command's cores (``--threads``, else the idle ones) for the solver's slices and as BLAS threads."""
+    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) for the
+    solver's slices, as BLAS threads and for the k-d tree queries."""
     from ... import threads
 
-    threads.set_budget(getattr(args, "threads", None))
+    threads.set_budget(getattr(args, "threads", None) or threads.idle_cores())
     try:
         with threads.blas_threads(threads.budget()):
             yield
