@@ -5,6 +5,7 @@ fuzzing runs are in ``scripts/fault_injection.py`` (``docs/experiments/fault_inj
 ``GISIF_FUZZ_EXAMPLES`` sets the hypothesis examples per fuzz test (default 100).
 """
 
+import contextlib
 import json
 import os
 import signal
@@ -26,7 +27,8 @@ from gisif.app.batch import BatchParams, expand_inputs, run
 from gisif.app.cli import main
 from gisif.errors import (GisifError, InvalidShapeError, OutputExistsError, ParameterError, ResourceError,
                           ShapeFileError)
-from gisif.shapes.io import claim_outputs, clean_leftovers, read_shape, to_json, write_mesh, write_npz
+from gisif.files import claim, to_json, write_npz
+from gisif.shapes.io import read_shape, write_mesh
 from gisif.shapes.shape import Shape
 from gisif.spectral import spectrum as spectral
 from gisif.spectral.cache import CacheWarning, SpectrumCache, entry_checksum, spectrum_key
@@ -43,9 +45,11 @@ PARAMS = BatchParams(Params(k=K, m=4))
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def cli(*args, timeout=120, cache=None, **kwargs):
-    """``python -m gisif ARGS`` in a fresh process (this worktree first on the path; ``cache``: GISIF_CACHE_DIR)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **({"GISIF_CACHE_DIR": str(cache)} if cache else {})}
+def cli(*args, timeout=120, cache=None, variables=None, **kwargs):
+    """``python -m gisif ARGS`` in a fresh process (this worktree first on the path; ``cache``: GISIF_CACHE_DIR;
+    ``variables``: more environment variables)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT), **({"GISIF_CACHE_DIR": str(cache)} if cache else {}),
+           **(variables or {})}
     return subprocess.run([sys.executable, "-m", "gisif", *map(str, args)], capture_output=True, text=True,
                           timeout=timeout, env=env, **kwargs)
 
@@ -235,47 +239,74 @@ def test_cli_cache_problems_are_one_warning_line(tmp_path):
 
 # 4. concurrent runs overwrite without --force
 
-def test_a_second_claim_on_the_same_outputs_fails(tmp_path):
-    outputs = [tmp_path / "bunny.npz", tmp_path / "bunny.ply"]
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+#: A child process that claims the file ``sys.argv[1]`` (as a gisif run does), says so, and waits.
+HOLD_CLAIM = ("import sys, time\nfrom gisif.files import claim\nheld = claim([sys.argv[1]], force=True)\nheld.__enter__()\n"
+              "print('held', flush=True)\ntime.sleep(120)\n")
+
+
+@contextlib.contextmanager
+def claimed_elsewhere(path: Path):
+    """Another process holding the claim on ``path``; yields it (kill it to end the claim as a crash would)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    child = subprocess.Popen([sys.executable, "-c", HOLD_CLAIM, str(path)], stdout=subprocess.PIPE, text=True, env=env)
     try:
-        (tmp_path / f".bunny.npz.{sleeper.pid}.claim").write_text("")  # another live run holds them
-        with pytest.raises(OutputExistsError, match="another gisif run"):
-            with claim_outputs(outputs):
-                pass
+        assert child.stdout.readline().strip() == "held"
+        yield child
     finally:
-        sleeper.kill()
-        sleeper.wait()
-    with claim_outputs(outputs):  # its run is gone: the claim is stale and taken over
-        assert not (tmp_path / f".bunny.npz.{sleeper.pid}.claim").exists()
+        child.kill()
+        child.wait()
+
+
+def test_a_second_claim_on_the_same_outputs_fails_until_its_holder_dies(tmp_path):
+    outputs = [tmp_path / "bunny.npz", tmp_path / "bunny.ply"]
+    with claimed_elsewhere(outputs[1]) as holder:
+        with pytest.raises(OutputExistsError, match="another gisif run"):
+            with claim(outputs):
+                pass
+        assert list(tmp_path.glob("*.npz")) == []
+        holder.kill()  # SIGKILL: its lock file stays, the kernel releases the lock
+        holder.wait()
+        assert (tmp_path / ".bunny.ply.claim").exists()
+        with claim(outputs):
+            pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_claim_is_judged_by_its_lock_not_a_process_id(tmp_path):
+    """A claim file naming a live process (another pid namespace's run, or a reused pid) does not block; a locked
+    claim blocks whatever process id it names."""
+    target = tmp_path / "s.npz"
+    (tmp_path / ".s.npz.claim").write_text(f"pid {os.getpid()} on another host")
+    with claim([target]):
+        pass
+    with claimed_elsewhere(target):
+        (tmp_path / ".s.npz.claim").read_text()
+        with pytest.raises(OutputExistsError, match="another gisif run"):
+            with claim([target]):
+                pass
 
 
 def test_cli_fails_in_one_line_while_another_run_writes(tmp_path):
     write_mesh(tmp_path / "s.off", sphere(1).shape)
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
-    try:
-        (tmp_path / "dk").mkdir()
-        (tmp_path / "dk" / f".s.npz.{sleeper.pid}.claim").write_text("")
+    with claimed_elsewhere(tmp_path / "dk" / "s.npz"):
         line = one_error_line(cli("analyze", tmp_path / "s.off", "--k", K, "--out", tmp_path / "dk"))
-    finally:
-        sleeper.kill()
-        sleeper.wait()
     assert "another gisif run" in line and not (tmp_path / "dk" / "s.npz").exists()
 
 
-# 5. interrupted writes leave .part files
+# 5. interrupted writes leave temporary files
 
-def test_leftovers_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
-    dead, live = dead_pid(), os.getpid()
-    stale = [tmp_path / f".bunny.npz.{dead}.ab_12x.part.npz", tmp_path / f".bunny.ply.{dead}.cd34.part.ply",
-             tmp_path / f".bunny.npz.{dead}.claim"]
-    running = tmp_path / f".other.npz.{live}.ef56.part.npz"
-    for path in stale + [running]:
-        path.write_bytes(b"x" * 100)
+def test_stages_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
+    dead = [tmp_path / ".in.npz.ab_12x.stage", tmp_path / ".in.json.cd34.stage"]
+    live = tmp_path / ".other.npz.ef56.stage"
     write_mesh(tmp_path / "in.off", sphere(1).shape)
-    assert main(["analyze", str(tmp_path / "in.off"), "--k", str(K), "--out", str(tmp_path)]) == 0
-    assert not any(p.exists() for p in stale) and running.exists()
-    assert sorted(p.name for p in clean_leftovers(tmp_path)) == []
+    with claimed_elsewhere(tmp_path / "other.npz"):  # its stage folder below is a live run's
+        for stage in dead + [live]:
+            stage.mkdir()
+            (stage / "half.npz").write_bytes(b"x" * 100)
+        assert main(["analyze", str(tmp_path / "in.off"), "--k", str(K), "--out", str(tmp_path)]) == 0
+        assert not any(p.exists() for p in dead) and live.exists()
+    left = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("."))
+    assert left == [".other.npz.claim", live.name]  # the killed holder's: free, removed by the next claim of it
 
 
 # 6. interrupting a batch
@@ -353,7 +384,7 @@ def test_ctrl_c_and_closed_pipe_print_no_traceback(tmp_path):
                              "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env,
                             preexec_fn=default_sigint)
     deadline = time.time() + 120
-    while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.*.claim")):
+    while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.claim")):
         time.sleep(0.05)  # the claim is taken just before the solve, so Ctrl-C arrives during it
     run_.send_signal(signal.SIGINT)
     _, stderr = run_.communicate(timeout=30)

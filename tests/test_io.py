@@ -1,9 +1,8 @@
 import numpy as np
 import pytest
 
-from gisif.errors import OutputExistsError, ShapeFileError
-from gisif.shapes.io import (atomic_path, read_ply_fields, read_shape, read_symmetry, read_vts, refuse_existing,
-                      write_mesh, write_ply, write_symmetry)
+from gisif.errors import ShapeFileError
+from gisif.shapes.io import read_ply_fields, read_shape, read_symmetry, read_vts, write_mesh, write_ply, write_symmetry
 from gisif.synthetic import star
 
 from .conftest import shared_file
@@ -94,35 +93,3 @@ def test_unreadable_files_give_typed_errors(tmp_path, name, content):
         path.write_text(content)
     with pytest.raises(ShapeFileError):
         read_shape(path)
-
-
-def test_atomic_path_leaves_nothing_when_interrupted(tmp_path):
-    target = tmp_path / "out.npz"
-    with pytest.raises(KeyboardInterrupt):
-        with atomic_path(target) as tmp:
-            tmp.write_text("half")
-            raise KeyboardInterrupt
-    assert list(tmp_path.iterdir()) == []
-
-
-def test_atomic_path_replaces_only_on_success(tmp_path):
-    target = tmp_path / "out.txt"
-    target.write_text("old")
-    with pytest.raises(RuntimeError):
-        with atomic_path(target) as tmp:
-            tmp.write_text("new")
-            raise RuntimeError
-    assert target.read_text() == "old"
-    with atomic_path(target) as tmp:
-        tmp.write_text("new")
-    assert target.read_text() == "new"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
-
-
-def test_refuse_existing(tmp_path):
-    p = tmp_path / "a"
-    refuse_existing([p], force=False)
-    p.write_text("x")
-    with pytest.raises(OutputExistsError, match="force=True"):
-        refuse_existing([p], force=False)
-    refuse_existing([p], force=True)

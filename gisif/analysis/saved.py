@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import json
+import secrets
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError, ShapeFileError
-from ..shapes.io import atomic_paths, claim_outputs, to_json, write_npz, write_ply, write_vtu
+from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
+from ..shapes.io import write_ply, write_vtu
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from ..version import versions
@@ -44,9 +45,11 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
                    compressed: bool = False) -> dict[str, Path]:
     """Write ``STEM.npz``, ``STEM.ply`` (or ``STEM.vtu``, as ``formats`` says) and ``STEM.json`` into ``out_dir``.
 
-    The files are written to temporary names and renamed together when all
-    are complete, so an interrupted run leaves none of them. If any of them exists
-    and ``force`` is false, or another run claims them (``gisif.shapes.io.claim_outputs``;
+    The files are staged and renamed when all are complete, the JSON last
+    (``gisif.files.staged``): an interrupted run leaves the old set, or a set without
+    its JSON, which ``read_analysis`` refuses. The npz and the JSON carry the same
+    random ``output_token``, so a JSON beside another run's npz is refused too. If any of
+    them exists and ``force`` is false, or another run claims them (``gisif.files.claim``;
     take the claim before the computation to fail early), nothing is written.
 
     When the shape has ``source_ids`` (a component or a repaired mesh), the npz
@@ -63,10 +66,13 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     """
     paths = output_paths(out_dir, analysis.shape.name, tuple(formats))
     fields = {"gisif": analysis.gisifs, "sfe": analysis.sfe}
-    with claim_outputs(paths.values(), force), atomic_paths(list(paths.values())) as files:
+    token = secrets.token_hex(8)
+    with claim(paths.values(), force), staged(paths.values()) as files:
         written = dict(zip(paths, files))
-        jobs = [lambda: write_npz(written["npz"], _arrays(analysis, float32), atomic=False, compressed=compressed),
-                lambda: written["json"].write_text(to_json({**summary(analysis), **(extra or {})}))]
+        arrays = {**_arrays(analysis, float32), "output_token": np.str_(token)}
+        jobs = [lambda: write_npz(written["npz"], arrays, atomic=False, compressed=compressed),
+                lambda: write_text(written["json"], to_json({**summary(analysis), **(extra or {}),
+                                                              "output_token": token}))]
         if "ply" in written:
             jobs.append(lambda: write_ply(written["ply"], analysis.shape, fields, atomic=False,
                                           quality=shown_field(analysis), float32=MESH_FLOAT32))
@@ -101,28 +107,122 @@ def _arrays(analysis: Analysis, float32: bool) -> dict[str, np.ndarray]:
     }
 
 
+#: The arrays of ``STEM.npz`` and their shapes (``n`` vertices, ``k`` eigenpairs, ``g`` groups, ``m`` SFE columns).
+SAVED_ARRAYS = {"eigenvalues": ("k",), "eigenvectors": ("n", "k"), "mass": ("n",), "groups": ("g", 2),
+                "group_values": ("g",), "gisifs": ("n", "g"), "sfe_columns": ("m",), "sfe": ("n", "m")}
+#: Largest relative disagreement accepted between saved arrays that determine each other (GISIFs and
+#: eigenvectors, SFE and GISIFs, ΦᵀSΦ and I): far above the rounding of single-precision storage (~1e-6).
+SAVED_TOLERANCE = 1e-3
+
+
 def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
-    """An analysis saved by ``write_analysis`` (``STEM.npz`` and ``STEM.json`` beside it), for ``shape``."""
+    """An analysis saved by ``write_analysis`` (``STEM.npz`` and ``STEM.json`` beside it), for ``shape``.
+
+    Every array is checked before it is used: the headers against the shape and the JSON
+    (nothing larger is read), then the values (finite, sorted eigenvalues, positive mass,
+    groups that tile the spectrum, SFE columns among the groups, GISIFs and SFE that follow
+    from the eigenvectors, S-orthonormal eigenvectors) and the npz's and JSON's shared
+    ``output_token``.
+
+    Raises
+    ------
+    ShapeFileError
+        If the JSON is missing (an interrupted write), or any check fails; the message says which.
+    """
     npz_path = Path(npz_path)
+    json_path = npz_path.with_suffix(".json")
+    if not json_path.is_file():
+        raise ShapeFileError(f"{npz_path}: {json_path.name} is missing beside it (an interrupted or partial result); "
+                             "analyze the shape again")
     try:
-        data = np.load(npz_path, allow_pickle=False)
-        summary_data = json.loads(npz_path.with_suffix(".json").read_text())
+        summary_data = read_json(json_path)
+        vertices = npz_headers(npz_path).get("eigenvectors", ((None,), None))[0][0]
+    except ShapeFileError as exc:
+        raise _not_a_result(npz_path, exc) from exc
+    if vertices != shape.n_vertices:
+        raise ShapeFileError(f"{npz_path} holds {vertices} vertices, the shape has {shape.n_vertices}; pass the "
+                             "shape it was computed for")
+    try:
         record = summary_data["parameters"]
+        sizes = {"n": shape.n_vertices, "k": int(record["k"])}
+        expected = {name: tuple(sizes.get(d, d) for d in dims) for name, dims in SAVED_ARRAYS.items()}
+        data = read_npz(npz_path, expected, optional={"output_token": (), "source_vertex_ids": (shape.n_vertices,)})
+        problem = saved_problem(data, summary_data)
+        if problem:
+            raise ValueError(problem)
         double = {key: np.asarray(data[key], dtype=np.float64) for key in ("eigenvectors", "gisifs", "sfe")}
         spectrum = Spectrum(data["eigenvalues"], double["eigenvectors"], data["mass"], record.get("solver", {}))
         table_keys = {"group", "start", "stop", "eigenvalue", "multiplicity", "in_sfe"}
         evidence = [{key: value for key, value in row.items() if key not in table_keys}
                     for row in summary_data.get("groups", [])]
-        result = Analysis(shape, spectrum, data["groups"], double["gisifs"], data["sfe_columns"], double["sfe"],
-                          Params.from_json(record), float(record["next_eigenvalue"]),
-                          summary_data.get("timings", {}), evidence if any(evidence) else [],
-                          tuple(record.get("warnings", ())), record.get("gisif_version", "unknown"))
-    except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "not a result"
-        raise ShapeFileError(f"{npz_path}: not a gisif result with its .json beside it ({exc})") from exc
-    if spectrum.eigenvectors.shape[0] != shape.n_vertices:
-        raise ShapeFileError(f"{npz_path} holds {spectrum.eigenvectors.shape[0]} vertices, the shape has "
-                             f"{shape.n_vertices}; pass the shape it was computed for")
-    return result
+        return Analysis(shape, spectrum, data["groups"].astype(np.int64), double["gisifs"],
+                        data["sfe_columns"].astype(np.int64), double["sfe"], Params.from_json(record),
+                        float(record["next_eigenvalue"]), summary_data.get("timings", {}),
+                        evidence if any(evidence) else [], tuple(record.get("warnings", ())),
+                        record.get("gisif_version", "unknown"))
+    except Exception as exc:  # a damaged JSON record or array fails in many ways; all mean "not a result"
+        raise _not_a_result(npz_path, exc) from exc
+
+
+def _not_a_result(npz_path: Path, exc: Exception) -> ShapeFileError:
+    detail = str(exc).removeprefix(f"{npz_path}: ").removeprefix(f"{npz_path.with_suffix('.json')}: ")
+    kind = "" if isinstance(exc, (ShapeFileError, ValueError)) else f"{type(exc).__name__}: "
+    return ShapeFileError(f"{npz_path}: not a gisif result ({kind}{detail}); analyze the shape again")
+
+
+def saved_problem(data: dict[str, np.ndarray], summary_data: dict) -> str:
+    """Why saved arrays are not a consistent analysis (``""`` when they are).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> import gisif
+    >>> a = gisif.analyze(sphere(1).shape, k=12)
+    >>> arrays = {**_arrays(a, False), "groups": a.groups[::-1]}
+    >>> saved_problem(arrays, {})
+    'groups do not tile the spectrum from 0 in increasing ranges'
+    """
+    values, vectors, mass = data["eigenvalues"], data["eigenvectors"], data["mass"]
+    groups, columns = data["groups"], data["sfe_columns"]
+    if not all(np.isfinite(np.asarray(data[name], dtype=np.float64)).all() for name in SAVED_ARRAYS):
+        return "non-finite values"
+    if np.any(np.diff(values) < -SAVED_TOLERANCE * max(1.0, float(np.abs(values).max(initial=0)))):
+        return "eigenvalues not in ascending order"
+    if not np.all(mass > 0):
+        return "zero or negative mass"
+    if not (np.issubdtype(groups.dtype, np.integer) and np.issubdtype(columns.dtype, np.integer)):
+        return "groups or sfe_columns are not integers"
+    if len(groups) and not (groups[0, 0] == 0 and np.all(groups[:, 0] < groups[:, 1])
+                            and np.all(groups[1:, 0] == groups[:-1, 1]) and groups[-1, 1] <= len(values)):
+        return "groups do not tile the spectrum from 0 in increasing ranges"
+    if len(np.unique(columns)) != len(columns) or (len(columns) and not 0 <= columns.min() <= columns.max() < len(groups)):
+        return "sfe_columns are not distinct groups"
+    token = summary_data.get("output_token")
+    if token is not None or "output_token" in data:
+        if str(data.get("output_token", "")) != token:
+            return "its JSON belongs to another run (output_token differs); analyze the shape again"
+    return _derived_problem(data)
+
+
+def _derived_problem(data: dict[str, np.ndarray]) -> str:
+    """Whether the GISIFs, SFE and ΦᵀSΦ follow from the eigenvectors, to ``SAVED_TOLERANCE``."""
+    from ..invariants.descriptors import gisifs
+    from ..invariants.embedding import sfe
+
+    vectors = np.asarray(data["eigenvectors"], dtype=np.float64)
+    mass = np.asarray(data["mass"], dtype=np.float64)
+    gram = vectors.T @ (mass[:, None] * vectors)
+    if np.abs(gram - np.eye(len(gram))).max() > SAVED_TOLERANCE:
+        return "eigenvectors are not S-orthonormal"
+    fields = gisifs(vectors, data["groups"])
+    saved = np.asarray(data["gisifs"], dtype=np.float64)
+    if np.abs(saved - fields).max() > SAVED_TOLERANCE * max(np.abs(fields).max(initial=0), 1e-300):
+        return "gisifs do not follow from the eigenvectors and groups"
+    embedding = sfe(saved, mass, data["sfe_columns"])
+    if np.abs(np.asarray(data["sfe"], dtype=np.float64) - embedding).max() > SAVED_TOLERANCE * max(
+            np.abs(embedding).max(initial=0), 1e-300):
+        return "sfe does not follow from the gisifs and sfe_columns"
+    return ""
 
 
 def summary(analysis: Analysis) -> dict:

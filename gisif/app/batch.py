@@ -28,8 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.params import Params
-from ..errors import GisifError, GisifWarning, Interrupted, ParameterError
-from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outputs, file_sha256, to_json, write_json
+from ..errors import GisifError, GisifWarning, Interrupted, ParameterError, ShapeFileError
+from ..files import claim, file_sha256, read_json, staged, to_json, write_json, write_text
+from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -60,12 +61,15 @@ class BatchParams:
         return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def expand_inputs(inputs: Iterable[str]) -> dict[Path, str]:
+def expand_inputs(inputs: Iterable[str], out_dir: str | os.PathLike | None = None) -> dict[Path, str]:
     """Files, folders (searched recursively for shape files) and glob patterns, each with its output name.
 
     A file in a folder is named by its path inside that folder without the suffix
-    (``a/cat``), a file or pattern match by its stem; two inputs that would get the same
-    name are refused, naming both.
+    (``a/cat``), a file or pattern match by its stem. Hidden files and folders (a name part
+    starting with ``.``) and everything inside ``out_dir`` (the batch's own results) are not
+    searched; a file named explicitly must have a name that is not hidden. Two inputs whose
+    outputs would share a file, or an input whose outputs would be the batch's own files
+    (``summary.csv``/``summary.json``, another shape's ``NAME.manifest.json``), are refused, naming both.
 
     Returns
     -------
@@ -82,31 +86,52 @@ def expand_inputs(inputs: Iterable[str]) -> dict[Path, str]:
     ['a/cat', 'cat']
     """
     suffixes = MESH_SUFFIXES + POINT_SUFFIXES
+    results = None if out_dir is None else Path(out_dir).resolve()
     found: dict[Path, str] = {}
     for item in inputs:
         path = Path(item)
         if path.is_dir():
             named = {p: p.relative_to(path).with_suffix("").as_posix() for p in path.rglob("*")
-                     if p.is_file() and p.suffix.lower() in suffixes}
+                     if p.is_file() and p.suffix.lower() in suffixes and not _hidden(p.relative_to(path))
+                     and not _inside(p, results)}
         elif path.is_file():
             named = {path: path.stem}
         else:
             matches = [Path(p) for p in glob.glob(item, recursive=True)]
             if not matches:
                 raise ParameterError(f"{item}: no such file, folder or matching pattern")
-            named = {p: p.stem for p in matches if p.is_file()}
+            named = {p: p.stem for p in matches if p.is_file() and not _inside(p, results)}
         for p, name in named.items():
             found.setdefault(p, name)
     return _refuse_collisions(dict(sorted(found.items())))
 
 
+def _hidden(relative: Path) -> bool:
+    return any(part.startswith(".") for part in relative.parts)
+
+
+def _inside(path: Path, folder: Path | None) -> bool:
+    return folder is not None and path.resolve().is_relative_to(folder)
+
+
+#: The batch's own files in its output folder.
+SUMMARY_FILES = ("summary.csv", "summary.json")
+
+
 def _refuse_collisions(named: dict[Path, str]) -> dict[Path, str]:
-    owners: dict[str, Path] = {}
+    owners: dict[str, Path | None] = dict.fromkeys(SUMMARY_FILES)
     for path, name in named.items():
-        if name in owners:
-            raise ParameterError(f"{owners[name]} and {path} would both write {name}.npz/.ply/.json; rename one, "
-                                 "or give their folder so that names keep the path inside it")
-        owners[name] = path
+        if not name or _hidden(Path(name)) or any(part in ("", ".", "..") for part in name.split("/")):
+            raise ParameterError(f"{path}: its output name {name!r} would be hidden or outside the output folder; "
+                                 "rename the file")
+        for output in result_paths(Path(), name).values():
+            key = output.as_posix()
+            if key in owners:
+                other = owners[key]
+                theirs = "the batch's own summary" if other is None else str(other)
+                raise ParameterError(f"{theirs} and {path} would both write {key}; rename one, or give their folder "
+                                     "so that names keep the path inside it")
+            owners[key] = path
     return named
 
 
@@ -130,7 +155,13 @@ def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
 def manifest(path: Path, paths: dict[str, Path], params: BatchParams, row: dict) -> dict:
     """What a result was made from and what it holds: input hash, parameters hash, output checksums, the row."""
     return {"input": str(path), "input_sha256": file_sha256(path), "parameters_hash": params.digest(),
-            "outputs": {ext: file_sha256(paths[ext]) for ext in ("npz", "ply", "json")}, "row": row}
+            "outputs": {ext: file_sha256(paths[ext]) for ext in RESULT_FILES}, "row": row}
+
+
+#: The result files of a shape, whose checksums its manifest records.
+RESULT_FILES = ("npz", "ply", "json")
+#: ``stale_reason`` for results that a batch did not write (no manifest): never replaced without ``force``.
+FOREIGN = "results exist that no batch manifest describes"
 
 
 def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tuple[str, dict | None]:
@@ -143,23 +174,33 @@ def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tup
     >>> stale_reason(d / "x.off", result_paths(d, "x"), BatchParams())[0]
     'no results yet'
     """
+    if not paths["manifest.json"].exists():
+        return ("no results yet" if not any(paths[ext].exists() for ext in RESULT_FILES) else FOREIGN), None
     try:
-        record = json.loads(paths["manifest.json"].read_text())
-    except FileNotFoundError:
-        return ("no results yet" if not paths["json"].exists() else "no manifest of its results"), None
-    except (OSError, ValueError):
+        record = read_json(paths["manifest.json"])
+    except ShapeFileError:
         return "its manifest is damaged", None
-    if record.get("parameters_hash") != params.digest():
+    if not _valid_manifest(record):
+        return "its manifest is damaged", None
+    if record["parameters_hash"] != params.digest():
         return "other parameters", None
     try:
-        if record.get("input_sha256") != file_sha256(path):
+        if record["input_sha256"] != file_sha256(path):
             return "the input changed", None
-        changed = [ext for ext, digest in record.get("outputs", {}).items() if file_sha256(paths[ext]) != digest]
-    except (OSError, KeyError):
+        changed = [ext for ext in RESULT_FILES if file_sha256(paths[ext]) != record["outputs"][ext]]
+    except OSError:
         return "its results are incomplete", None
-    if changed or not record.get("outputs"):
-        return f"its {', '.join(changed) or 'outputs'} changed or are damaged", None
+    if changed:
+        return f"its {', '.join(changed)} changed or are damaged", None
     return "", record
+
+
+def _valid_manifest(record: dict) -> bool:
+    """Whether a manifest has the fields ``manifest`` writes, of their types."""
+    outputs = record.get("outputs")
+    return (all(isinstance(record.get(key), str) for key in ("parameters_hash", "input_sha256"))
+            and isinstance(record.get("row"), dict) and isinstance(outputs, dict)
+            and sorted(outputs) == sorted(RESULT_FILES) and all(isinstance(v, str) for v in outputs.values()))
 
 
 def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = False, name: str | None = None) -> dict:
@@ -178,6 +219,10 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     reason, record = ("forced", None) if force else stale_reason(path, paths, params)
     if record is not None:
         return {**row, **record["row"], "status": "skipped"}
+    if reason == FOREIGN:
+        return {**row, "status": "failed", "seconds": time.perf_counter() - start,
+                "error": f"{paths['npz'].parent / Path(name).name}.* exist and no batch manifest describes them "
+                         "(from gisif analyze?); pass force=True to replace them, or another output folder"}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
     try:
@@ -203,7 +248,7 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
     from ..shapes.io import read_shape, read_symmetry, read_vts
 
     outputs = [paths[ext] for ext in ("npz", "ply", "json", "manifest.json")]
-    with claim_outputs(outputs, force=True):  # a concurrent batch on the same folder fails this shape
+    with claim(outputs, force=True, inputs=[path]):  # a concurrent batch on the same folder fails this shape
         paths["manifest.json"].unlink(missing_ok=True)  # the results below are not yet those it describes
         shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
         shape = shapes[0]
@@ -278,7 +323,7 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
         shape is kept and the summary is written (unfinished shapes have status ``interrupted``).
     """
     _check_workers(jobs=jobs, dask_workers=dask_workers, threads=params.threads)
-    named = expand_inputs(inputs)
+    named = expand_inputs(inputs, out_dir)
     if not named:
         raise ParameterError("no shape files found in the inputs")
     out_dir = Path(out_dir)
@@ -441,6 +486,6 @@ def write_summary(rows: list[dict], out_dir: Path) -> None:
     writer.writeheader()
     for row in rows:
         writer.writerow({**row, **{"invariance_max": row.get("scores", {}).get("invariance_max")}})
-    with atomic_paths([out_dir / "summary.csv", out_dir / "summary.json"]) as (csv_path, json_path):
-        csv_path.write_text(text.getvalue())
-        json_path.write_text(to_json({"shapes": rows}))
+    with staged([out_dir / name for name in SUMMARY_FILES]) as (csv_path, json_path):
+        write_text(csv_path, text.getvalue())
+        write_text(json_path, to_json({"shapes": rows}))

@@ -174,7 +174,7 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..shapes.io import atomic_path
+    from ..files import staged
 
     images = []
     shape = Shape(upright(shape.V, up), shape.F, shape.name)
@@ -185,7 +185,7 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
             screenshot(shape, f, png, view, size, cmap, panel_marks)
             images.append(plt.imread(png))
     if len(fields) == 1 and not colorbar:
-        with atomic_path(Path(out)) as tmp:
+        with staged([out]) as (tmp,):
             plt.imsave(tmp, images[0], format="png")
         return Path(out)
     dpi = 100
@@ -199,7 +199,7 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
             norm = matplotlib.colors.Normalize(float(f.values.min()), float(f.values.max()))
             fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, fraction=0.04, pad=0.01)
     fig.tight_layout()
-    with atomic_path(Path(out)) as tmp:
+    with staged([out]) as (tmp,):
         fig.savefig(tmp, dpi=dpi, format="png")
     plt.close(fig)
     return Path(out)
@@ -327,13 +327,16 @@ class ViewerState:
         """Screenshot ``STEM_view.png`` and ``STEM_view.ply`` with the selected field, GISIFs and SFE."""
         import polyscope as ps
 
+        from ..files import staged
         from ..shapes.io import write_ply
 
         name = self.analysis.shape.name
         png, ply = Path(folder) / f"{name}_view.png", Path(folder) / f"{name}_view.ply"
-        ps.screenshot(str(png), transparent_bg=False)
-        write_ply(ply, self.analysis.shape, {"selected": self.current().values, "gisif": self.analysis.gisifs,
-                                             "sfe": self.analysis.sfe})
+        with staged([png, ply]) as (png_file, ply_file):
+            ps.screenshot(str(png_file), transparent_bg=False)
+            write_ply(ply_file, self.analysis.shape, {"selected": self.current().values,
+                                                      "gisif": self.analysis.gisifs, "sfe": self.analysis.sfe},
+                      atomic=False)
         return [png, ply]
 
     def histogram(self, bins: int = 40) -> np.ndarray:

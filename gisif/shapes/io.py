@@ -1,29 +1,24 @@
-"""Reading shapes and symmetry maps; writing results atomically.
+"""Reading shapes and symmetry maps; writing meshes and field meshes (through ``gisif.files``).
 
 Meshes keep the file's vertex order (symmetry maps index it). OBJ, OFF and
 STL are parsed in Python (libigl's native readers can crash or allocate
-without bound on corrupt files); PLY is read with plyfile. Results are written to a
-temporary file in the target folder and renamed when complete, so an
+without bound on corrupt files); PLY is read with plyfile. Files are written as ``gisif.files`` stages them:
+to a private temporary folder beside the target, renamed when complete, so an
 interrupted run never leaves a half-written file.
 """
 
 from __future__ import annotations
 
-import contextlib
-import glob
-import hashlib
-import json
+import io
 import os
-import re
-import tempfile
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import plyfile
 
-from ..errors import GisifWarning, InvalidShapeError, OutputExistsError, ShapeFileError
+from ..errors import GisifWarning, InvalidShapeError, ShapeFileError
+from ..files import create, staged, write_npz
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
@@ -327,251 +322,16 @@ def read_vts(path: str | os.PathLike) -> np.ndarray:
     [0, 2]
     """
     path = Path(path)
-    try:
-        ids = np.loadtxt(path, dtype=np.int64, ndmin=1)
-    except (OSError, ValueError) as exc:
-        raise ShapeFileError(f"{path}: not a .vts file of 1-based vertex ids ({exc})") from exc
-    if ids.ndim != 1 or (ids < 1).any():
+    _check_regular_file(path)
+    rows = [line.split("#", 1)[0].split() for line in _read_text(path).splitlines()]
+    rows = [row for row in rows if row]
+    if not rows or any(len(row) != 1 or not row[0].isdigit() for row in rows):
+        raise ShapeFileError(f"{path}: expected one positive 1-based vertex id per line"
+                             f"{'' if rows else ', found none'}")
+    ids = np.array([int(row[0]) for row in rows], dtype=object)
+    if (ids < 1).any() or (ids > np.iinfo(np.int64).max).any():
         raise ShapeFileError(f"{path}: expected one positive 1-based vertex id per line")
-    return ids - 1
-
-
-@contextlib.contextmanager
-def atomic_path(target: Path):
-    """Yield a temporary path beside ``target``; rename it onto ``target`` only on success."""
-    with atomic_paths([target]) as (tmp,):
-        yield tmp
-
-
-@contextlib.contextmanager
-def atomic_paths(targets: list[Path]):
-    """Like ``atomic_path`` for several files that belong together: all are renamed, or none.
-
-    Yields the list of temporary paths, in the order of ``targets``.
-    """
-    with contextlib.ExitStack() as stack:
-        temporaries = [stack.enter_context(_pending(Path(t))) for t in targets]
-        yield [tmp for tmp, _ in temporaries]
-        for tmp, target in temporaries:
-            os.chmod(tmp, 0o666 & ~UMASK)
-        for tmp, target in temporaries:
-            os.replace(tmp, target)
-
-
-@contextlib.contextmanager
-def _pending(target: Path):
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.",
-                               suffix=".part" + target.suffix)
-    os.close(fd)
-    tmp = Path(tmp)
-    try:
-        yield tmp, target
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def _read_umask() -> int:
-    """The process's file-creation mask, read without changing it where Linux says it (else set and reset once)."""
-    try:
-        status = Path("/proc/self/status").read_text()
-        return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Umask:")), 8)
-    except (OSError, StopIteration, ValueError):
-        mask = os.umask(0)
-        os.umask(mask)
-        return mask
-
-
-#: Read once at import, so that writing files never touches the process umask (threads write concurrently).
-UMASK = _read_umask()
-
-
-#: A ``.part`` or claim file whose owner still runs (or whose owner is unknown) is removed after this long.
-STALE_SECONDS = 24 * 3600
-_LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(?:[^.]+\.part(?:\.\w+)?|claim)$")
-#: Claim files this process holds (a claim taken twice by one process is taken once).
-_HELD: set[Path] = set()
-
-
-def process_alive(pid: int) -> bool:
-    """Whether a process with id ``pid`` runs on this machine.
-
-    Examples
-    --------
-    >>> process_alive(os.getpid())
-    True
-    """
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OverflowError):
-        return pid < 2**31
-    return True
-
-
-def clean_leftovers(folder: Path) -> list[Path]:
-    """Remove ``.part`` and claim files of dead runs in ``folder``; return what was removed.
-
-    A leftover belongs to the process whose id is in its name: it is removed when that
-    process is gone, or when it is older than ``STALE_SECONDS`` (the id was reused).
-    Another live run's files are left alone.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> d = Path(tempfile.mkdtemp())
-    >>> _ = (d / f".a.npz.{2**22 + 1}.x1.part.npz").write_bytes(b"")  # no such process
-    >>> _ = (d / f".b.npz.{os.getpid()}.x2.part.npz").write_bytes(b"")  # this one runs
-    >>> [p.name[:5] for p in clean_leftovers(d)]
-    ['.a.np']
-    """
-    removed = []
-    try:
-        candidates = [p for p in Path(folder).iterdir() if p.name.startswith(".")]
-    except OSError:
-        return removed
-    now = time.time()
-    for path in candidates:
-        match = _LEFTOVER.match(path.name)
-        if match is None or path in _HELD:
-            continue
-        try:
-            stale = now - path.stat().st_mtime > STALE_SECONDS or not process_alive(int(match["pid"]))
-            if stale:
-                path.unlink()
-                removed.append(path)
-        except OSError:
-            continue
-    return removed
-
-
-@contextlib.contextmanager
-def claim_outputs(paths, force: bool = False):
-    """Hold an exclusive claim on output files while they are computed and written.
-
-    Takes ``.NAME.PID.claim`` beside the first path with ``O_EXCL`` semantics, after
-    removing leftovers of dead runs; refuses (``OutputExistsError``, one line) when
-    another live run holds a claim on the same outputs, or when an output exists and
-    ``force`` is false. Take it before the long computation, so that a second run
-    fails at once instead of overwriting.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> d = Path(tempfile.mkdtemp())
-    >>> with claim_outputs([d / "a.npz"]):
-    ...     sorted(p.name.split(".")[-1] for p in d.iterdir())
-    ['claim']
-    >>> list(d.iterdir())
-    []
-    """
-    paths = [Path(p) for p in paths]
-    folder = paths[0].parent
-    if folder.exists() and not folder.is_dir():
-        raise OutputExistsError(f"{folder} exists and is not a folder; pass another output folder")
-    folder.mkdir(parents=True, exist_ok=True)
-    clean_leftovers(folder)
-    claim = folder / f".{paths[0].name}.{os.getpid()}.claim"
-    if claim in _HELD:
-        yield
-        return
-    _refuse_claimed(paths[0], _claimants(claim))
-    os.close(os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
-    _HELD.add(claim)
-    try:  # two runs that claimed at the same moment: the lower pid wins
-        _refuse_claimed(paths[0], [pid for pid in _claimants(claim) if pid < os.getpid()])
-        refuse_existing(paths, force)
-        yield
-    finally:
-        _HELD.discard(claim)
-        claim.unlink(missing_ok=True)
-
-
-def _claimants(claim: Path) -> list[int]:
-    """Process ids of the other claims on the same outputs as ``claim``."""
-    name = claim.name.rsplit(".", 2)[0]
-    found = (_LEFTOVER.match(p.name) for p in claim.parent.glob(f"{glob.escape(name)}.*.claim") if p != claim)
-    return sorted(int(match["pid"]) for match in found if match)
-
-
-def _refuse_claimed(target: Path, pids: list[int]) -> None:
-    if pids:
-        raise OutputExistsError(f"{target} is being written by another gisif run (pid {pids[0]}); wait for it "
-                                "or choose another output folder")
-
-
-def refuse_existing(paths, force: bool) -> None:
-    """Raise ``OutputExistsError`` if any path exists and ``force`` is false."""
-    existing = [str(p) for p in paths if Path(p).exists()]
-    if existing and not force:
-        raise OutputExistsError(
-            f"{existing[0]} exists ({len(existing)} output file(s) in the way); "
-            "pass force=True to overwrite, or another path"
-        )
-
-
-def write_npz(path: Path, arrays: dict, atomic: bool = True, compressed: bool = False) -> None:
-    """Write arrays to ``path`` as an ``.npz`` (compressed when asked).
-
-    Written to a temporary name and renamed when complete; ``atomic=False`` writes
-    straight to ``path`` (for use inside ``atomic_paths``).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
-    >>> write_npz(path, {"x": np.arange(3)})
-    >>> np.load(path)["x"].tolist()
-    [0, 1, 2]
-    """
-    if atomic:
-        with atomic_path(Path(path)) as tmp:
-            write_npz(tmp, arrays, atomic=False, compressed=compressed)
-        return
-    save = np.savez_compressed if compressed else np.savez
-    with open(path, "wb") as fh:
-        save(fh, **arrays)
-
-
-def to_json(data: dict) -> str:
-    """Indented, valid JSON text: numpy scalars and arrays become plain numbers and lists, NaN and ±inf ``null``.
-
-    Examples
-    --------
-    >>> to_json({"a": float("nan"), "b": np.array([1.0, np.inf]), "c": np.int64(3)}).split()
-    ['{', '"a":', 'null,', '"b":', '[', '1.0,', 'null', '],', '"c":', '3', '}']
-    """
-    return json.dumps(_finite(data), indent=2, allow_nan=False, default=_json_default) + "\n"
-
-
-def _finite(obj):
-    """``obj`` with every non-finite float replaced by None (JSON has no NaN)."""
-    if isinstance(obj, dict):
-        return {key: _finite(value) for key, value in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_finite(value) for value in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    return obj
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Write ``data`` as indented JSON, atomically."""
-    with atomic_path(Path(path)) as tmp:
-        tmp.write_text(to_json(data))
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+    return ids.astype(np.int64) - 1
 
 
 def field_columns(fields: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -615,8 +375,8 @@ def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
     becomes ``name_000`` … ``name_{c-1}`` (``field_columns``). ``quality`` (n,), the field a viewer should show,
     is also written as the property ``quality`` and as vertex colours ``red green blue`` (``jet``): MeshLab's
     importer loads only those, ParaView's PLY reader only the colours. ``float32`` stores the fields in single
-    precision (the coordinates stay double). ``atomic=False`` writes straight to ``path`` (for use inside
-    ``atomic_paths``).
+    precision (the coordinates stay double). ``atomic=False`` writes a new file at ``path`` itself (a
+    temporary path inside ``gisif.files.staged``).
 
     Examples
     --------
@@ -652,14 +412,14 @@ def write_ply(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
     if not atomic:
         _write_blocks(Path(path), header, blocks)
         return
-    with atomic_path(Path(path)) as tmp:
+    with staged([path]) as (tmp,):
         _write_blocks(tmp, header, blocks)
 
 
 def _write_blocks(path: Path, header: bytes, blocks: list[np.ndarray]) -> None:
     """A binary PLY: plyfile's header, then each element's packed records in one write (plyfile writes list
     properties face by face, 5x slower)."""
-    with open(path, "wb") as fh:
+    with create(path) as fh:
         fh.write(header)
         for block in blocks:
             fh.write(block.tobytes())
@@ -670,7 +430,7 @@ def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
     """Write the shape as a VTK unstructured grid (``.vtu``, meshio) with every field column as point data.
 
     ParaView opens it with each column (``field_columns`` names) as a scalar array; a point cloud is
-    written as vertex cells. ``atomic=False`` writes straight to ``path``.
+    written as vertex cells. ``atomic=False`` writes at ``path`` itself.
 
     Examples
     --------
@@ -690,27 +450,8 @@ def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
         data = {name: column.astype(kind) for name, column in field_columns(fields).items()}
         meshio.Mesh(shape.V, cells, point_data=data).write(str(path), file_format="vtu")
         return
-    with atomic_path(Path(path)) as tmp:
+    with staged([path]) as (tmp,):
         write_vtu(tmp, shape, fields, atomic=False, float32=float32)
-
-
-def file_sha256(path: str | os.PathLike) -> str:
-    """Hex SHA-256 of a file's bytes (recorded with results, so a result names the exact input).
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "empty"
-    >>> p.write_bytes(b"")
-    0
-    >>> file_sha256(p)[:16]
-    'e3b0c44298fc1c14'
-    """
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def read_ply_fields(path: str | os.PathLike) -> dict[str, np.ndarray]:
@@ -719,10 +460,11 @@ def read_ply_fields(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {p.name: np.asarray(vertex[p.name]) for p in vertex.properties if p.name not in ("x", "y", "z")}
 
 
-def write_mesh(path: Path, shape: Shape) -> None:
+def write_mesh(path: Path, shape: Shape, atomic: bool = True) -> None:
     """Write a mesh as OFF, OBJ or PLY (a point cloud as PLY) with full float precision, atomically.
 
-    Full precision keeps exact symmetries exact after a round trip.
+    Full precision keeps exact symmetries exact after a round trip. ``atomic=False`` writes a new
+    file at ``path`` itself (a temporary path inside ``gisif.files.staged``).
 
     Examples
     --------
@@ -736,13 +478,17 @@ def write_mesh(path: Path, shape: Shape) -> None:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".ply":
-        write_ply(path, shape, {})
+        write_ply(path, shape, {}, atomic=atomic)
         return
     if suffix not in (".off", ".obj"):
         raise ShapeFileError(f"{path}: can write .off, .obj or .ply, not '{suffix}'")
     if shape.is_point_cloud:
         raise ShapeFileError(f"{path}: a point cloud is written as .ply")
-    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+    if atomic:
+        with staged([path]) as (tmp,):
+            write_mesh(tmp, shape, atomic=False)
+        return
+    with io.TextIOWrapper(create(path)) as fh:
         if suffix == ".off":
             fh.write(f"OFF\n{shape.n_vertices} {len(shape.F)} 0\n")
             np.savetxt(fh, shape.V, fmt="%.17g")
@@ -752,18 +498,54 @@ def write_mesh(path: Path, shape: Shape) -> None:
             np.savetxt(fh, shape.F + 1, fmt="f %d %d %d")
 
 
-def write_symmetry(path: Path, perms: np.ndarray, matrices: np.ndarray, names: list[str]) -> None:
+def write_symmetry(path: Path, perms: np.ndarray, matrices: np.ndarray, names: list[str], atomic: bool = True) -> None:
     """Write a symmetry sidecar ``.symmetry.npz``: ``perms`` (|G|, n), ``matrices`` (|G|, 3, 3), ``names``."""
-    write_npz(path, {"perms": perms.astype(np.int32), "matrices": matrices, "names": np.array(names)}, compressed=True)
+    write_npz(path, {"perms": perms.astype(np.int32), "matrices": matrices, "names": np.array(names)},
+              atomic=atomic, compressed=True)
 
 
-def read_symmetry(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Read a ``.symmetry.npz`` sidecar as ``{"perms", "matrices", "names"}``."""
+def read_symmetry(path: str | os.PathLike, n: int | None = None) -> dict[str, np.ndarray]:
+    """Read a ``.symmetry.npz`` sidecar as ``{"perms", "matrices", "names"}``, checked.
+
+    ``perms`` must be an integer (|G|, n) array of vertex ids in ``[0, n)`` whose first row is the
+    identity (every group holds it; sidecars list it first), ``matrices`` (|G|, 3, 3) finite.
+
+    Raises
+    ------
+    ShapeFileError
+        If the file is not such a sidecar, or its maps are not maps of an ``n``-vertex shape.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.symmetry.npz"
+    >>> write_symmetry(p, np.array([[0, 1, 2], [2, 1, 0]]), np.stack([np.eye(3)] * 2), ["e", "m"])
+    >>> read_symmetry(p, 3)["perms"].tolist()
+    [[0, 1, 2], [2, 1, 0]]
+    >>> read_symmetry(p, 4)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ShapeFileError: ...s.symmetry.npz: its maps are of 3 vertices, the shape has 4
+    """
+    from ..files import npz_headers, read_npz
+
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            result = {key: data[key] for key in ("perms", "matrices", "names")}
-    except (OSError, ValueError, KeyError) as exc:
-        raise ShapeFileError(f"{path}: not a symmetry sidecar with perms, matrices and names ({exc})") from exc
-    result["perms"] = result["perms"].astype(np.int64)
-    return result
+    perms_shape = npz_headers(path).get("perms", ((),))[0]
+    if n is not None and len(perms_shape) == 2 and perms_shape[1] != n:
+        raise ShapeFileError(f"{path}: its maps are of {perms_shape[1]} vertices, the shape has {n}")
+    data = read_npz(path, {"perms": ("g", n), "matrices": ("g", 3, 3), "names": ("g",)})
+    perms = data["perms"]
+    problem = ""
+    if perms.shape[0] == 0 or perms.shape[1] == 0:
+        problem = "holds no maps"
+    elif not np.issubdtype(perms.dtype, np.integer):
+        problem = f"perms are {perms.dtype}, not integer vertex ids"
+    elif perms.min() < 0 or perms.max() >= perms.shape[1]:
+        problem = f"perms hold ids outside 0..{perms.shape[1] - 1}"
+    elif not np.array_equal(perms[0], np.arange(perms.shape[1])):
+        problem = "its first map is not the identity"
+    elif not np.isfinite(data["matrices"]).all():
+        problem = "matrices are not finite"
+    if problem:
+        raise ShapeFileError(f"{path}: not a symmetry sidecar of {perms.shape[1]} vertices: {problem}")
+    return {**data, "perms": perms.astype(np.int64)}

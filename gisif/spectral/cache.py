@@ -1,37 +1,51 @@
 """On-disk cache of spectra, keyed by the shape's arrays and everything that determines the solve.
 
-Safe by construction: the key hashes each array's shape, dtype and bytes with the
-operator, mass, k and ``CACHE_VERSION``; every entry carries a checksum of its
-contents and is checked on load (checksum, array shapes against the problem, the
-certificate ``complete: true``, and the residuals of a few eigenpairs against the
-operator). A bad entry is deleted with a ``CacheWarning`` and the spectrum is
-recomputed; a failure to write an entry is a warning too (the cache is optional).
-The folder is kept below ``GISIF_CACHE_MAX_MB`` (default 2048) by removing the
-least recently used entries.
+Safe by construction:
+
+- **It only touches its own files.** The folder holds a ``CACHEDIR.TAG`` written by gisif (the Cache
+  Directory Tagging convention, which backup tools honour); a folder without it that holds anything
+  else is never written to, listed, evicted or cleared (a ``CacheWarning``, or for ``clear`` an error).
+  Entries are ``KEY.npz`` with a 32-hex-digit key; no other file counts as an entry.
+- **It proves what it returns.** The key hashes each array's shape, dtype and bytes with the operator,
+  mass, k and ``CACHE_VERSION``; every entry carries a checksum of its contents; on load the npz headers
+  are checked against the problem before anything is read, then every pair's residual, the
+  S-orthonormality of the eigenvectors and the inertia count below the top eigenvalue (the same
+  certificate as a fresh solve): an entry edited consistently (its checksum recomputed) is still refused.
+
+A bad entry is deleted with a ``CacheWarning`` and the spectrum is recomputed; a failure to write an
+entry is a warning too (the cache is optional). The folder is kept below ``GISIF_CACHE_MAX_MB``
+(default 2048; ``inf``: no cap) by removing the least recently used entries.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
+import re
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import GisifWarning, ParameterError
-from ..shapes.io import write_npz
+from ..errors import GisifWarning, OutputExistsError, ParameterError
+from ..files import claim, read_npz, staged, write_npz, write_text
 from ..shapes.shape import Shape
-from .spectrum import MAX_BACKWARD_ERROR, Spectrum, backward_errors, eigenpairs
+from .spectrum import (MAX_BACKWARD_ERROR, MAX_GRAM_ERROR, Spectrum, backward_errors, count_shift, eigenpairs,
+                       eigenvalue_count)
 
 #: Bump when a change to the operators, the solver or the entry format changes results.
 CACHE_VERSION = 3  # 3: keys hash array shapes and dtypes, entries carry a checksum
 #: Default size cap of the cache folder, in MiB (``GISIF_CACHE_MAX_MB``).
 DEFAULT_MAX_MB = 2048
-#: Eigenpairs whose residuals are checked when an entry is loaded.
-CHECKED_PAIRS = 3
 ARRAYS = ("eigenvalues", "eigenvectors", "mass")
+#: The tag that marks a folder as gisif's cache (https://bford.info/cachedir/): its first line is the signature.
+TAG_NAME = "CACHEDIR.TAG"
+TAG_TEXT = ("Signature: 8a477f597d28d172789f06886806bc55\n"
+            "# This file is a cache directory tag created by gisif (its spectrum cache).\n")
+#: An entry's file name.
+ENTRY_NAME = re.compile(r"^[0-9a-f]{32}\.npz$")
 
 
 class CacheWarning(GisifWarning):
@@ -46,19 +60,26 @@ def default_cache_dir() -> Path:
     return base / "gisif" / "spectra"
 
 
-def max_cache_bytes() -> int:
-    """``$GISIF_CACHE_MAX_MB`` (default 2048) in bytes; a value that is not a number >= 0 gives the default.
+def max_cache_bytes() -> float:
+    """``$GISIF_CACHE_MAX_MB`` (default 2048; ``inf`` for no cap) in bytes.
+
+    A value that is not a number >= 0 gives the default, with a ``CacheWarning``.
 
     Examples
     --------
     >>> max_cache_bytes() > 0
     True
     """
+    text = os.environ.get("GISIF_CACHE_MAX_MB", str(DEFAULT_MAX_MB))
     try:
-        megabytes = float(os.environ.get("GISIF_CACHE_MAX_MB", DEFAULT_MAX_MB))
+        megabytes = float(text)
     except ValueError:
+        megabytes = float("nan")
+    if not megabytes >= 0:
+        warnings.warn(f"GISIF_CACHE_MAX_MB = {text[:40]!r} is not a number of MiB >= 0 (or inf); the cache is "
+                      f"capped at the default {DEFAULT_MAX_MB} MiB", CacheWarning, stacklevel=2)
         megabytes = DEFAULT_MAX_MB
-    return int((megabytes if megabytes >= 0 else DEFAULT_MAX_MB) * 2**20)
+    return math.inf if math.isinf(megabytes) else megabytes * 2**20
 
 
 def _hash_arrays(digest, arrays: dict) -> None:
@@ -99,7 +120,7 @@ def entry_checksum(arrays: dict, info: str) -> str:
 
 
 class SpectrumCache:
-    """Spectra saved as ``KEY.npz`` in one folder, verified when read.
+    """Spectra saved as ``KEY.npz`` in a folder tagged as gisif's (``CACHEDIR.TAG``), verified when read.
 
     Examples
     --------
@@ -110,8 +131,9 @@ class SpectrumCache:
     >>> cache = SpectrumCache(tempfile.mkdtemp())
     >>> L, s = laplace_beltrami(sphere(1).shape)
     >>> spec = eigenpairs(L, s, k=4)
-    >>> cache.put("abc", spec)
-    >>> cache.get("abc", L, s, k=4).eigenvalues.shape
+    >>> key = "0123456789abcdef0123456789abcdef"
+    >>> cache.put(key, spec)
+    >>> cache.get(key, L, s, k=4).eigenvalues.shape
     (4,)
     """
 
@@ -121,13 +143,36 @@ class SpectrumCache:
         self.directory = Path(directory)
 
     def path(self, key: str) -> Path:
-        """The file of entry ``key``."""
+        """The file of entry ``key`` (32 hex digits, as ``spectrum_key`` makes them)."""
+        if not ENTRY_NAME.match(f"{key}.npz"):
+            raise ParameterError(f"key = {key!r} is not a cache key (32 hex digits)", arguments=("key",))
         return self.directory / f"{key}.npz"
 
-    def entries(self) -> list[Path]:
-        """The entry files, least recently used first."""
+    def owned(self) -> bool:
+        """Whether the folder carries gisif's ``CACHEDIR.TAG`` (only then does the cache list or remove files)."""
         try:
-            found = [p for p in self.directory.glob("*.npz") if p.is_file()]
+            return (self.directory / TAG_NAME).read_text(errors="replace").startswith(TAG_TEXT)
+        except OSError:
+            return False
+
+    def _adopt(self) -> bool:
+        """Tag the folder as the cache when it is new or empty; whether it is the cache now."""
+        if self.owned():
+            return True
+        self.directory.mkdir(parents=True, exist_ok=True)
+        if any(self.directory.iterdir()):
+            return False
+        with staged([self.directory / TAG_NAME]) as (tag,):
+            write_text(tag, TAG_TEXT)
+        return self.owned()
+
+    def entries(self) -> list[Path]:
+        """The entry files, least recently used first (none when the folder is not the cache)."""
+        if not self.owned():
+            return []
+        try:
+            found = [p for p in self.directory.iterdir() if ENTRY_NAME.match(p.name) and p.is_file()
+                     and not p.is_symlink()]
             return sorted(found, key=lambda p: p.stat().st_mtime)
         except OSError:
             return []
@@ -135,17 +180,18 @@ class SpectrumCache:
     def get(self, key: str, L=None, s: np.ndarray | None = None, k: int | None = None) -> Spectrum | None:
         """The cached spectrum, or None if absent; a bad entry is deleted with a ``CacheWarning``.
 
-        With ``L``, ``s`` and ``k`` the entry must also fit the problem: ``k`` pairs of
-        ``len(s)`` vertices, the same mass, and accurate residuals for a few pairs.
+        With ``L``, ``s`` and ``k`` the entry must also be a certified spectrum of that problem:
+        ``k`` pairs of ``len(s)`` vertices (checked in the file's headers before it is read), the
+        same mass, every pair's residual, S-orthonormal vectors and the inertia count (``_mismatch``).
         """
         path = self.path(key)
-        if not path.is_file():
+        if not path.is_file() or not self.owned():
             return None
         try:
-            spectrum = self._load(path)
+            spectrum = self._load(path, None if s is None else len(s), k)
             problem = _mismatch(spectrum, L, s, k)
         except Exception as exc:  # a damaged file fails in zipfile, zlib or numpy in many ways; all mean "bad"
-            problem = f"unreadable: {type(exc).__name__}: {exc}"[:120]
+            problem = f"unreadable: {type(exc).__name__}: {exc}"[:160]
         if problem:
             warnings.warn(f"cache entry {path} is bad ({problem}); it was removed and the spectrum recomputed",
                           CacheWarning, stacklevel=2)
@@ -155,10 +201,12 @@ class SpectrumCache:
         return spectrum
 
     @staticmethod
-    def _load(path: Path) -> Spectrum:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in ARRAYS}
-            info_text, checksum = str(data["info"]), str(data["checksum"])
+    def _load(path: Path, n: int | None, k: int | None) -> Spectrum:
+        expected = {"eigenvalues": (k or "k",), "eigenvectors": (n or "n", k or "k"), "mass": (n or "n",),
+                    "info": (), "checksum": ()}
+        data = read_npz(path, expected)
+        arrays = {name: data[name] for name in ARRAYS}
+        info_text, checksum = str(data["info"]), str(data["checksum"])
         if entry_checksum(arrays, info_text) != checksum:
             raise ValueError("checksum mismatch")
         return Spectrum(*(arrays[name] for name in ARRAYS), {**json.loads(info_text), "cached": True})
@@ -166,16 +214,21 @@ class SpectrumCache:
     def put(self, key: str, spectrum: Spectrum) -> None:
         """Save ``spectrum`` under ``key`` atomically, then keep the folder below the size cap.
 
-        A failure to write is a ``CacheWarning``, never an error.
+        A failure to write, or a folder that is not the cache, is a ``CacheWarning``, never an error.
         """
         arrays = {name: np.asarray(getattr(spectrum, name)) for name in ARRAYS}
         info = json.dumps({key_: value for key_, value in spectrum.info.items() if key_ != "cached"})
         try:
-            self.directory.mkdir(parents=True, exist_ok=True)
+            if not self._adopt():
+                warnings.warn(f"{self.directory} holds other files and no gisif {TAG_NAME}, so it is not used as "
+                              "the spectrum cache; set GISIF_CACHE_DIR to a new or empty folder", CacheWarning,
+                              stacklevel=2)
+                return
             write_npz(self.path(key), {**arrays, "info": info, "checksum": entry_checksum(arrays, info)})
-        except OSError as exc:
-            warnings.warn(f"could not write the spectrum cache in {self.directory} ({exc.strerror or exc}); "
-                          "set GISIF_CACHE_DIR to a writable folder, or pass no cache", CacheWarning, stacklevel=2)
+        except (OSError, OutputExistsError) as exc:
+            warnings.warn(f"could not write the spectrum cache in {self.directory} "
+                          f"({getattr(exc, 'strerror', None) or exc}); set GISIF_CACHE_DIR to a writable folder, or "
+                          "pass no cache", CacheWarning, stacklevel=2)
             return
         self.evict(max_cache_bytes())
 
@@ -183,22 +236,49 @@ class SpectrumCache:
         """Bytes held by the entries."""
         return sum(_file_size(p) for p in self.entries())
 
-    def evict(self, limit: int) -> list[Path]:
-        """Remove the least recently used entries until the folder holds at most ``limit`` bytes."""
+    def evict(self, limit: float) -> list[Path]:
+        """Remove the least recently used entries until they hold at most ``limit`` bytes (an entry being
+        written or read by another run is left), and the temporary folders of writes that died."""
         entries = self.entries()
         total = sum(_file_size(p) for p in entries)
         removed = []
         for path in entries:
             if total <= limit:
                 break
-            total -= _file_size(path)
-            path.unlink(missing_ok=True)
-            removed.append(path)
+            size = _file_size(path)
+            if _remove_unclaimed(path):
+                total -= size
+                removed.append(path)
+        if self.owned():
+            for stage in self.directory.glob(".*.npz.*.stage"):
+                entry = self.directory / stage.name[1:].split(".", 2)[0]
+                if ENTRY_NAME.match(f"{entry.name}.npz"):
+                    _remove_unclaimed(entry.with_suffix(".npz"), keep=True)  # the claim removes dead stages
         return removed
 
     def clear(self) -> int:
-        """Remove every entry; return how many were removed."""
+        """Remove every entry; return how many were removed.
+
+        Raises
+        ------
+        ParameterError
+            If the folder exists but is not a gisif cache (no ``CACHEDIR.TAG`` of gisif's): nothing is removed.
+        """
+        if self.directory.exists() and not self.owned():
+            raise ParameterError(f"{self.directory} is not a gisif spectrum cache (it has no {TAG_NAME} written by "
+                                 "gisif); nothing was removed; set GISIF_CACHE_DIR to gisif's cache folder")
         return len(self.evict(0))
+
+
+def _remove_unclaimed(path: Path, keep: bool = False) -> bool:
+    """Remove ``path`` (with ``keep``: only dead temporary folders of it) unless another run holds its claim."""
+    try:
+        with claim([path], force=True):
+            if not keep:
+                path.unlink(missing_ok=True)
+    except OutputExistsError:
+        return False
+    return True
 
 
 def _file_size(path: Path) -> int:
@@ -217,7 +297,12 @@ def _touch(path: Path) -> None:
 
 
 def _mismatch(spectrum: Spectrum, L, s, k) -> str:
-    """Why ``spectrum`` does not fit the problem ``(L, s, k)``, or ``""``."""
+    """Why ``spectrum`` is not a certified spectrum of the problem ``(L, s, k)``, or ``""``.
+
+    Without ``L`` and ``s`` only its shapes and its record are checked. With them, as for a fresh solve:
+    every pair's backward error, ``ΦᵀSΦ = I``, and the inertia count below ``count_shift`` equal to
+    the pairs found there (no eigenvalue missing or invented; ``eigenvalue_count``).
+    """
     values, vectors, mass = spectrum.eigenvalues, spectrum.eigenvectors, spectrum.mass
     if spectrum.info.get("complete") is not True:
         return "not certified complete"
@@ -229,10 +314,18 @@ def _mismatch(spectrum: Spectrum, L, s, k) -> str:
         return ""
     if mass.shape != np.shape(s) or not np.allclose(mass, s, rtol=1e-12, atol=0):
         return "another mass matrix"
-    picks = np.unique(np.linspace(0, len(values) - 1, CHECKED_PAIRS).round().astype(int))
-    errors = backward_errors(L, mass, values[picks], vectors[:, picks])
-    if not (np.all(np.isfinite(errors)) and errors.max() <= MAX_BACKWARD_ERROR):
-        return f"residual {np.nanmax(errors):.1e} above {MAX_BACKWARD_ERROR:.0e}"
+    if not (np.isfinite(values).all() and np.isfinite(vectors).all()) or np.any(np.diff(values) < 0):
+        return "eigenvalues not finite and ascending"
+    errors = backward_errors(L, mass, values, vectors)
+    if not errors.max() <= MAX_BACKWARD_ERROR:
+        return f"residual of pair {int(np.nanargmax(errors))} is {np.nanmax(errors):.1e} > {MAX_BACKWARD_ERROR:.0e}"
+    gram_error = np.abs(vectors.T @ (mass[:, None] * vectors) - np.eye(len(values))).max()
+    if not gram_error <= MAX_GRAM_ERROR:
+        return f"eigenvectors not S-orthonormal (error {gram_error:.1e})"
+    sigma = count_shift(values, float(mass.sum()))
+    count, found = eigenvalue_count(L, mass, sigma), int(np.count_nonzero(values < sigma))
+    if count != found:
+        return f"{count} eigenvalues lie below {sigma:.6g}, the entry has {found}"
     return ""
 
 

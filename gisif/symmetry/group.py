@@ -161,7 +161,7 @@ class Symmetries:
 
     def as_arrays(self) -> dict:
         """Everything as named arrays (``gisif symmetries --out FILE.npz``); ``params`` as JSON text."""
-        from ..shapes.io import to_json
+        from ..files import to_json
 
         return {"maps": self.maps, "functional_maps": self.functional_maps, "orders": self.orders,
                 "reverses": self.reverses, "fixed_points": self.fixed_points, "residual": self.residual,

@@ -8,6 +8,7 @@ cloud helpers turn them into realistic, non-symmetric tessellations.
 
 from pathlib import Path
 
+from ..files import staged
 from ..shapes.io import write_mesh, write_symmetry
 from .point_groups import SymmetricShape
 from .shapes import bird, cone, creature, cup, octopus, rounded_box, sphere, star, torus, wheel
@@ -35,8 +36,9 @@ def write_symmetric_shape(path: Path, symmetric: SymmetricShape) -> Path:
     """Write the shape to ``path`` and its group to ``path`` + ``.symmetry.npz``; return the sidecar's path."""
     path = Path(path)
     sidecar = path.with_name(path.name + ".symmetry.npz")
-    write_mesh(path, symmetric.shape)
-    write_symmetry(sidecar, symmetric.perms, symmetric.matrices, symmetric.names)
+    with staged([path, sidecar]) as (mesh_file, sidecar_file):  # the sidecar last: never beside another run's mesh
+        write_mesh(mesh_file, symmetric.shape, atomic=False)
+        write_symmetry(sidecar_file, symmetric.perms, symmetric.matrices, symmetric.names, atomic=False)
     return sidecar
 
 

@@ -86,8 +86,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    from .options import claim_summary
+
     try:
-        with _thread_budget(args):
+        with _thread_budget(args), contextlib.ExitStack() as held:
+            args.held = held  # the command's claims on its outputs, released when it ends
+            claim_summary(args)
             return args.run(args) or 0
     except BrokenPipeError:
         raise
@@ -129,4 +133,4 @@ def user_message(exc: BaseException) -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(run())
+    sys.exit(main())

@@ -9,10 +9,11 @@ from pathlib import Path
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
 from ...analysis.result import Analysis
 from ...analysis.saved import output_paths, summary, write_analysis
-from ...shapes.io import claim_outputs, file_sha256, read_shape, refuse_existing, write_json, write_mesh
+from ...files import file_sha256, staged, to_json, write_json, write_text
+from ...shapes.io import read_shape, write_mesh
 from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
-                     command, finish, output_formats, params_from, require_extra, say)
+                     claim_outputs, command, finish, output_formats, params_from, require_extra, say)
 
 
 def register(commands) -> None:
@@ -44,15 +45,20 @@ def register(commands) -> None:
     add_output_options(p, DEFAULT_OUT / "demo")
 
 
+def claim_results(args, shapes) -> None:
+    """Claim the result files of every shape (``claim_outputs``), before the first is analyzed."""
+    formats = output_formats(args)["formats"]
+    claim_outputs(args, [path for shape in shapes for path in output_paths(args.out, shape.name, formats).values()])
+
+
 def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
-    """Analyze and write one shape; its summary with the files written and the seconds of every stage
-    (``before``: stages already timed, e.g. reading)."""
+    """Analyze and write one shape (its results claimed by ``claim_results``); its summary with the files
+    written and the seconds of every stage (``before``: stages already timed, e.g. reading)."""
     formats = output_formats(args)
-    with claim_outputs(output_paths(args.out, shape.name, formats["formats"]).values(), args.force):  # before the solve
-        analysis = analyzed(shape, args)
-        start = time.perf_counter()
-        paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
-        written = time.perf_counter() - start
+    analysis = analyzed(shape, args)
+    start = time.perf_counter()
+    paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
+    written = time.perf_counter() - start
     say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
     return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
@@ -72,6 +78,7 @@ def run_analyze(args) -> None:
     shapes, notes, report = prepare(shape, params_from(args).k, args.repair, args.components)
     source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
     before = {"read": read - start, "check": time.perf_counter() - read}
+    claim_results(args, shapes)
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
     finish(args, {"shapes": [_analyze_and_write(shape, args, source, before) for shape in shapes]})
@@ -88,10 +95,11 @@ def run_repair(args) -> None:
 
     shape = read_shape(args.shape)
     report_path = args.out.with_name(args.out.name + ".repair.json")
-    refuse_existing([args.out, report_path], args.force)
+    claim_outputs(args, [args.out, report_path])
     fixed, report = repair(shape)
-    write_mesh(args.out, fixed)
-    write_json(report_path, {"input": str(args.shape), **report, "source_vertex_ids": fixed.source_ids})
+    with staged([args.out, report_path]) as (mesh_file, report_file):
+        write_mesh(mesh_file, fixed, atomic=False)
+        write_text(report_file, to_json({"input": str(args.shape), **report, "source_vertex_ids": fixed.source_ids}))
     remaining = ", ".join(f"{code} ({count})" for code, count in report["after"].items()) or "none"
     steps = [f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces" for step in report["steps"]]
     say(args, *steps, f"remaining findings: {remaining}", f"wrote {args.out} and {report_path}")
@@ -106,12 +114,14 @@ def run_demo(args) -> None:
     """
     from ...synthetic import sphere, star
 
-    shapes = []
-    for symmetric in (star(), sphere(5)):
-        shapes.append(_analyze_and_write(symmetric.shape, args))
+    shapes = [symmetric.shape for symmetric in (star(), sphere(5))]
+    claim_results(args, shapes)
+    summaries = []
+    for shape in shapes:
+        summaries.append(_analyze_and_write(shape, args))
         say(args, "")
     say(args, f"results are in {args.out.resolve()}")
-    finish(args, {"shapes": shapes})
+    finish(args, {"shapes": summaries})
 
 
 def run_groups(args) -> None:
@@ -123,9 +133,7 @@ def run_groups(args) -> None:
     table as JSON.
     """
     out = args.out or (Path(args.json) if args.json not in (None, "-") else None)
-    if out is not None:
-        refuse_existing([out], args.force)
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [] if out is None else [out])
     say(args, format_groups(analysis))
     table = {"shape": analysis.shape.name, "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}

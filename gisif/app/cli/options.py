@@ -8,6 +8,7 @@ import functools
 import math
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 from ...analysis.params import Params
@@ -15,9 +16,11 @@ from ...analysis.pipeline import analyze, prepare
 from ...analysis.result import Analysis
 from ...analysis.saved import MESH_FORMATS
 from ...errors import GisifWarning, ParameterError, require
+from ...files import claim, to_json, write_json
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
-from ...shapes.io import read_shape, to_json, write_json
+from ...shapes.io import read_shape
+from ...shapes.shape import Shape
 from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
@@ -141,6 +144,38 @@ def say(args, *lines: str) -> None:
     if not (args.quiet or args.json == "-"):
         for line in lines:
             print(line)
+
+
+#: The options that name files a command reads (an output may never be one of them).
+INPUT_OPTIONS = ("shape", "pairs", "symmetry", "results", "inputs")
+
+
+def input_files(args) -> list[Path]:
+    """The files the command reads, from ``INPUT_OPTIONS``."""
+    found = []
+    for name in INPUT_OPTIONS:
+        value = getattr(args, name, None)
+        for item in value if isinstance(value, (list, tuple)) else [value]:
+            if isinstance(item, (str, Path)) and Path(item).is_file():
+                found.append(Path(item))
+    return found
+
+
+def claim_outputs(args, paths) -> list[Path]:
+    """Claim the command's output files until it ends (``gisif.files.claim``): call it before the long work.
+
+    Refuses, in one line, an output that exists (without ``--force``), that another run is writing, that is
+    not a regular file or that is one of the command's inputs (``INPUT_OPTIONS``).
+    """
+    paths = [Path(p) for p in paths]
+    args.held.enter_context(claim(paths, force=getattr(args, "force", False), inputs=input_files(args)))
+    return paths
+
+
+def claim_summary(args) -> None:
+    """Claim the ``--json FILE`` of the command before it starts (``claim_outputs``)."""
+    if getattr(args, "json", None) not in (None, "-"):
+        claim_outputs(args, [Path(args.json)])
 
 
 def finish(args, summary: dict) -> None:
@@ -285,10 +320,16 @@ def analyzed(shape, args) -> Analysis:
     return analysis
 
 
-def analysis_of(args) -> Analysis:
-    """Read ``args.shape``, keep its largest component, and analyze it with the options."""
+def analysis_of(args, outputs: Callable[[Shape], list[Path]] | None = None) -> Analysis:
+    """Read ``args.shape``, keep its largest component, and analyze it with the options.
+
+    ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
+    shape is read and before it is analyzed.
+    """
     shape = read_shape(args.shape, as_points=args.as_points)
     shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
+    if outputs is not None:
+        claim_outputs(args, outputs(shapes[0]))
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
     return analyzed(shapes[0], args)

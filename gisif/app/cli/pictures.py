@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ...analysis.saved import read_analysis
 from ...errors import ParameterError
-from ...shapes.io import read_shape, refuse_existing
+from ...shapes.io import read_shape
 from ..viewer import UPS, VIEWS
 from .options import add_shape_options, analysis_of, command, finish, integer, say
 
@@ -51,8 +51,7 @@ def run_render(args) -> None:
 
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
-    refuse_existing([args.out], args.force)
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,

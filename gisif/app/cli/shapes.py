@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...errors import ParameterError
-from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
-from .options import command, finish, integer, number, require_extra, say
+from ...files import staged, write_npz
+from ...shapes.io import read_shape, write_mesh
+from .options import claim_outputs, command, finish, integer, number, require_extra, say
 
 #: Most points ``perturb --points`` samples, and most vertices ``synth`` builds.
 MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000
@@ -69,19 +70,17 @@ def run_perturb(args) -> None:
     Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
     vertex (identity for noise, nearest original vertex otherwise). Seeded.
     """
-    if args.out.resolve() == args.shape.resolve():
-        raise ParameterError(f"--out {args.out} is the input shape; perturb never overwrites its input (not even "
-                             "with --force); pass another --out")
     if not (args.noise is not None or args.points):
         require_extra(args, "perturb", f"perturb {_how(args)}")
+    map_path = args.out.with_name(args.out.name + ".map.npz")
+    claim_outputs(args, [args.out, map_path])
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
     new, back = _perturbed(shape, args)
-    map_path = args.out.with_name(args.out.name + ".map.npz")
-    refuse_existing([args.out, map_path], args.force)
-    write_mesh(args.out, new)
-    write_npz(map_path, {"back": back})
+    with staged([args.out, map_path]) as (mesh_file, map_file):
+        write_mesh(mesh_file, new, atomic=False)
+        write_npz(map_file, {"back": back}, atomic=False)
     say(args, f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
     finish(args, {"shape": str(args.shape), "vertices": new.n_vertices, "files": [args.out, map_path]})
 
@@ -130,13 +129,12 @@ def run_synth(args) -> None:
     make = SHAPES[args.name]
     if args.resolution is not None:
         check_resolution(args.name, args.resolution)
+    sidecar = claim_outputs(args, [args.out, args.out.with_name(args.out.name + ".symmetry.npz")])[1]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
         symmetric = remeshed(symmetric)
     if args.points:
         symmetric = as_point_cloud(symmetric)
-    sidecar = args.out.with_name(args.out.name + ".symmetry.npz")
-    refuse_existing([args.out, sidecar], args.force)
     write_symmetric_shape(args.out, symmetric)
     kind = "exact" if symmetric.exact else "nearest-vertex"
     say(args, f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ParameterError
-from ...shapes.io import atomic_paths, claim_outputs, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
-    write_npz, write_ply
-from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
-                     finish, integer, refine_k, say, spectrum_cache, stages)
+from ...files import staged, to_json, write_json, write_npz
+from ...shapes.io import read_symmetry, read_vts, write_ply
+from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of,
+                     claim_outputs, command, finish, integer, refine_k, say, spectrum_cache, stages)
 
 
 def register(commands) -> None:
@@ -77,19 +77,22 @@ def run_orbits(args) -> None:
     from ...symmetry.mirror import accepted_mirror, mirror_maps
 
     refine = refine_k(args)
-    analysis = analysis_of(args)
-    out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
-    check_sources(args.source, analysis.shape.n_vertices)
-    with claim_outputs([out], args.force):  # before the mirror map's refinement
-        maps = None
-        if not args.no_mirror:
-            with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-                _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
-            maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
-        orbits = [analysis.orbit(s, maps) for s in args.source]
-        result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
-                  "orbits": [o.as_dict() for o in orbits]}
-        write_json(out, result)
+
+    def outputs(shape):
+        check_sources(args.source, shape.n_vertices)
+        return [args.out or DEFAULT_OUT / f"{shape.name}.orbits.json"]
+
+    analysis = analysis_of(args, outputs)
+    out = outputs(analysis.shape)[0]
+    maps = None
+    if not args.no_mirror:
+        with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
+            _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
+        maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
+    orbits = [analysis.orbit(s, maps) for s in args.source]
+    result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
+              "orbits": [o.as_dict() for o in orbits]}
+    write_json(out, result)
     say(args, *(f"source {orbit.source}: {len(orbit.ids)} points ({orbit.by}), threshold {orbit.threshold:.3g}: "
                 f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
     say(args, f"wrote {out}")
@@ -102,11 +105,10 @@ def run_segment(args) -> None:
     k-means on the symmetry-factored embedding (seeded, several restarts), after a short heat diffusion of the
     embedding (--smoothing); writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').
     """
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [args.out / f"{shape.name}.segments.{ext}" for ext in ("ply", "npz")])
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
-    refuse_existing(paths, args.force)
-    with atomic_paths(paths) as (ply, npz):
+    with staged(paths) as (ply, npz):
         write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False, quality=labels)
         write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
                   atomic=False)
@@ -128,8 +130,7 @@ def run_mirror(args) -> None:
     from ...symmetry.mirror import map_report, mirror_maps
 
     refine = refine_k(args)
-    analysis = analysis_of(args)
-    refuse_existing([args.out], args.force)
+    analysis = analysis_of(args, lambda shape: [args.out])
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
         raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
     reports = {name: map_report(T, analysis.shape, analysis.spectrum.mass) for name, T in
@@ -157,8 +158,7 @@ def run_symmetries(args) -> None:
     from ...symmetry.group import MAX_ORDER, symmetries
 
     refine = refine_k(args)
-    analysis = analysis_of(args)
-    refuse_existing([args.out], args.force)
+    analysis = analysis_of(args, lambda shape: [args.out])
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed, progress=progress,
                            refine_k=refine, cache=spectrum_cache(args))
@@ -179,10 +179,7 @@ def _ground_truth(args, n: int):
     from ...experiments.evaluate import pair_maps
 
     if not args.pairs:
-        maps = read_symmetry(args.symmetry)["perms"]
-        if maps.shape[1] != n:
-            raise ParameterError(f"{args.symmetry} has maps of {maps.shape[1]} vertices, the shape has {n}")
-        return maps, None
+        return read_symmetry(args.symmetry, n)["perms"], None
     pairs = (read_vts(args.pairs[0]), read_vts(args.pairs[1]))
     if max(pairs[0].max(), pairs[1].max()) >= n or len(pairs[0]) != len(pairs[1]):
         raise ParameterError(f"{args.pairs[0]} and {args.pairs[1]} must list the same number of ids, "
@@ -201,10 +198,14 @@ def run_evaluate(args) -> None:
     from ...experiments.evaluate import evaluate
 
     refine = refine_k(args)
-    analysis = analysis_of(args)
-    maps, pairs = _ground_truth(args, analysis.shape.n_vertices)
-    if args.out:
-        refuse_existing([args.out], args.force)
+    truth = {}
+
+    def outputs(shape):
+        truth["maps"], truth["pairs"] = _ground_truth(args, shape.n_vertices)  # checked before the analysis
+        return [args.out] if args.out else []
+
+    analysis = analysis_of(args, outputs)
+    maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
                           cache=spectrum_cache(args), smoothing=args.smoothing, progress=progress)

@@ -1,0 +1,492 @@
+"""Files that are never lost: outputs claimed before the work, staged privately, committed by rename.
+
+Every file gisif writes goes through this module (the base layer, under every other one):
+
+- ``claim(paths)`` holds an ``flock`` on ``.NAME.claim`` beside each output while it is computed and written.
+  The kernel releases it when the holder exits, however it exits (SIGKILL included), on any process, pid
+  namespace or container that shares the file system; so a claim is never judged by a process id, and a
+  dead run's claim is simply free. A claim refuses an output that exists (unless ``force``), that is not a
+  regular file (a folder, a device such as ``/dev/null``, a FIFO), or that is one of the run's inputs.
+- ``staged(targets)`` yields temporary paths inside a private folder (mode 0700, ``.NAME.RANDOM.stage``)
+  beside the targets and renames them onto the targets when the block succeeds. The last target is the
+  set's *manifest*: an existing one is removed before anything is renamed and the new one is renamed last,
+  so a reader sees the old set, the new set, or a set without its manifest (incomplete), never a mix.
+  gisif's own writers open their temporaries once with ``O_CREAT | O_EXCL | O_NOFOLLOW``, so nothing is
+  written through a planted link, and nothing is ever chmod-ed by name: files get ``0o666 & ~umask``.
+- While a claim is held, ``.NAME.*.stage`` folders of the claimed names can only be dead runs' and are removed.
+- ``read_npz`` reads an ``.npz`` only after its headers show the shapes the caller expects (no zip bomb or
+  forged header allocates more than the expected arrays).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import glob
+import hashlib
+import json
+import os
+import shutil
+import socket
+import tempfile
+import threading
+import time
+import warnings
+import zipfile
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GisifWarning, OutputExistsError, ShapeFileError
+
+#: Claims this process holds, by lock file: the thread that took each (a thread may take its own claim again) and
+#: whether an existing output may be replaced (``force``; a claim taken again keeps the first one's).
+_HELD: dict[Path, tuple[int, bool]] = {}
+_HELD_LOCK = threading.Lock()
+#: ``flock`` not supported by the file system (some network and FUSE mounts): claims are then not enforced.
+_NO_LOCKS = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL}
+
+
+def lock_path(target: Path) -> Path:
+    """The lock file of an output: ``.NAME.claim`` beside it.
+
+    Examples
+    --------
+    >>> lock_path(Path("out/star.npz")).as_posix()
+    'out/.star.npz.claim'
+    """
+    return target.with_name(f".{target.name}.claim")
+
+
+@contextlib.contextmanager
+def claim(paths: Iterable[str | os.PathLike], force: bool = False, inputs: Iterable[str | os.PathLike] = ()):
+    """Hold an exclusive claim on output files while they are computed and written.
+
+    Take it before the long computation, so that a second run fails at once instead of
+    overwriting. A thread that already holds the claim of a path may take it again.
+
+    Parameters
+    ----------
+    paths : output files
+    force : bool
+        Allow outputs that exist (they are replaced when the result is committed).
+    inputs : files the run reads; an output that is one of them is refused even with ``force``.
+
+    Raises
+    ------
+    OutputExistsError
+        Another run holds a claim on one of the outputs, an output exists and ``force`` is false,
+        an output is not a regular file, is an input, or its folder is a file. Nothing is written.
+
+    Examples
+    --------
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with claim([d / "a.npz"]):
+    ...     sorted(p.name for p in d.iterdir())
+    ['.a.npz.claim']
+    >>> list(d.iterdir())
+    []
+    """
+    targets = [Path(p) for p in dict.fromkeys(Path(p) for p in paths)]
+    sources = [Path(p) for p in inputs]
+    for target in targets:
+        check_target(target, force, sources)
+    with contextlib.ExitStack() as stack:
+        for target in sorted(targets):
+            if stack.enter_context(_locked(target, force)):
+                _remove_dead_stages(target)
+        for target in targets:  # again: another run may have finished writing it while we waited for the lock
+            check_target(target, force, sources)
+        yield targets
+
+
+def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ()) -> None:
+    """Raise ``OutputExistsError`` unless ``target`` may be written (see ``claim``).
+
+    Examples
+    --------
+    >>> check_target(Path("/dev/null"), force=True)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.OutputExistsError: /dev/null exists and is not a regular file (a device, FIFO or socket); write to a file
+    """
+    folder = target.parent
+    if folder.exists() and not folder.is_dir():
+        raise OutputExistsError(f"{folder} exists and is not a folder; pass another output path")
+    if not os.path.lexists(target):
+        return
+    if any(_same_file(target, source) for source in inputs):
+        raise OutputExistsError(f"{target} is an input of this run; write the output to another file")
+    if target.is_dir() and not target.is_symlink():
+        raise OutputExistsError(f"{target} exists and is a folder; pass a file name")
+    if target.exists() and not target.is_file():
+        raise OutputExistsError(f"{target} exists and is not a regular file (a device, FIFO or socket); "
+                                "write to a file")
+    if not force:
+        raise OutputExistsError(f"{target} exists; pass force=True to overwrite, or another path")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def may_replace(target: Path) -> bool:
+    """Whether this thread's claim on ``target`` allows replacing an existing file (it was taken with ``force``)."""
+    with _HELD_LOCK:
+        return _HELD.get(lock_path(Path(target)), (None, True))[1]
+
+
+@contextlib.contextmanager
+def _locked(target: Path, force: bool):
+    """Hold the lock of ``target``; yields True when it was taken now (False: this thread held it already)."""
+    path = lock_path(target)
+    me = threading.get_ident()
+    with _HELD_LOCK:
+        holder = _HELD.get(path, (None,))[0]
+    if holder == me:
+        yield False
+        return
+    if holder is not None:
+        raise OutputExistsError(f"{target} is being written by another thread of this process; write another file")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd = _acquire(path, target)
+    with _HELD_LOCK:
+        _HELD[path] = (me, force)
+    try:
+        yield True
+    finally:
+        with _HELD_LOCK:
+            _HELD.pop(path, None)
+        with contextlib.suppress(OSError):
+            path.unlink()
+        if fd is not None:
+            os.close(fd)
+
+
+def _acquire(path: Path, target: Path) -> int | None:
+    """An open descriptor of ``path`` holding its exclusive ``flock`` (None where the file system has no locks)."""
+    import fcntl
+
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").strip()
+            os.close(fd)
+            raise OutputExistsError(f"{target} is being written by another gisif run ({holder or 'starting'}); "
+                                    "wait for it or choose another output") from None
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno not in _NO_LOCKS:
+                raise
+            warnings.warn(f"{target.parent} does not support file locks; a concurrent run on the same outputs is "
+                          "not detected", GisifWarning, stacklevel=4)
+            return None
+        if _still_named(fd, path):
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%H:%M:%S')}"
+                      .encode(), 0)
+            return fd
+        os.close(fd)  # its holder removed it just before we locked it: take the file that is there now
+
+
+def _still_named(fd: int, path: Path) -> bool:
+    """Whether ``path`` still names the file open as ``fd``."""
+    try:
+        named = os.stat(path, follow_symlinks=False)
+    except FileNotFoundError:
+        return False
+    held = os.fstat(fd)
+    return (named.st_dev, named.st_ino) == (held.st_dev, held.st_ino)
+
+
+def _remove_dead_stages(target: Path) -> None:
+    """Remove stage folders named after ``target``: while its claim is held, only dead runs can have left them."""
+    for stage in target.parent.glob(f".{glob.escape(target.name)}.*.stage"):
+        if stage.is_dir() and not stage.is_symlink():
+            shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged(targets: Iterable[str | os.PathLike]):
+    """Temporary paths for ``targets``, renamed onto them when the block succeeds; the last one last.
+
+    The targets are claimed (``claim`` with ``force=True``, unless this thread claimed them
+    already: then that claim's ``force`` decides whether a file that appeared meanwhile may be
+    replaced) while they are staged. On an error nothing is renamed and the temporaries are removed. Before anything is renamed the
+    last target (the set's manifest) is removed when it exists, so an interrupted commit leaves a
+    set without its manifest, never old and new files side by side.
+
+    Examples
+    --------
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with staged([d / "a.txt", d / "b.txt"]) as (a, b):
+    ...     _ = a.write_text("1"); _ = b.write_text("2")
+    >>> sorted(p.name for p in d.iterdir())
+    ['a.txt', 'b.txt']
+    """
+    targets = [Path(t) for t in dict.fromkeys(Path(t) for t in targets)]
+    with claim(targets, force=True), contextlib.ExitStack() as stack:
+        stages: dict[Path, Path] = {}
+        for target in targets:
+            if target.parent not in stages:
+                stages[target.parent] = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.",
+                                                              suffix=".stage"))
+                stack.callback(shutil.rmtree, stages[target.parent], True)
+        temporaries = [stages[target.parent] / target.name for target in targets]
+        yield temporaries
+        _commit(list(zip(temporaries, targets)))
+
+
+def _commit(pairs: list[tuple[Path, Path]]) -> None:
+    missing = [str(target) for tmp, target in pairs if not tmp.is_file() or tmp.is_symlink()]
+    if missing:
+        raise OutputExistsError(f"{missing[0]} was not written (its temporary file is missing); nothing was replaced")
+    for _, target in pairs:  # a folder or device put in the way, or a file created without force, during the run
+        check_target(target, force=may_replace(target))
+    manifest = pairs[-1][1]
+    if len(pairs) > 1 and os.path.lexists(manifest):
+        manifest.unlink()
+    for tmp, target in pairs:
+        os.replace(tmp, target)
+
+
+def create(path: str | os.PathLike):
+    """A new binary file opened for writing, refused if the name exists or is a link (``O_EXCL | O_NOFOLLOW``).
+
+    Examples
+    --------
+    >>> p = Path(tempfile.mkdtemp()) / "x.bin"
+    >>> with create(p) as fh:
+    ...     fh.write(b"abc")
+    3
+    """
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
+    return os.fdopen(os.open(path, flags, 0o666), "wb")
+
+
+def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to a new file (``create``): inside ``staged``, a temporary path."""
+    with create(path) as fh:
+        fh.write(data)
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` (UTF-8) to a new file (``create``)."""
+    write_bytes(path, text.encode())
+
+
+def write_npz(path: str | os.PathLike, arrays: dict, atomic: bool = True, compressed: bool = False) -> None:
+    """Write arrays to ``path`` as an ``.npz`` (deflated when ``compressed``).
+
+    Staged and renamed (``staged``); ``atomic=False`` writes a new file at ``path`` itself
+    (a temporary path inside ``staged``).
+
+    Examples
+    --------
+    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
+    >>> write_npz(path, {"x": np.arange(3)})
+    >>> np.load(path)["x"].tolist()
+    [0, 1, 2]
+    """
+    if atomic:
+        with staged([path]) as (tmp,):
+            write_npz(tmp, arrays, atomic=False, compressed=compressed)
+        return
+    save = np.savez_compressed if compressed else np.savez
+    with create(path) as fh:
+        save(fh, **arrays)
+
+
+def to_json(data: dict) -> str:
+    """Indented, valid JSON text: numpy scalars and arrays become plain numbers and lists, NaN and ±inf ``null``.
+
+    Examples
+    --------
+    >>> to_json({"a": float("nan"), "b": np.array([1.0, np.inf]), "c": np.int64(3)}).split()
+    ['{', '"a":', 'null,', '"b":', '[', '1.0,', 'null', '],', '"c":', '3', '}']
+    """
+    return json.dumps(_finite(data), indent=2, allow_nan=False, default=_json_default) + "\n"
+
+
+def _finite(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {key: _finite(value) for key, value in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_finite(value) for value in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+
+
+def write_json(path: str | os.PathLike, data: dict) -> None:
+    """Write ``data`` as indented JSON (``to_json``), staged and renamed.
+
+    Examples
+    --------
+    >>> path = Path(tempfile.mkdtemp()) / "a.json"
+    >>> write_json(path, {"k": 3})
+    >>> json.loads(path.read_text())
+    {'k': 3}
+    """
+    with staged([path]) as (tmp,):
+        write_text(tmp, to_json(data))
+
+
+def read_json(path: str | os.PathLike, max_bytes: int = 64 * 2**20) -> dict:
+    """A JSON object read from ``path``; ``ShapeFileError`` if it is larger than ``max_bytes``, not JSON or not an object.
+
+    Examples
+    --------
+    >>> path = Path(tempfile.mkdtemp()) / "a.json"
+    >>> _ = path.write_text("[]")
+    >>> read_json(path)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ShapeFileError: ...a.json: expected a JSON object, found list
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            if os.fstat(fh.fileno()).st_size > max_bytes:
+                raise ShapeFileError(f"{path}: larger than {max_bytes >> 20} MiB; not a gisif JSON file")
+            data = json.loads(fh.read())
+    except (OSError, ValueError) as exc:
+        raise ShapeFileError(f"{path}: not readable as JSON ({type(exc).__name__}: {exc})") from exc
+    if not isinstance(data, dict):
+        raise ShapeFileError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    return data
+
+
+#: Expected array shapes for ``read_npz``: a tuple per array, ``None`` for a dimension any size may take.
+Shapes = dict[str, tuple]
+
+
+def npz_headers(path: str | os.PathLike) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
+    """Each array's shape and dtype from the headers of an ``.npz``, reading no array data.
+
+    Raises ``ShapeFileError`` for a file that is not an npz of plain arrays, or whose
+    members' sizes do not match their headers (a forged or damaged file).
+
+    Examples
+    --------
+    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
+    >>> write_npz(path, {"x": np.zeros((2, 3))})
+    >>> npz_headers(path)
+    {'x': ((2, 3), dtype('float64'))}
+    """
+    path = Path(path)
+    headers = {}
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for member in archive.infolist():
+                if not member.filename.endswith(".npy"):
+                    raise ValueError(f"member {member.filename!r} is not an array")
+                with archive.open(member) as fh:
+                    shape, dtype = _array_header(fh)
+                    offset = fh.tell()
+                if dtype.hasobject:
+                    raise ValueError(f"array {member.filename!r} holds Python objects")
+                if member.file_size != offset + int(np.prod(shape, dtype=np.int64)) * dtype.itemsize:
+                    raise ValueError(f"array {member.filename!r}: its size does not match its header")
+                headers[member.filename[:-4]] = (tuple(shape), dtype)
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise ShapeFileError(f"{path}: not a valid .npz of arrays ({exc})") from exc
+    return headers
+
+
+def _array_header(fh) -> tuple[tuple[int, ...], np.dtype]:
+    """Shape and dtype from an ``.npy`` stream's header (versions 1.0 and 2.0; 3.0 is 2.0 in UTF-8)."""
+    version = np.lib.format.read_magic(fh)
+    read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+    shape, _, dtype = read(fh)
+    return tuple(shape), dtype
+
+
+def read_npz(path: str | os.PathLike, expected: Shapes, optional: Shapes | None = None) -> dict:
+    """The arrays of an ``.npz`` named in ``expected``, after their headers showed the expected shapes.
+
+    Parameters
+    ----------
+    path : the file
+    expected : ``{name: shape}``; a shape is a tuple whose entries are ints, ``None`` (any size), or
+        a name (a string) for a size that must agree wherever the name appears.
+    optional : arrays read, with the same checks, when the file has them.
+
+    Raises
+    ------
+    ShapeFileError
+        An expected array is missing, or an array has another number of dimensions or sizes.
+
+    Examples
+    --------
+    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
+    >>> write_npz(path, {"values": np.zeros(3), "vectors": np.zeros((5, 3))})
+    >>> read_npz(path, {"values": ("k",), "vectors": (None, "k")})["vectors"].shape
+    (5, 3)
+    >>> read_npz(path, {"values": ("k",), "vectors": (None, 2)})
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ShapeFileError: ...a.npz: array 'vectors' has shape (5, 3), expected (*, 2)
+    """
+    path = Path(path)
+    headers = npz_headers(path)
+    missing = [name for name in expected if name not in headers]
+    if missing:
+        raise ShapeFileError(f"{path}: no array {missing[0]!r}; not the file expected")
+    wanted = {**expected, **{name: shape for name, shape in (optional or {}).items() if name in headers}}
+    sizes: dict[str, int] = {}
+    for name, want in wanted.items():
+        shape = headers[name][0]
+        if len(shape) != len(want) or not all(_fits(have, size, sizes) for have, size in zip(shape, want)):
+            shown = ", ".join("*" if size is None else str(sizes.get(size, size)) for size in want)
+            raise ShapeFileError(f"{path}: array {name!r} has shape {shape}, expected ({shown}{',' * (len(want) == 1)})")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: data[name] for name in wanted}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise ShapeFileError(f"{path}: damaged ({type(exc).__name__}: {exc})") from exc
+
+
+def _fits(have: int, size, sizes: dict[str, int]) -> bool:
+    if size is None:
+        return True
+    if isinstance(size, str):
+        return sizes.setdefault(size, have) == have
+    return have == size
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """Hex SHA-256 of a file's bytes (recorded with results, so a result names the exact input).
+
+    Examples
+    --------
+    >>> p = Path(tempfile.mkdtemp()) / "empty"
+    >>> p.write_bytes(b"")
+    0
+    >>> file_sha256(p)[:16]
+    'e3b0c44298fc1c14'
+    """
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
