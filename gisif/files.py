@@ -124,7 +124,7 @@ def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ())
         raise OutputExistsError(f"{target} exists and is not a regular file (a device, FIFO or socket); "
                                 "write to a file")
     if not force:
-        raise OutputExistsError(f"{target} exists; pass force=True to overwrite, or another path")
+        raise OutputExistsError(f"{target} exists; pass force=True to overwrite, or another path", arguments=("force",))
 
 
 def _same_file(a: Path, b: Path) -> bool:

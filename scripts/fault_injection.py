@@ -1,11 +1,14 @@
-"""Fault injection, the slow part: long property-based fuzzing and a kill-at-random-moments loop.
+"""Fault injection, the slow part: the adversarial probe's classes, long property-based fuzzing, and a
+kill-at-random-moments loop.
 
-1. Fuzzing: the hypothesis tests of ``tests/test_faults.py`` (readers, parameters, cache damage)
+1. Probe: the reproductions of ``tests/test_faults_probe.py`` and the claim tests of ``tests/test_faults.py``
+   (issue 32), slow ones included, counted per class of defect (``PROBE_CLASSES``).
+2. Fuzzing: the hypothesis tests of ``tests/test_faults.py`` (readers, parameters, cache damage)
    with ``--examples`` cases each (default 400, three tests: 1200 cases).
-2. Kills: ``--kills`` runs (default 20) of ``gisif analyze`` and ``gisif batch --jobs 2``, alternating,
+3. Kills: ``--kills`` runs (default 20) of ``gisif analyze`` and ``gisif batch --jobs 2``, alternating,
    each sent SIGKILL or SIGTERM at a random moment (seeded) of its run. After each: every result set
    is complete and valid or absent, no process of the run is left, and a rerun succeeds and leaves
-   no ``.part`` or claim file.
+   no stage folder or claim file.
 
 Writes ``OUT/fault_injection.json`` and ``.csv`` (default ``benchmarks``); see
 docs/experiments/fault_injection.md. Exit status 1 when a check failed.
@@ -92,8 +95,7 @@ def one_kill(kind: str, work: Path, signum: int, delay: float) -> dict:
         os.kill(pid, signal.SIGKILL)
     left = result_problems(work / "out", work / "in")
     rerun = subprocess.run(command(kind, work), env=ENV, capture_output=True, text=True, timeout=600)
-    leftovers = [p.name for p in (work / "out").glob(".*") if p.name.endswith(("part.npz", "part.ply", "part.json",
-                                                                                "claim"))]
+    leftovers = [p.name for p in (work / "out").glob(".*") if p.name.endswith((".stage", ".claim"))]
     after = result_problems(work / "out", work / "in")
     ok = not orphans and not left and rerun.returncode == 0 and not after and not leftovers and \
         "Traceback" not in stderr + rerun.stderr
@@ -122,6 +124,56 @@ def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
     return rows
 
 
+#: The adversarial probe's classes of defect (issue 32) and the tests that reproduce them (name prefixes).
+PROBE_CLASSES = {
+    "--json FILE replaced the input, a device or a file": ("test_json_",),
+    "the cache touched files that are not its own": ("test_cache_clear", "test_eviction", "test_odd_cache_caps",
+                                                     "test_a_consistently_forged"),
+    "batch names outside --out or on its own files": ("test_batch_",),
+    "outputs not claimed before the work, sets renamed one by one": (
+        "test_a_command_refuses", "test_a_file_created_during", "test_a_folder_in_the_way", "test_a_commit_cut",
+        "test_a_json_beside"),
+    "claims judged by process id": ("test_a_claim_is_judged", "test_a_second_claim"),
+    "writes through planted links, chmod by name": ("test_a_planted_link", "test_temporaries_live"),
+    "hangs and orphaned workers": ("test_a_stopped_sliced", "test_a_killed_batch_worker", "test_a_stopped_dask"),
+    "tracebacks instead of one line": ("test_odd_options", "test_a_closed_or_full", "test_odd_face_arrays",
+                                       "test_names_that_look", "test_a_solve_that_cannot_fit"),
+    "wrong results accepted silently": ("test_a_tampered_result", "test_a_zip_bomb", "test_evaluate_refuses",
+                                        "test_points_on_a_line", "test_a_complex_npy", "test_ply_face_ids"),
+}
+
+
+class _Outcomes:
+    """A pytest plugin that keeps each test's outcome."""
+
+    def __init__(self):
+        self.outcomes: dict[str, str] = {}
+
+    def pytest_runtest_logreport(self, report):
+        if report.when == "call" or report.outcome != "passed":
+            self.outcomes[report.nodeid] = report.outcome
+
+
+def probe() -> list[dict]:
+    """Run the probe's reproductions (slow ones too) and count passed and failed tests per class."""
+    import pytest
+
+    outcomes = _Outcomes()
+    pytest.main(["-q", "-p", "no:cacheprovider", str(ROOT / "tests" / "test_faults_probe.py"),
+                 str(ROOT / "tests" / "test_faults.py"), "-k", "not fuzz"], plugins=[outcomes])
+    rows = []
+    named = {node.split("::", 1)[1]: outcome for node, outcome in outcomes.outcomes.items()}
+    for name, prefixes in PROBE_CLASSES.items():
+        tests = {t: o for t, o in named.items() if t.startswith(prefixes)}
+        rows.append({"class": name, "tests": len(tests), "passed": sum(o == "passed" for o in tests.values()),
+                     "failed": sorted(t for t, o in tests.items() if o != "passed")})
+    prefixes = tuple(p for group in PROBE_CLASSES.values() for p in group)
+    unclassified = [node.split("::", 1)[1] for node in outcomes.outcomes
+                    if "test_faults_probe" in node and not node.split("::", 1)[1].startswith(prefixes)]
+    return rows + ([{"class": "unclassified", "tests": len(unclassified), "passed": 0, "failed": unclassified}]
+                   if unclassified else [])
+
+
 def fuzz(examples: int) -> dict:
     """Run the fuzz tests of tests/test_faults.py with ``examples`` hypothesis cases each."""
     start = time.perf_counter()
@@ -139,18 +191,26 @@ def main() -> int:
     parser.add_argument("--kills", type=int, default=20, help="runs interrupted at random moments (default 20)")
     parser.add_argument("--seed", type=int, default=20)
     parser.add_argument("--work", type=Path, default=None, help="scratch folder (default a new temporary one)")
+    parser.add_argument("--no-probe", dest="probe", action="store_false",
+                        help="skip the probe's reproductions (issue 32)")
     args = parser.parse_args()
     import tempfile
 
     work = args.work or Path(tempfile.mkdtemp(prefix="gisif-faults-"))
     start = time.perf_counter()
+    classes = probe() if args.probe else []
+    for row in classes:
+        print(f"probe: {row['class']}: {row['passed']} of {row['tests']} tests pass"
+              f"{'; failed: ' + ', '.join(row['failed']) if row['failed'] else ''}")
+    if classes:
+        write_rows([{**row, "failed": " ".join(row["failed"])} for row in classes], args.out, "fault_probe")
     fuzzed = fuzz(args.examples) if args.examples else {"cases": 0, "ok": True}
     print(f"fuzzing: {fuzzed['cases']} cases, {'ok' if fuzzed['ok'] else 'FAILED'}\n{fuzzed.get('output', '')}")
     rows = kill_loop(args.kills, args.seed, work) if args.kills else []
     write_rows(rows or [{"ok": True}], args.out, "fault_injection")
     failed = [r for r in rows if not r["ok"]]
     print(f"kills: {len(rows)} runs, {len(failed)} failed; {time.perf_counter() - start:.0f} s in all")
-    return 0 if fuzzed["ok"] and not failed else 1
+    return 0 if fuzzed["ok"] and not failed and not any(row["failed"] for row in classes) else 1
 
 
 if __name__ == "__main__":

@@ -5,7 +5,6 @@ fuzzing runs are in ``scripts/fault_injection.py`` (``docs/experiments/fault_inj
 ``GISIF_FUZZ_EXAMPLES`` sets the hypothesis examples per fuzz test (default 100).
 """
 
-import contextlib
 import json
 import os
 import signal
@@ -23,7 +22,7 @@ from hypothesis import strategies as st
 import gisif
 from gisif import Params, analyze
 from gisif.analysis.pipeline import prepare
-from gisif.app.batch import BatchParams, expand_inputs, run
+from gisif.app.batch import expand_inputs, run
 from gisif.app.cli import main
 from gisif.errors import (GisifError, InvalidShapeError, OutputExistsError, ParameterError, ResourceError,
                           ShapeFileError)
@@ -37,36 +36,10 @@ from gisif.synthetic import sphere, star
 
 from .conftest import needs_viewer
 from .processes import alive, descendants
+from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 FUZZ = settings(max_examples=int(os.environ.get("GISIF_FUZZ_EXAMPLES", "100")), deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-K = 12
-PARAMS = BatchParams(Params(k=K, m=4))
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def cli(*args, timeout=120, cache=None, variables=None, **kwargs):
-    """``python -m gisif ARGS`` in a fresh process (this worktree first on the path; ``cache``: GISIF_CACHE_DIR;
-    ``variables``: more environment variables)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **({"GISIF_CACHE_DIR": str(cache)} if cache else {}),
-           **(variables or {})}
-    return subprocess.run([sys.executable, "-m", "gisif", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, env=env, **kwargs)
-
-
-def one_error_line(result) -> str:
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 2, result.stderr
-    assert len(lines) == 1 and lines[0].startswith("gisif: error: "), result.stderr
-    assert "Traceback" not in result.stderr
-    return lines[0]
-
-
-def dead_pid() -> int:
-    """The id of a process that has exited."""
-    child = subprocess.Popen([sys.executable, "-c", "pass"])
-    child.wait()
-    return child.pid
 
 
 @pytest.fixture
@@ -239,24 +212,6 @@ def test_cli_cache_problems_are_one_warning_line(tmp_path):
 
 # 4. concurrent runs overwrite without --force
 
-#: A child process that claims the file ``sys.argv[1]`` (as a gisif run does), says so, and waits.
-HOLD_CLAIM = ("import sys, time\nfrom gisif.files import claim\nheld = claim([sys.argv[1]], force=True)\nheld.__enter__()\n"
-              "print('held', flush=True)\ntime.sleep(120)\n")
-
-
-@contextlib.contextmanager
-def claimed_elsewhere(path: Path):
-    """Another process holding the claim on ``path``; yields it (kill it to end the claim as a crash would)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    child = subprocess.Popen([sys.executable, "-c", HOLD_CLAIM, str(path)], stdout=subprocess.PIPE, text=True, env=env)
-    try:
-        assert child.stdout.readline().strip() == "held"
-        yield child
-    finally:
-        child.kill()
-        child.wait()
-
-
 def test_a_second_claim_on_the_same_outputs_fails_until_its_holder_dies(tmp_path):
     outputs = [tmp_path / "bunny.npz", tmp_path / "bunny.ply"]
     with claimed_elsewhere(outputs[1]) as holder:
@@ -310,11 +265,6 @@ def test_stages_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
 
 
 # 6. interrupting a batch
-
-def default_sigint() -> None:
-    """In a test's child process: Ctrl-C as a shell gives it (pytest's own process may hold it otherwise)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
 
 def _batch_until_first_result(tmp_path):
     """A running ``gisif batch --jobs 2`` of twelve shapes (each about half a second: the signal must find the

@@ -6,23 +6,25 @@ process), and fails on the code before its fix. Tiny shapes keep it fast.
 
 import json
 import os
+import signal
 import stat
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gisif import analyze
-from gisif.app.batch import BatchParams, expand_inputs, run
+from gisif.app.batch import expand_inputs, run
 from gisif.errors import OutputExistsError, ParameterError, ShapeFileError
-from gisif.files import claim, create, staged, write_npz
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.spectral.cache import CacheWarning, SpectrumCache
 from gisif.synthetic import sphere, star
 
-from .test_faults import K, PARAMS, claimed_elsewhere, cli, one_error_line
+from .processes import alive, descendants
+from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 
 @pytest.fixture
@@ -115,7 +117,7 @@ def test_a_consistently_forged_cache_entry_is_refused(tmp_path):
         info = str(data["info"])
     pair = int(np.flatnonzero(np.diff(arrays["eigenvalues"]) > 1e-6)[2])  # a simple gap: pairs pair, pair+1 differ
     arrays["eigenvalues"][pair + 1] = arrays["eigenvalues"][pair]
-    write_npz(entry, {**arrays, "info": info, "checksum": entry_checksum(arrays, info)})
+    np.savez(entry, **arrays, info=info, checksum=entry_checksum(arrays, info))
     with pytest.warns(CacheWarning, match="bad"):
         again = analyze(shape, k=K, cache=cache)
     np.testing.assert_allclose(again.spectrum.eigenvalues, honest.spectrum.eigenvalues, atol=1e-9)
@@ -205,6 +207,8 @@ def test_a_command_refuses_a_claimed_output_before_it_computes(tmp_path, command
 
 
 def test_a_file_created_during_a_run_is_not_replaced_without_force(tmp_path):
+    from gisif.files import claim, write_npz
+
     target = tmp_path / "m.npz"
     with claim([target]):
         target.write_bytes(b"another program's")
@@ -264,6 +268,8 @@ def test_a_json_beside_another_runs_npz_is_refused(tmp_path):
 # -- data loss: temporaries are never written through a link, nothing is chmod-ed ---------------
 
 def test_a_planted_link_is_never_written_through(tmp_path):
+    from gisif.files import create
+
     victim = tmp_path / "victim.txt"
     victim.write_text("precious")
     victim.chmod(0o600)
@@ -275,6 +281,8 @@ def test_a_planted_link_is_never_written_through(tmp_path):
 
 
 def test_temporaries_live_in_a_private_folder_and_nothing_is_chmod_ed(tmp_path, monkeypatch):
+    from gisif.files import staged, write_npz
+
     def no_chmod(*args, **kwargs):
         raise AssertionError("chmod by name")
 
@@ -304,8 +312,7 @@ def _tamper(npz: Path, **changes) -> None:
     with np.load(npz) as data:
         arrays = {name: data[name] for name in data.files}
     arrays.update(changes)
-    npz.unlink()
-    write_npz(npz, arrays)
+    np.savez(npz, **arrays)
 
 
 @pytest.mark.parametrize("change", [
@@ -347,9 +354,8 @@ def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
     shape, npz = saved
     with np.load(npz) as data:
         arrays = {name: data[name] for name in data.files}
-    npz.unlink()
     arrays["eigenvalues"] = np.zeros(10_000_000)
-    write_npz(npz, arrays, compressed=True)
+    np.savez_compressed(npz, **arrays)
     del arrays
     assert npz.stat().st_size < 2 * 2**20
     tracemalloc.start()
@@ -360,7 +366,7 @@ def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
     assert peak < 8 * 2**20
 
 
-@pytest.mark.parametrize("perms", [np.array([[0, 1, 42]]), np.zeros(42, dtype=int), np.zeros((0, 42), dtype=int),
+@pytest.mark.parametrize("perms", [np.vstack([np.arange(42), np.r_[np.arange(41), 42]]), np.zeros(42, dtype=int), np.zeros((0, 42), dtype=int),
                                    np.zeros((1, 42, 2), dtype=int), np.full((2, 42), -1), np.zeros((2, 42)) + 0.5,
                                    np.zeros((2, 42), dtype=int)])
 def test_evaluate_refuses_symmetry_files_that_are_not_maps_of_the_shape(tmp_path, perms):
@@ -380,3 +386,175 @@ def test_evaluate_refuses_pair_files_that_are_not_ids(tmp_path, body):
                               tmp_path / "b.vts"))
     assert "a.vts" in line
 
+
+
+# -- hangs and orphans ---------------------------------------------------------------------------
+
+def _sliced_analysis(tmp_path):
+    """``gisif analyze --threads 2`` of a 40,962-vertex sphere (spectrum slices in two forked processes), once
+    both slices run; and their process ids."""
+    write_mesh(tmp_path / "big.off", sphere(6).shape)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    run_ = subprocess.Popen([sys.executable, "-m", "gisif", "analyze", str(tmp_path / "big.off"), "--k", "100",
+                             "--threads", "2", "--no-cache", "--out", str(tmp_path / "o")], stderr=subprocess.PIPE,
+                            text=True, env=env, preexec_fn=default_sigint)
+    deadline, slices = time.time() + 120, set()
+    while time.time() < deadline and len(slices) < 2 and run_.poll() is None:
+        slices = descendants(run_.pid)
+        time.sleep(0.05)
+    assert len(slices) >= 2, "the solve did not run as slices"
+    return run_, slices
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
+def test_a_stopped_sliced_solve_stops_its_slices_at_once(tmp_path, signum):
+    run_, slices = _sliced_analysis(tmp_path)
+    start = time.time()
+    run_.send_signal(signum)
+    _, stderr = run_.communicate(timeout=60)
+    deadline = time.time() + 5
+    while alive(slices) and time.time() < deadline:
+        time.sleep(0.05)
+    assert alive(slices) == [] and time.time() - start < 5
+    if signum == signal.SIGTERM:
+        assert run_.returncode == 143 and "Traceback" not in stderr
+
+
+@pytest.mark.slow
+def test_a_killed_batch_worker_fails_at_most_its_own_shape(tmp_path):
+    folder = tmp_path / "in"
+    for i in range(6):
+        write_mesh(folder / f"s{i}.off", sphere(3).shape if i % 2 else star(2).shape)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    batch = subprocess.Popen([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out",
+                              str(tmp_path / "out"), "--jobs", "2", "--no-cache"], stderr=subprocess.PIPE, text=True,
+                             env=env)
+    deadline, workers = time.time() + 60, set()
+    while time.time() < deadline and not workers:
+        workers = descendants(batch.pid)
+        time.sleep(0.05)
+    time.sleep(1.0)  # the workers have started their first shapes
+    os.kill(min(workers), signal.SIGKILL)
+    _, stderr = batch.communicate(timeout=300)
+    rows = json.loads((tmp_path / "out" / "summary.json").read_text())["shapes"]
+    assert sum(row["status"] == "done" for row in rows) >= 5, stderr
+    assert {row["status"] for row in rows} <= {"done", "failed"} and batch.returncode in (0, 1)
+
+
+@pytest.mark.slow
+def test_a_stopped_dask_batch_keeps_what_finished_and_writes_only_inside_out(tmp_path):
+    pytest.importorskip("distributed")
+
+    folder, out, scratch = tmp_path / "in", tmp_path / "out", tmp_path / "tmp"
+    scratch.mkdir()
+    for i in range(8):
+        write_mesh(folder / f"s{i}.off", sphere(3).shape)
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(scratch)}
+    batch = subprocess.Popen([sys.executable, "-m", "gisif", "batch", str(folder), "--k", "60", "--out", str(out),
+                              "--dask-workers", "2", "--no-cache"], stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(out.glob("*.manifest.json"))) < 2:
+        time.sleep(0.05)
+    batch.send_signal(signal.SIGTERM)
+    _, stderr = batch.communicate(timeout=60)
+    assert batch.returncode == 143 and stderr.strip().splitlines() and len(stderr.strip().splitlines()) <= 2, stderr
+    kept = len(list(out.glob("*.manifest.json")))
+    assert f"{kept} of 8 shapes finished and kept" in stderr or kept > 2
+    rows = json.loads((out / "summary.json").read_text())["shapes"]
+    assert sum(row["status"] == "done" for row in rows) == kept
+    assert list(scratch.iterdir()) == [] and not list(out.glob(".dask-*"))
+
+
+# -- tracebacks instead of one line ------------------------------------------------------------------
+
+@pytest.mark.parametrize("args, expected", [
+    (["batch", "S", "--out", "o", "--jobs", "99999999999999999999", "--k", K], None),
+    (["batch", "S", "--out", "o", "--scheduler", "not a url"], "--scheduler 'not a url' is not an address"),
+    (["segment", "S", "--clusters", 2, "--smoothing", "1e300", "--out", "o"], "[0, 1]"),
+    (["synth", "sphere", "--resolution", "1000000000", "--out", "x.off"], "smaller --resolution"),
+    (["synth", "star", "--resolution", "1000000000", "--out", "x.off"], "smaller --resolution"),
+])
+def test_odd_options_end_in_one_line_or_work(tmp_path, args, expected):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    result = cli(*[tmp_path / "s.off" if a == "S" else a for a in args], cwd=tmp_path, timeout=60)
+    if expected is None:
+        assert result.returncode == 0 and "Traceback" not in result.stderr
+    else:
+        assert expected in one_error_line(result)
+
+
+def test_a_closed_or_full_stdout_is_no_traceback(tmp_path, mesh):
+    path, _ = mesh
+    closed = subprocess.run(f"'{sys.executable}' -m gisif analyze '{path}' --k {K} --out '{tmp_path / 'a'}' >&-",
+                            shell=True, capture_output=True, text=True, env=_env())
+    assert closed.returncode == 0 and "Traceback" not in closed.stderr and (tmp_path / "a" / "cat.npz").is_file()
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "gisif", "analyze", str(path), "--k", str(K), "--out",
+                                 str(tmp_path / "b")], stdout=full, stderr=subprocess.PIPE, text=True, env=_env())
+    assert result.returncode == 2 and "standard output" in result.stderr and "--out" not in result.stderr
+    assert (tmp_path / "b" / "cat.json").is_file()
+
+
+def _env():
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+@pytest.mark.parametrize("faces, match", [
+    (lambda F: F.astype(str), "must be integers"), (lambda F: [[0, 1, 2**63]] + F.tolist()[1:], "outside"),
+    (lambda F: [[0, 1, 2**64 + 3]] + F.tolist()[1:], "must be integers"),
+    (lambda F: [[0, 1, 2], [1, 2]] + F.tolist()[2:], "different lengths")])
+def test_odd_face_arrays_are_typed_errors(faces, match):
+    from gisif.errors import InvalidShapeError
+
+    shape = sphere(1).shape
+    with pytest.raises(InvalidShapeError, match=match):
+        analyze(shape.V, faces(shape.F), k=8)
+
+
+def test_names_that_look_like_options_or_hold_newlines_stay_as_they_are(tmp_path):
+    for name in ("k=5.off", "a\nb.off"):
+        write_mesh(tmp_path / name, sphere(1).shape)
+    assert cli("analyze", tmp_path / "k=5.off", "--k", K, "--out", tmp_path / "o").returncode == 0
+    line = one_error_line(cli("analyze", tmp_path / "k=5.off", "--k", K, "--out", tmp_path / "o"))
+    assert "o/k=5.npz exists" in line and "--force" in line
+    line = one_error_line(cli("analyze", tmp_path / "a\nb.off", "--k", 1000, "--out", tmp_path / "o"))
+    assert "'a\\nb'" in line and "--k 1000" in line
+
+
+def test_a_solve_that_cannot_fit_is_refused_before_the_operators(monkeypatch):
+    from gisif.analysis import pipeline
+    from gisif.errors import ResourceError
+    from gisif.spectral import spectrum
+
+    monkeypatch.setattr(spectrum, "available_memory_bytes", lambda: 1000)
+    monkeypatch.setattr(pipeline, "laplace_beltrami", lambda *a, **k: pytest.fail("the operators were built"))
+    with pytest.raises(ResourceError, match="GiB"):
+        analyze(sphere(2).shape, k=K)
+
+
+# -- wrong results accepted silently: readers ----------------------------------------------------------
+
+def test_points_on_a_line_are_no_surface():
+    from gisif.errors import InvalidShapeError
+
+    points = np.column_stack([np.linspace(0, 1, 500), np.zeros(500), np.zeros(500)])
+    with pytest.raises(InvalidShapeError, match="lie on a line"):
+        analyze(points, k=8)
+
+
+def test_a_complex_npy_is_refused(tmp_path):
+    np.save(tmp_path / "c.npy", np.random.default_rng(0).random((50, 3)) + 1j)
+    with pytest.raises(ShapeFileError, match="real numbers"):
+        read_shape(tmp_path / "c.npy")
+
+
+def test_ply_face_ids_must_be_integers_and_long_headers_are_read(tmp_path):
+    header = "ply\nformat ascii 1.0\n{comment}element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    (tmp_path / "f.ply").write_text(header.format(comment="") + "element face 1\nproperty list uchar float "
+                                    "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2.7\n")
+    with pytest.raises(ShapeFileError, match="integers"):
+        read_shape(tmp_path / "f.ply")
+    long = header.format(comment="comment " + "x" * 70_000 + "\n") + "end_header\n0 0 0\n1 0 0\n0 1 0\n"
+    (tmp_path / "c.ply").write_text(long)
+    assert read_shape(tmp_path / "c.ply").n_vertices == 3

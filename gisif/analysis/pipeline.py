@@ -20,9 +20,9 @@ from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups
 from ..shapes.shape import REPAIR, Shape, check_analyzable, mesh_components, scale_exponent, unit_scaled, validate
-from ..spectral.cache import SpectrumCache, cached_eigenpairs
+from ..spectral.cache import SpectrumCache, cached_eigenpairs, spectrum_key
 from ..spectral.operators import default_operator, laplace_beltrami
-from ..spectral.spectrum import Spectrum
+from ..spectral.spectrum import Spectrum, check_memory
 from .params import DEFAULT_K, Params
 from .result import Analysis
 
@@ -82,7 +82,7 @@ def as_shape(shape, F=None) -> Shape:
     if shape is None or isinstance(shape, (str, bytes)):
         raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
                              "read a file with gisif.read_shape", arguments=("shape",))
-    return Shape(shape, None if F is None else np.asarray(F))
+    return Shape(shape, F)
 
 
 def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache | None = None,
@@ -153,6 +153,8 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         clock = now
 
     report = progress or (lambda stage: None)
+    if cache is None or not cache.holds(spectrum_key(shape, operator=params.operator, mass=params.mass, k=params.k + 1)):
+        check_memory(shape.n_vertices, params.k + 1)  # before the operators: they take long at the sizes it refuses
     report("operators")
     L, s = laplace_beltrami(shape, mass=params.mass, operator=params.operator)
     lap("operators")

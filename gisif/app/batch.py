@@ -16,29 +16,28 @@ import glob
 import hashlib
 import json
 import os
+import re
+import shutil
 import signal
+import tempfile
 import threading
 import time
 import traceback
 import warnings
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.params import Params
-from ..errors import GisifError, GisifWarning, Interrupted, ParameterError, ShapeFileError
+from ..errors import GisifError, GisifWarning, Interrupted, OutputExistsError, ParameterError, ShapeFileError
 from ..files import claim, file_sha256, read_json, staged, to_json, write_json, write_text
 from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES
+from ..system import die_with_parent, stop_pool
 from ..version import __version__
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-#: Seconds to wait for a stopped worker, and then for the pool's manager thread.
-STOP_SECONDS = 5.0
-
-#: Linux's prctl option that sends a signal to a process when its parent dies.
-PR_SET_PDEATHSIG = 1
 
 
 @dataclass(frozen=True)
@@ -218,6 +217,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     row = {"shape": str(path), "name": name}
     reason, record = ("forced", None) if force else stale_reason(path, paths, params)
     if record is not None:
+        _tidy(paths)
         return {**row, **record["row"], "status": "skipped"}
     if reason == FOREIGN:
         return {**row, "status": "failed", "seconds": time.perf_counter() - start,
@@ -237,6 +237,13 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
                    traceback=traceback.format_exc(limit=5))
     row["seconds"] = time.perf_counter() - start
     return row
+
+
+def _tidy(paths: dict[str, Path]) -> None:
+    """Remove what a killed run left beside finished results (its free claims and stages), unless a run holds them."""
+    with contextlib.suppress(OutputExistsError):
+        with claim(paths.values(), force=True):
+            pass
 
 
 def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dict:
@@ -271,21 +278,6 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
         write_analysis(analysis, paths["npz"].parent, force=True, extra=extra)  # the shape is named by its stem
         write_json(paths["manifest.json"], manifest(path, paths, params, row))
     return row
-
-
-def _limited_threads_env(threads: int) -> dict:
-    previous = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    for name in THREAD_VARIABLES:
-        os.environ[name] = str(threads)
-    return previous
-
-
-def _restore_env(previous: dict) -> None:
-    for name, value in previous.items():
-        if value is None:
-            os.environ.pop(name, None)
-        else:
-            os.environ[name] = value
 
 
 def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams = BatchParams(),
@@ -338,12 +330,13 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     try:
         if scheduler or dask_workers:
             _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished)
-        elif (jobs or os.cpu_count() or 1) == 1:
+        elif min(jobs or os.cpu_count() or 1, len(named)) == 1:
             for path, name in named.items():
                 finished(path, process_one(path, out_dir, params, force, name))
         else:
-            _run_pool(named, out_dir, params, force, jobs or os.cpu_count(), finished)
+            _run_pool(named, out_dir, params, force, min(jobs or os.cpu_count(), len(named)), finished)
     except KeyboardInterrupt as exc:
+        rows.update(_kept_on_disk({p: n for p, n in named.items() if p not in rows}, out_dir, params))
         ordered = _in_order(named, rows)
         write_summary(ordered, out_dir)
         kept = sum(row["status"] in ("done", "skipped") for row in ordered)
@@ -353,6 +346,16 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     ordered = _in_order(named, rows)
     write_summary(ordered, out_dir)
     return ordered
+
+
+def _kept_on_disk(named: dict[Path, str], out_dir: Path, params: BatchParams) -> dict[Path, dict]:
+    """Rows of shapes whose results a worker finished before the batch was stopped (their manifest matches)."""
+    kept = {}
+    for path, name in named.items():
+        reason, record = stale_reason(path, result_paths(out_dir, name), params)
+        if not reason:
+            kept[path] = {"shape": str(path), "name": name, **record["row"], "status": "done"}
+    return kept
 
 
 def _check_workers(**counts) -> None:
@@ -367,47 +370,74 @@ def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
 
 
 def _worker_setup(batch_pid: int) -> None:
-    """Pool workers leave Ctrl-C to the batch, which stops them itself, and die with it (even by SIGKILL).
-
-    On Linux ``prctl(PR_SET_PDEATHSIG, SIGTERM)`` has the kernel terminate a worker when
-    the batch process ends; elsewhere a worker finishes its shape and then finds its pipe closed.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    except (OSError, AttributeError):
-        pass
-    if os.getppid() != batch_pid:  # the batch died before the line above ran
-        os._exit(1)
+    """Pool workers leave Ctrl-C to the batch, which stops them itself, and die with it (even by SIGKILL;
+    ``gisif.system.die_with_parent``)."""
+    die_with_parent(batch_pid, signal.SIGTERM)
 
 
 def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
-    import multiprocessing
-
-    previous = _limited_threads_env(params.threads)
+    """The shapes on a pool of ``jobs`` processes. When a worker dies (killed, out of memory) the pool breaks:
+    the shapes it had not finished are then run each in a process of its own (``_run_isolated``), so that only
+    the shape whose process dies fails."""
+    pool = _new_pool(jobs)
     try:
-        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_setup, initargs=(os.getpid(),))
-    finally:
-        _restore_env(previous)
-    try:
-        with _sigint_ignored():  # the workers start during the submits: Ctrl-C then must not reach their start-up
+        with _spawning(params.threads):
             futures = {pool.submit(process_one, path, out_dir, params, force, name): path
                        for path, name in named.items()}
+        left = []
         for future in as_completed(futures):
-            path = futures[future]
             try:
-                row = future.result()
+                finished(futures[future], future.result())
             except BrokenProcessPool:
-                row = {"shape": str(path), "name": named[path], "status": "failed",
-                       "error": "the worker process died (out of memory?); rerun to retry"}
-            finished(path, row)
+                left.append(futures[future])
     except BaseException:
-        _stop_workers(pool)
+        stop_pool(pool)
         raise
     pool.shutdown()
+    if left:
+        _run_isolated({path: named[path] for path in named if path in left}, out_dir, params, force, jobs, finished)
+
+
+def _run_isolated(named, out_dir, params, force, jobs, finished) -> None:
+    """Each shape in a process of its own, ``jobs`` at a time; a process that dies fails its shape only."""
+    waiting, running = list(named), {}
+    try:
+        while waiting or running:
+            while waiting and len(running) < jobs:
+                path = waiting.pop(0)
+                pool = _new_pool(1)
+                with _spawning(params.threads):
+                    running[pool.submit(process_one, path, out_dir, params, force, named[path])] = (path, pool)
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                path, pool = running.pop(future)
+                try:
+                    row = future.result()
+                except BrokenProcessPool:
+                    row = {"shape": str(path), "name": named[path], "status": "failed",
+                           "error": "its worker process died (killed, or out of memory?); rerun to retry"}
+                pool.shutdown()
+                finished(path, row)
+    except BaseException:
+        for _, pool in running.values():
+            stop_pool(pool)
+        raise
+
+
+def _new_pool(jobs: int) -> ProcessPoolExecutor:
+    """Spawned worker processes that die with the batch (started as work is submitted: ``_spawning``)."""
+    import multiprocessing
+
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_setup, initargs=(os.getpid(),))
+
+
+@contextlib.contextmanager
+def _spawning(threads: int):
+    """Around submits, which start the pool's workers: Ctrl-C ignored during their start-up (``_sigint_ignored``)
+    and ``threads`` BLAS threads each (read when numpy loads in the new process)."""
+    with _sigint_ignored(), _environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
+        yield
 
 
 @contextlib.contextmanager
@@ -423,37 +453,58 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes at once (``shutdown`` alone would wait for their shapes).
+#: A Dask scheduler address: ``PROTOCOL://HOST[:PORT]``.
+SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls|ws|wss|ucx|inproc)://[^\s/:]+(:\d{1,5})?$")
+#: Seconds to wait for a Dask scheduler to answer.
+CONNECT_SECONDS = 10
 
-    The pool's manager thread is waited for (at most ``STOP_SECONDS``) once the workers are gone: it then
-    ends at once, and no longer races the interpreter's exit hook, which otherwise may write to the
-    wake-up pipe the thread is closing (CPython 3.11: "Exception ignored ... Bad file descriptor" at exit).
-    """
-    processes = list((pool._processes or {}).values())  # the executor has no public handle on them
-    manager = pool._executor_manager_thread
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join(timeout=STOP_SECONDS)
-        if process.is_alive():
-            process.kill()
-            process.join(timeout=STOP_SECONDS)
-    pool.shutdown(wait=False, cancel_futures=True)
-    if manager is not None:
-        manager.join(timeout=STOP_SECONDS)
+
+def _dask_client(scheduler, dask_workers, out_dir: Path):
+    """A client of the scheduler at ``scheduler``, or of a local cluster whose scratch folder is inside ``out_dir``
+    (the batch writes nowhere else) and whose workers keep their shutdown notes to themselves."""
+    import logging
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    if not scheduler:
+        scratch = Path(tempfile.mkdtemp(dir=out_dir, prefix=".dask-"))
+        quiet = {"logging.distributed": "error", "temporary-directory": str(scratch)}
+        with dask.config.set(quiet), _environment({"DASK_LOGGING__DISTRIBUTED": "error",
+                                                   "DASK_TEMPORARY_DIRECTORY": str(scratch)}):
+            cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, local_directory=str(scratch))
+            return Client(cluster), cluster, scratch
+    if not SCHEDULER_ADDRESS.match(scheduler):
+        raise ParameterError(f"scheduler = {scheduler!r} is not an address such as tcp://host:8786",
+                             arguments=("scheduler",))
+    try:
+        return Client(scheduler, timeout=CONNECT_SECONDS), None, None
+    except (OSError, TimeoutError) as exc:
+        raise ParameterError(f"nothing answered at {scheduler} within {CONNECT_SECONDS} s ({exc}); start the Dask "
+                             "cluster or pass another address", arguments=("scheduler",)) from None
+
+
+@contextlib.contextmanager
+def _environment(variables: dict[str, str]):
+    """Environment variables set for the processes started in the block (then as they were)."""
+    previous = {name: os.environ.get(name) for name in variables}
+    os.environ.update(variables)
+    try:
+        yield
+    finally:
+        for name, value in previous.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:
-    from distributed import Client, LocalCluster, as_completed as dask_completed
+    from distributed import as_completed as dask_completed
 
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        client = Client(cluster)
+    client, cluster, scratch = _dask_client(scheduler, dask_workers, out_dir)
     try:
         paths = list(named)
         each = [[value] * len(paths) for value in (out_dir, params, force)]
@@ -468,9 +519,12 @@ def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) 
                        "error": f"{type(exc).__name__}: {exc}"}
             finished(path, row)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        with contextlib.suppress(Exception):
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
 
 
 SUMMARY_COLUMNS = ("name", "shape", "status", "vertices", "groups", "seconds", "invariance_max", "error")

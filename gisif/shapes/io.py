@@ -118,8 +118,9 @@ def _read_xyz(path: Path):
 
 def _read_npy(path: Path):
     array = np.load(path, allow_pickle=False)
-    if array.ndim != 2 or array.shape[1] not in (3, 6) or not np.issubdtype(array.dtype, np.number):
-        raise ShapeFileError(f"{path}: expected an (n, 3) or (n, 6) numeric array, got {array.shape} {array.dtype}")
+    if array.ndim != 2 or array.shape[1] not in (3, 6) or array.dtype.kind not in "iuf":
+        raise ShapeFileError(f"{path}: expected an (n, 3) or (n, 6) array of real numbers, got {array.shape} "
+                             f"{array.dtype}")
     return array.astype(np.float64), None
 
 
@@ -276,15 +277,31 @@ def _read_stl(path: Path):
     return V, inverse.reshape(-1, 3).astype(np.int64)
 
 
+#: Longest PLY header read (comments included); a longer one is not a PLY file gisif reads.
+MAX_PLY_HEADER = 16 * 2**20
+
+
+def _ply_header(path: Path) -> bytes:
+    """The header of a PLY file, up to ``end_header``, read line by line (at most ``MAX_PLY_HEADER`` bytes)."""
+    lines, size = [], 0
+    with open(path, "rb") as fh:
+        while size <= MAX_PLY_HEADER:
+            line = fh.readline(MAX_PLY_HEADER + 1 - size)
+            lines.append(line)
+            size += len(line)
+            if not line or line.strip() == b"end_header" or not lines[0].startswith(b"ply"):
+                break
+    head = b"".join(lines)
+    if not head.startswith(b"ply") or lines[-1].strip() != b"end_header":
+        raise ShapeFileError(f"{path}: not a PLY file (no 'ply' ... 'end_header' header within "
+                             f"{MAX_PLY_HEADER >> 20} MiB)")
+    return head
+
+
 def _check_ply_counts(path: Path) -> None:
     """Refuse a PLY header whose element counts cannot fit in the file, before anything is allocated."""
-    with open(path, "rb") as fh:
-        head = fh.read(65536)
-    end = head.find(b"end_header")
-    if not head.startswith(b"ply") or end < 0:
-        raise ShapeFileError(f"{path}: not a PLY file (no 'ply' ... 'end_header' header)")
     needed, count = 0, 0
-    for line in head[:end].decode("latin-1").splitlines():
+    for line in _ply_header(path).decode("latin-1").splitlines():
         words = line.split()
         if words[:1] == ["element"] and len(words) == 3 and words[2].isdigit():
             count = int(words[2])
@@ -306,7 +323,10 @@ def _read_ply(path: Path):
         return V, None
     faces = ply["face"].data
     key = "vertex_indices" if "vertex_indices" in faces.dtype.names else "vertex_index"
-    triangles = [t for row in faces[key] for t in _fan([int(i) for i in row])]
+    rows = faces[key]
+    if any(np.any(np.asarray(row) != np.round(np.asarray(row, dtype=np.float64))) for row in rows):
+        raise ShapeFileError(f"{path}: face vertex ids must be integers")
+    triangles = [t for row in rows for t in _fan([int(i) for i in row])]
     return V, np.array(triangles, dtype=np.int64).reshape(-1, 3)
 
 

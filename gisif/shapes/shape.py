@@ -145,7 +145,13 @@ def _real_array(values, what: str, name: str) -> np.ndarray:
 
 
 def _checked_faces(F, n_vertices: int, name: str) -> np.ndarray:
-    F = np.asarray(F)
+    try:
+        F = np.asarray(F)
+    except (ValueError, TypeError):
+        raise InvalidShapeError(f"{name}: faces must be an (m, 3) array of triangles; got rows of different "
+                                "lengths") from None
+    if F.dtype.kind not in "biuf":
+        raise InvalidShapeError(f"{name}: face indices must be integers, got {F.dtype}")
     if F.size == 0:
         raise InvalidShapeError(f"{name}: the mesh has no faces; to analyze its vertices use it as a point cloud")
     if F.ndim != 2 or F.shape[1] != 3:
@@ -155,14 +161,13 @@ def _checked_faces(F, n_vertices: int, name: str) -> np.ndarray:
     if not np.issubdtype(F.dtype, np.integer):
         if not np.all(np.isfinite(F)) or np.any(F != np.round(F)):
             raise InvalidShapeError(f"{name}: face indices must be integers")
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    out = (F < 0) | (F >= n_vertices)
-    if out.any():
-        rows = out.any(axis=1)
+    if F.size and (F.min() < 0 or F.max() >= n_vertices):  # before the cast: a huge id must not wrap around
+        rows = ((F < 0) | (F >= n_vertices)).any(axis=1)
         raise InvalidShapeError(
             f"{name}: {int(rows.sum())} faces reference vertex ids outside 0..{n_vertices - 1} "
             f"(first faces: {_first_ids(rows)}); the file is corrupt or truncated"
         )
+    F = np.ascontiguousarray(F, dtype=np.int64)
     F.setflags(write=False)
     return F
 
@@ -353,8 +358,34 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
                           "vertices repeat the position of another vertex", advice, name))
     if shape.F is not None:
         found += _mesh_findings(shape)
+    else:
+        found.append(_flat_cloud(shape))
     found = [f for f in found if f is not None]
     return sorted(found, key=lambda f: f.severity != "error")
+
+
+#: A point cloud whose second principal extent is below this fraction of its first lies on a line (to rounding).
+COLLINEAR = 1e-9
+
+
+def _flat_cloud(shape: Shape) -> Finding | None:
+    """An error when the points lie on a line: they sample no surface, and no Laplace–Beltrami operator exists.
+
+    Examples
+    --------
+    >>> line = Shape(np.column_stack([np.linspace(0, 1, 9), np.zeros(9), np.zeros(9)]), None, "line")
+    >>> _flat_cloud(line).message
+    'line: the 9 points lie on a line (second principal extent 0 of the first); a point cloud must sample a surface'
+    """
+    if shape.n_vertices < 3:
+        return None
+    extents = np.linalg.svd(shape.V - shape.V.mean(axis=0), compute_uv=False)
+    ratio = float(extents[1] / extents[0]) if extents[0] > 0 else 0.0
+    if ratio > COLLINEAR:
+        return None
+    return Finding("collinear_points", "error", shape.n_vertices, (),
+                   f"{shape.name}: the {shape.n_vertices} points lie on a line (second principal extent {ratio:.2g} "
+                   "of the first); a point cloud must sample a surface")
 
 
 def _mesh_findings(shape: Shape) -> list[Finding | None]:

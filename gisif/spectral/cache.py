@@ -166,6 +166,10 @@ class SpectrumCache:
             write_text(tag, TAG_TEXT)
         return self.owned()
 
+    def holds(self, key: str) -> bool:
+        """Whether the cache has an entry for ``key`` (not yet verified: ``get`` does that)."""
+        return self.owned() and self.path(key).is_file()
+
     def entries(self) -> list[Path]:
         """The entry files, least recently used first (none when the folder is not the cache)."""
         if not self.owned():

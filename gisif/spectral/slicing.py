@@ -15,6 +15,7 @@ never completeness.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import SolverError
+from ..system import die_with_parent, stop_pool
 from ..threads import blas_threads
 
 #: Eigenpairs per slice: k = 100 runs as two slices where two cores are idle (measured, docs/experiments/end_to_end.md).
@@ -206,9 +208,15 @@ def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int
         return [solve_slice(L, mass, piece) for piece in plan]
     _problem = (L, mass)
     try:
-        with ProcessPoolExecutor(max_workers=min(workers, len(plan)),
-                                 mp_context=multiprocessing.get_context("fork")) as pool:
-            return list(pool.map(_solve_inherited, plan))
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(plan)), mp_context=multiprocessing.get_context("fork"),
+                                   initializer=die_with_parent, initargs=(os.getpid(),))
+        try:
+            results = list(pool.map(_solve_inherited, plan))
+        except BaseException:  # a signal or a failed slice: the other slices are not waited for
+            stop_pool(pool)
+            raise
+        pool.shutdown()
+        return results
     finally:
         _problem = None
 

@@ -10,6 +10,8 @@ from ..spectral.operators import laplace_beltrami
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
 SMOOTHING = 0.05
+#: Largest diffusion length, as a fraction of √area: one as long as the shape itself already makes the SFE constant.
+MAX_SMOOTHING = 1.0
 
 
 def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10) -> np.ndarray:
@@ -125,9 +127,9 @@ def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = 
     >>> bool(all(np.array_equal(labels, labels[p]) for p in s.perms))
     True
     """
-    if smoothing < 0:
-        raise ParameterError(f"smoothing = {smoothing} must be at least 0 (a fraction of the square root of the area)",
-                             arguments=("smoothing",))
+    if not 0 <= smoothing <= MAX_SMOOTHING:
+        raise ParameterError(f"smoothing = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the square root "
+                             "of the area)", arguments=("smoothing",))
     embedding = analysis.sfe
     if smoothing > 0:
         L, s = laplace_beltrami(analysis.shape, mass=analysis.params.mass, operator=analysis.params.operator)

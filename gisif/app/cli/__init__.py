@@ -21,6 +21,7 @@ from ...errors import GisifError, GisifWarning, Interrupted
 from ...version import __version__
 from . import analyze, batch, cache, pictures, shapes, symmetry
 from .messages import for_cli, os_error_message
+from .options import protected_names, write_stdout
 
 #: Command groups in the order ``gisif --help`` lists them.
 GROUPS = (analyze, batch, symmetry, pictures, shapes, cache)
@@ -69,9 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
         args = build_parser().parse_args(argv)
-        status = _run(args)
-        sys.stdout.flush()
-        return status
+        return _run(args)
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
         detail = getattr(exc, "message", "")
@@ -92,15 +91,22 @@ def _run(args) -> int:
         with _thread_budget(args), contextlib.ExitStack() as held:
             args.held = held  # the command's claims on its outputs, released when it ends
             claim_summary(args)
-            return args.run(args) or 0
+            status = args.run(args) or 0
+        _flush_stdout()
+        return status
     except BrokenPipeError:
         raise
     except (GisifError, OSError, MemoryError) as exc:
         if args.debug:
             raise
-        for line in user_message(exc).splitlines() or [""]:
+        for line in user_message(exc, protected_names(args)).splitlines() or [""]:
             print(f"gisif: error: {line}", file=sys.stderr)
         return 2
+
+
+def _flush_stdout() -> None:
+    """Flush what the command printed (``write_stdout``)."""
+    write_stdout("", end="")
 
 
 @contextlib.contextmanager
@@ -109,7 +115,11 @@ def _thread_budget(args):
     solver's slices, as BLAS threads and for the k-d tree queries."""
     from ... import threads
 
-    threads.set_budget(getattr(args, "threads", None) or threads.idle_cores())
+    asked, cores = getattr(args, "threads", None), threads.machine_cores()
+    if asked is not None and asked > cores and args.command != "batch":
+        print(f"note: --threads {asked} is more than the {cores} cores this process may use; using {cores}",
+              file=sys.stderr)
+    threads.set_budget(min(asked, cores) if asked else threads.idle_cores())
     try:
         with threads.blas_threads(threads.budget()):
             yield
@@ -117,19 +127,29 @@ def _thread_budget(args):
         threads.set_budget(None)
 
 
-def user_message(exc: BaseException) -> str:
-    """What the user is told about a library, file-system or memory error, in the command's words.
+class StdoutError(OSError):
+    """Standard output could not be written (a full disk, ``/dev/full``); the command's files are not affected."""
+
+
+def user_message(exc: BaseException, protect: tuple[str, ...] = ()) -> str:
+    """What the user is told about a library, file-system or memory error, in the command's words
+    (``protect``: the command's paths and names, kept as they are; ``messages.for_cli``).
 
     Examples
     --------
     >>> user_message(PermissionError(13, "Permission denied", "out/a.npz"))
     'out/a.npz: permission denied; choose a writable output folder (--out) or fix its permissions'
+    >>> user_message(StdoutError(28, "No space left on device"))
+    'could not write to standard output (no space left on device); every output file written is complete'
     """
     if isinstance(exc, GisifError):
-        return for_cli(str(exc), exc.arguments)
+        return for_cli(str(exc), exc.arguments, protect)
     if isinstance(exc, MemoryError):
         return "out of memory; pass a smaller --k or decimate the shape"
-    return os_error_message(exc)
+    if isinstance(exc, StdoutError):
+        return (f"could not write to standard output ({(exc.strerror or '').lower()}); every output file written is "
+                "complete")
+    return for_cli(os_error_message(exc), (), protect)
 
 
 if __name__ == "__main__":

@@ -34,11 +34,18 @@ def run_batch(args) -> int:
     """
     from tqdm import tqdm
 
+    from ...threads import machine_cores
     from ..batch import BatchParams, run
 
     if args.scheduler or args.dask_workers:
         require_extra(args, "batch", "batch --scheduler/--dask-workers")
-    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=args.threads or 1)
+    cores = machine_cores()
+    for option, asked in (("--jobs", args.jobs), ("--threads", args.threads)):
+        if asked is not None and asked > cores:
+            print(f"note: {option} {asked} is more than the {cores} cores this process may use; using {cores}",
+                  file=sys.stderr)
+    jobs = None if args.jobs is None else min(args.jobs, cores)
+    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=min(args.threads or 1, cores))
     bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=True if args.quiet else None)
     failures = 0
 
@@ -52,7 +59,7 @@ def run_batch(args) -> int:
         if row["status"] == "failed":
             bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
 
-    rows = run(args.inputs, args.out, params, jobs=args.jobs, scheduler=args.scheduler,
+    rows = run(args.inputs, args.out, params, jobs=jobs, scheduler=args.scheduler,
                dask_workers=args.dask_workers, force=args.force, progress=progress)
     bar.close()
     counts = {status: sum(r["status"] == status for r in rows) for status in ("done", "skipped", "failed")}

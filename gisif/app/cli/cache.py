@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ...spectral.cache import SpectrumCache, default_cache_dir, max_cache_bytes
-from .options import command
+from .options import command, finish, say
 
 
 def register(commands) -> None:
@@ -19,7 +19,13 @@ def run_cache(args) -> None:
     """
     cache = SpectrumCache(default_cache_dir())
     if args.action == "clear":
-        print(f"removed {cache.clear()} entries from {cache.directory}")
+        removed = cache.clear()
+        say(args, f"removed {removed} entries from {cache.directory}")
+        finish(args, {"directory": cache.directory, "removed": removed, "files": []})
         return
-    print(f"{cache.directory}: {len(cache.entries())} entries, {cache.size() / 2**20:.1f} MiB "
-          f"(cap {max_cache_bytes() / 2**20:.0f} MiB)")
+    entries, size, cap = len(cache.entries()), cache.size(), max_cache_bytes()
+    cap_text = "no cap" if cap == float("inf") else f"cap {cap / 2**20:.0f} MiB"
+    say(args, f"{cache.directory}: {entries} entries, {size / 2**20:.1f} MiB ({cap_text})"
+              f"{'' if cache.owned() or not cache.directory.exists() else '; not a gisif cache folder, so unused'}")
+    finish(args, {"directory": cache.directory, "entries": entries, "bytes": size,
+                  "cap_bytes": None if cap == float("inf") else int(cap), "gisif_cache": cache.owned(), "files": []})

@@ -8,11 +8,18 @@ import re
 FLAGS = {"k": "--k", "eps": "--eps", "m": "--m", "select": "--select", "mass": "--mass", "operator": "--operator",
          "refine_k": "--refine-k", "clusters": "--clusters", "smoothing": "--smoothing", "repair": "--repair",
          "components": "--components", "force": "--force", "sources": "--sources", "source": "--source",
-         "jobs": "--jobs", "dask_workers": "--dask-workers", "threads": "--threads"}
+         "jobs": "--jobs", "dask_workers": "--dask-workers", "threads": "--threads", "scheduler": "--scheduler"}
+#: Where a Python name in a message starts: not inside a word, a path, a file name or a quoted value.
+_START = r"(?<![\w./'\-])"
 
 
-def for_cli(message: str, arguments: tuple[str, ...] = ()) -> str:
-    """``message`` with ``name=value`` written as ``--flag value``, and each of ``arguments`` as its flag.
+def for_cli(message: str, arguments: tuple[str, ...] | None = None, protect: tuple[str, ...] = ()) -> str:
+    r"""``message`` in the command's words: each of ``arguments`` as its option (``FLAGS``), ``name=value`` as
+    ``--flag value``; the strings in ``protect`` (the command's paths and names) are left exactly as they are,
+    with control characters escaped, so a message stays one line about the same files.
+
+    ``arguments`` are the names the message speaks of (``GisifError.arguments``); for a warning or note,
+    which carries none, the names written as ``name=...``.
 
     Examples
     --------
@@ -22,14 +29,27 @@ def for_cli(message: str, arguments: tuple[str, ...] = ()) -> str:
     'pass --repair to fix it'
     >>> for_cli("pass components='largest' or components='all' to gisif.prepare")
     'pass --components largest or --components all'
+    >>> for_cli("o/k=5.npz exists; pass force=True to overwrite", ("force",), protect=("k=5",))
+    'o/k=5.npz exists; pass --force to overwrite'
+    >>> for_cli("a\nb.off: no such file", protect=("a\nb.off",))
+    "'a\\nb.off': no such file"
     """
+    kept = sorted({p for p in protect if p and p in message}, key=len, reverse=True)
+    for i, text in enumerate(kept):
+        message = message.replace(text, f"\x00{i}\x00")
     message = re.sub(r" (?:to|in) gisif\.\w+", "", message)
-    for name, flag in FLAGS.items():
-        message = re.sub(rf"\b{name}=True\b", flag, message)
-        message = re.sub(rf"\b{name}='?([\w.]+)'?", rf"{flag} \1", message)
-        if name in arguments:
-            message = re.sub(rf"(?<![\w.'-]){name} = ", f"{flag} ", message)
-            message = re.sub(rf"(?<![\w.'-]){name}(?![\w'-])", flag, message)
+    if arguments is None:
+        arguments = tuple(name for name in FLAGS if re.search(rf"{_START}{name}=", message))
+    for name in arguments:
+        flag = FLAGS.get(name)
+        if flag is None:
+            continue
+        message = re.sub(rf"{_START}{name}=True\b", flag, message)
+        message = re.sub(rf"{_START}{name}='?([\w.]+)'?", rf"{flag} \1", message)
+        message = re.sub(rf"{_START}{name} = ", f"{flag} ", message)
+        message = re.sub(rf"{_START}{name}(?![\w'-])", flag, message)
+    for i, text in enumerate(kept):
+        message = message.replace(f"\x00{i}\x00", text if text.isprintable() else repr(text))
     return message
 
 

@@ -25,7 +25,7 @@ from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
 from ...symmetry.mirror import REFINE_K, check_refine_k
-from ...symmetry.segmentation import SMOOTHING
+from ...symmetry.segmentation import MAX_SMOOTHING, SMOOTHING
 from .messages import for_cli
 
 DEFAULT_OUT = Path("gisif-out")
@@ -139,11 +139,26 @@ def require_extra(args, extra: str, what: str | None = None) -> None:
         require(module, extra, f"'gisif {what or args.command}'")
 
 
+def write_stdout(text: str, end: str = "\n") -> None:
+    """Print ``text`` and flush; a failure other than a closed pipe is a ``StdoutError``. Nothing is printed
+    when the command was started with stdout closed (``>&-``)."""
+    from . import StdoutError
+
+    if sys.stdout is None:
+        return
+    try:
+        print(text, end=end, flush=True)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise StdoutError(exc.errno, exc.strerror) from exc
+
+
 def say(args, *lines: str) -> None:
     """Print ``lines`` on stdout unless ``--quiet`` or ``--json`` (JSON on stdout) asks for silence."""
     if not (args.quiet or args.json == "-"):
         for line in lines:
-            print(line)
+            write_stdout(line)
 
 
 #: The options that name files a command reads (an output may never be one of them).
@@ -159,6 +174,23 @@ def input_files(args) -> list[Path]:
             if isinstance(item, (str, Path)) and Path(item).is_file():
                 found.append(Path(item))
     return found
+
+
+def protected_names(args) -> tuple[str, ...]:
+    """The command's paths, file names and stems that a message could misread (``messages.for_cli``'s
+    ``protect``): those holding ``=``, quotes, white space or control characters.
+
+    Examples
+    --------
+    >>> protected_names(argparse.Namespace(shape=Path("in/k=5.off"), out=Path("o"), k=3))
+    ('in/k=5.off', 'k=5', 'k=5.off')
+    """
+    names = set()
+    for value in vars(args).values():
+        for item in value if isinstance(value, (list, tuple)) else [value]:
+            if isinstance(item, Path):
+                names.update({str(item), item.name, item.stem})
+    return tuple(sorted(n for n in names if any(c in "='\"" or c.isspace() or not c.isprintable() for c in n)))
 
 
 def claim_outputs(args, paths) -> list[Path]:
@@ -182,7 +214,7 @@ def finish(args, summary: dict) -> None:
     """The command's machine-readable summary: on stdout with ``--json``, into FILE with ``--json FILE``."""
     summary = {"command": args.command, **summary}
     if args.json == "-" and not args.quiet:
-        print(to_json(summary), end="")
+        write_stdout(to_json(summary), end="")
     elif args.json not in (None, "-"):
         write_json(Path(args.json), summary)
         say(args, f"wrote {args.json}")
@@ -257,7 +289,7 @@ def add_refine_option(parser: argparse.ArgumentParser) -> None:
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--smoothing", type=number(0, what="a fraction of sqrt(area)"), default=SMOOTHING,
+    parser.add_argument("--smoothing", type=number(0, MAX_SMOOTHING, what="a fraction of sqrt(area)"), default=SMOOTHING,
                         help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
                              f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
 

@@ -103,9 +103,9 @@ def synth_vertices(name: str, resolution: int) -> int:
     from ...synthetic import SHAPES
 
     if name == "sphere":
-        return 10 * 4**resolution + 2
+        return 10 * 4 ** min(resolution, 64) + 2  # beyond any limit already, and no huge power is computed
     default = inspect.signature(SHAPES[name]).parameters["resolution"].default
-    return int(SHAPES[name]().shape.n_vertices * (resolution / default) ** 2)
+    return int(SHAPES[name]().shape.n_vertices * (min(resolution, 2**32) / default) ** 2)
 
 
 def check_resolution(name: str, resolution: int) -> None:
