@@ -48,6 +48,7 @@ $(BENCH_STAMP): $(STAMP)
 	touch $(BENCH_STAMP)
 
 bench: $(BENCH_STAMP)
+	$(BIN)/python scripts/bench_startup.py
 	$(BIN)/python scripts/bench_end_to_end.py
 	$(BIN)/python scripts/bench_spectrum.py
 	$(BIN)/python scripts/bench_pointcloud.py

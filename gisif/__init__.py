@@ -6,6 +6,10 @@ call the stage functions directly. The layers below (``gisif.shapes``,
 ``gisif.spectral``, ``gisif.invariants``, ``gisif.symmetry``, ``gisif.analysis``,
 ``gisif.experiments``, ``gisif.synthetic``, ``gisif.app``) hold the rest.
 
+``import gisif`` loads none of them: each name is imported from its module when
+it is first used (numpy, scipy and libigl with it), so that the command line
+starts at once.
+
 Examples
 --------
 >>> import gisif
@@ -15,40 +19,66 @@ Examples
 [1, 2]
 """
 
-from .analysis.params import Params
-from .analysis.pipeline import analyze, prepare, regroup
-from .analysis.result import Analysis
-from .analysis.saved import read_analysis, write_analysis
-from .errors import (GisifError, GisifWarning, InvalidShapeError, OutputExistsError, ParameterError, ResourceError,
-                     ShapeFileError, SolverError)
-from .invariants.descriptors import adf, gisifs, hks, wks
-from .invariants.embedding import sfd, sfe
-from .invariants.groups import group_eigenvalues
-from .invariants.multiplicity import auto_groups
-from .shapes.io import read_shape, write_mesh
-from .shapes.shape import Shape, validate
-from .spectral.cache import SpectrumCache
-from .spectral.operators import laplace_beltrami
-from .spectral.spectrum import Spectrum, eigenpairs
-from .symmetry.mirror import mirror_maps
-from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
-from .symmetry.group import Symmetries, symmetries
-from .symmetry.segmentation import segment, segment_analysis
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+from .errors import (GisifError, GisifWarning, InvalidShapeError, MissingExtraError, OutputExistsError,
+                     ParameterError, ResourceError, ShapeFileError, SolverError)
 from .version import __version__
 
-__all__ = [
+#: Each public name and the module (below ``gisif``) it is imported from when first used.
+_LAZY = {
     # shapes
-    "Shape", "read_shape", "write_mesh", "validate", "prepare",
+    "Shape": "shapes.shape", "validate": "shapes.shape", "read_shape": "shapes.io", "write_mesh": "shapes.io",
     # the pipeline and its result
-    "Params", "analyze", "regroup", "Analysis", "write_analysis", "read_analysis",
+    "Params": "analysis.params", "analyze": "analysis.pipeline", "prepare": "analysis.pipeline",
+    "regroup": "analysis.pipeline", "Analysis": "analysis.result", "write_analysis": "analysis.saved",
+    "read_analysis": "analysis.saved",
     # stages
-    "laplace_beltrami", "eigenpairs", "Spectrum", "SpectrumCache", "group_eigenvalues", "auto_groups",
-    "gisifs", "sfe", "sfd", "hks", "wks", "adf",
+    "laplace_beltrami": "spectral.operators", "eigenpairs": "spectral.spectrum", "Spectrum": "spectral.spectrum", "SpectrumCache": "spectral.cache",
+    "group_eigenvalues": "invariants.groups", "auto_groups": "invariants.multiplicity",
+    "gisifs": "invariants.descriptors", "hks": "invariants.descriptors", "wks": "invariants.descriptors",
+    "adf": "invariants.descriptors", "sfe": "invariants.embedding", "sfd": "invariants.embedding",
     # symmetry applications
-    "symmetry_orbit", "Orbit", "neighbourhood_graph", "mirror_maps", "segment", "segment_analysis", "symmetries",
-    "Symmetries",
-    # errors and warnings
-    "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError", "ResourceError",
-    "OutputExistsError", "GisifWarning",
-    "__version__",
-]
+    "symmetry_orbit": "symmetry.orbits", "Orbit": "symmetry.orbits", "neighbourhood_graph": "symmetry.orbits",
+    "mirror_maps": "symmetry.mirror", "segment": "symmetry.segmentation",
+    "segment_analysis": "symmetry.segmentation", "symmetries": "symmetry.group", "Symmetries": "symmetry.group",
+}
+
+__all__ = [*_LAZY, "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError",
+           "ResourceError", "OutputExistsError", "MissingExtraError", "GisifWarning", "__version__"]
+
+
+def __getattr__(name: str):
+    """Import a public name from its module on first use (PEP 562) and keep it here."""
+    if name not in _LAZY:
+        raise AttributeError(f"module 'gisif' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
+
+if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`` imports each name
+    from .analysis.params import Params
+    from .analysis.pipeline import analyze, prepare, regroup
+    from .analysis.result import Analysis
+    from .analysis.saved import read_analysis, write_analysis
+    from .invariants.descriptors import adf, gisifs, hks, wks
+    from .invariants.embedding import sfd, sfe
+    from .invariants.groups import group_eigenvalues
+    from .invariants.multiplicity import auto_groups
+    from .shapes.io import read_shape, write_mesh
+    from .shapes.shape import Shape, validate
+    from .spectral.cache import SpectrumCache
+    from .spectral.operators import laplace_beltrami
+    from .spectral.spectrum import Spectrum, eigenpairs
+    from .symmetry.group import Symmetries, symmetries
+    from .symmetry.mirror import mirror_maps
+    from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
+    from .symmetry.segmentation import segment, segment_analysis

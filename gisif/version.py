@@ -1,7 +1,5 @@
 """The package version (``gisif.__version__``), recorded in every result."""
 
-from importlib import metadata
-
 __version__ = "0.1.0"
 
 #: The distributions whose versions every result records beside gisif's.
@@ -16,6 +14,8 @@ def versions() -> dict[str, str]:
     >>> sorted(versions())
     ['cholespy', 'gisif', 'libigl', 'numpy', 'qdldl', 'scipy']
     """
+    from importlib import metadata
+
     found = {"gisif": __version__}
     for name in DEPENDENCIES:
         try:
