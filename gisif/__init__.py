@@ -32,12 +32,15 @@ from .version import __version__
 _LAZY = {
     # shapes
     "Shape": "shapes.shape", "validate": "shapes.shape", "read_shape": "shapes.io", "write_mesh": "shapes.io",
+    "from_trimesh": "analysis.adapters", "to_trimesh": "analysis.adapters", "from_pyfm": "analysis.adapters",
+    "to_pyfm": "analysis.adapters",
     # the pipeline and its result
     "Params": "analysis.params", "analyze": "analysis.pipeline", "prepare": "analysis.pipeline",
     "regroup": "analysis.pipeline", "Analysis": "analysis.result", "write_analysis": "analysis.saved",
     "read_analysis": "analysis.saved",
     # stages
-    "laplace_beltrami": "spectral.operators", "eigenpairs": "spectral.spectrum", "Spectrum": "spectral.spectrum", "SpectrumCache": "spectral.cache",
+    "laplace_beltrami": "spectral.operators", "stiffness_and_mass": "spectral.operators",
+    "eigenpairs": "spectral.spectrum", "Spectrum": "spectral.spectrum", "SpectrumCache": "spectral.cache",
     "group_eigenvalues": "invariants.groups", "auto_groups": "invariants.multiplicity",
     "gisifs": "invariants.descriptors", "hks": "invariants.descriptors", "wks": "invariants.descriptors",
     "adf": "invariants.descriptors", "sfe": "invariants.embedding", "sfd": "invariants.embedding",
@@ -47,12 +50,17 @@ _LAZY = {
     "segment_analysis": "symmetry.segmentation", "symmetries": "symmetry.group", "Symmetries": "symmetry.group",
 }
 
+#: The layers, imported as ``gisif.NAME`` on first use too.
+_SUBPACKAGES = ("shapes", "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic", "app")
+
 __all__ = [*_LAZY, "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError",
            "ResourceError", "OutputExistsError", "MissingExtraError", "GisifWarning", "__version__"]
 
 
 def __getattr__(name: str):
-    """Import a public name from its module on first use (PEP 562) and keep it here."""
+    """Import a public name (or a layer) from its module on first use (PEP 562) and keep it here."""
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f".{name}", __name__)
     if name not in _LAZY:
         raise AttributeError(f"module 'gisif' has no attribute {name!r}")
     value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
@@ -65,6 +73,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`` imports each name
+    from .analysis.adapters import from_pyfm, from_trimesh, to_pyfm, to_trimesh
     from .analysis.params import Params
     from .analysis.pipeline import analyze, prepare, regroup
     from .analysis.result import Analysis
@@ -76,7 +85,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`
     from .shapes.io import read_shape, write_mesh
     from .shapes.shape import Shape, validate
     from .spectral.cache import SpectrumCache
-    from .spectral.operators import laplace_beltrami
+    from .spectral.operators import laplace_beltrami, stiffness_and_mass
     from .spectral.spectrum import Spectrum, eigenpairs
     from .symmetry.group import Symmetries, symmetries
     from .symmetry.mirror import mirror_maps

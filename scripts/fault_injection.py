@@ -59,7 +59,7 @@ def result_problems(out: Path, inputs: Path) -> list[str]:
             problems.append(f"{stem}: only {', '.join(present)}")
             continue
         try:
-            read_analysis(read_shape(inputs / f"{stem}.off"), out / f"{stem}.npz")
+            read_analysis(out / f"{stem}.npz", read_shape(inputs / f"{stem}.off"))
             json.loads((out / f"{stem}.json").read_text())
         except Exception as exc:  # any failure to read back is what this loop looks for
             problems.append(f"{stem}: unreadable ({type(exc).__name__}: {exc})")

@@ -418,7 +418,7 @@ def test_view_of_a_truncated_results_file_is_one_error_line(tmp_path):
     npz = tmp_path / "o" / "s.npz"
     npz.write_bytes(npz.read_bytes()[:500])
     with pytest.raises(ShapeFileError, match="not a gisif result"):
-        gisif.read_analysis(read_shape(tmp_path / "s.off"), npz)
+        gisif.read_analysis(npz, read_shape(tmp_path / "s.off"))
 
 
 def test_json_never_holds_nan():

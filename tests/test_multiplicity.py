@@ -158,5 +158,5 @@ def test_evidence_survives_writing_and_reading(tmp_path, exact_star):
 
     a = analyze(exact_star.shape, k=30, eps="auto")
     paths = write_analysis(a, tmp_path)
-    again = read_analysis(exact_star.shape, paths["npz"])
+    again = read_analysis(paths["npz"], exact_star.shape)
     assert again.params.eps == "auto" and again.evidence == json.loads(json.dumps(a.evidence))

@@ -69,7 +69,7 @@ def test_float32_and_compressed_npz_are_smaller_and_read_back(star_analysis, tmp
     small = write_analysis(star_analysis, tmp_path / "small", float32=True, compressed=True)
     assert small["npz"].stat().st_size < 0.6 * full["npz"].stat().st_size
     assert small["ply"].stat().st_size == full["ply"].stat().st_size  # mesh fields are single precision anyway
-    back = read_analysis(star_analysis.shape, small["npz"])
+    back = read_analysis(small["npz"], star_analysis.shape)
     assert back.gisifs.dtype == np.float64
     np.testing.assert_allclose(back.gisifs, star_analysis.gisifs, rtol=1e-6, atol=1e-6)
     np.testing.assert_array_equal(back.spectrum.eigenvalues, star_analysis.spectrum.eigenvalues)

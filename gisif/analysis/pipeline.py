@@ -19,7 +19,8 @@ from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups
-from ..shapes.shape import REPAIR, Shape, check_analyzable, mesh_components, scale_exponent, unit_scaled, validate
+from ..shapes.shape import (REPAIR, Shape, as_shape, check_analyzable, mesh_components, scale_exponent, unit_scaled,
+                            validate)
 from ..spectral.cache import SpectrumCache, cached_eigenpairs
 from ..spectral.operators import default_operator, laplace_beltrami
 from ..spectral.spectrum import Spectrum
@@ -62,31 +63,9 @@ def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, 
     return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
 
 
-def as_shape(shape, F=None) -> Shape:
-    """A ``Shape`` as given, or one made of vertex (and face) arrays; ``F=None`` makes a point cloud.
-
-    Examples
-    --------
-    >>> V = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
-    >>> as_shape(V, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).n_vertices
-    4
-    """
-    if isinstance(F, Params):
-        raise ParameterError("Params was passed where F (the faces) goes; pass params=... by keyword",
-                             arguments=("params",))
-    if isinstance(shape, Shape):
-        if F is not None:
-            raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
-                                 arguments=("F",))
-        return shape
-    if shape is None or isinstance(shape, (str, bytes)):
-        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
-                             "read a file with gisif.read_shape", arguments=("shape",))
-    return Shape(shape, None if F is None else np.asarray(F))
-
-
-def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache | None = None,
-            progress: Callable[[str], None] | None = None, **changes) -> Analysis:
+def analyze(shape, F=None, *, name: str | None = None, params: Params | None = None,
+            cache: SpectrumCache | None = None, progress: Callable[[str], None] | None = None,
+            **changes) -> Analysis:
     """Run the GISIF pipeline on a mesh or a point cloud.
 
     Parameters
@@ -95,6 +74,9 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         The shape, or its vertex positions (with ``F``).
     F : (m, 3) array_like of int, optional
         Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
+    name : str, optional
+        The result's name (its file names in ``write_analysis``); by default the Shape's own, ``"shape"``
+        for arrays.
     params : Params, optional
         The analysis parameters (``Params()`` by default: automatic multiplicities and GISIF
         selection; ``Params.paper()`` for the paper's fixed ε = 0.1 and first m GISIFs).
@@ -130,7 +112,10 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     >>> a.multiplicities.tolist()
     [1, 3, 5, 7, 9]
     """
-    shape = as_shape(shape, F)
+    if isinstance(F, Params):
+        raise ParameterError("Params was passed where F (the faces) goes; pass params=... by keyword",
+                             arguments=("params",))
+    shape = as_shape(shape, F, name)
     if not (cache is None or isinstance(cache, SpectrumCache)):
         raise ParameterError(f"cache = {cache!r} must be a SpectrumCache or None; pass SpectrumCache(folder)",
                              arguments=("cache",))

@@ -11,7 +11,7 @@ import numpy as np
 from ..invariants.descriptors import hks, wks
 from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
-from ..shapes.shape import Shape
+from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
 from ..symmetry.mirror import REFINE_K, mirror_maps
 from ..symmetry.orbits import SOURCE_BASIN, Orbit, neighbourhood_graph, symmetry_orbit
@@ -61,7 +61,7 @@ class Analysis:
     >>> from gisif.synthetic import star
     >>> a = gisif.analyze(star(1).shape, k=30)
     >>> a
-    <Analysis of star: 182 vertices, k = 30, eps = auto, select = auto; 18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
+    <gisif.Analysis of star: 182 vertices, k = 30, eps = auto, select = auto; 18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
     >>> len(a.orbit(0).ids), a.segment(4).shape, a.hks().shape
     (2, (182,), (182, 100))
     """
@@ -82,7 +82,7 @@ class Analysis:
     def __repr__(self) -> str:
         counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(self.multiplicities.tolist()).items()))
         p = self.params
-        return (f"<Analysis of {self.shape.name}: {self.shape.n_vertices} vertices, k = {self.spectrum.k}, "
+        return (f"<gisif.Analysis of {self.shape.name}: {self.shape.n_vertices} vertices, k = {self.spectrum.k}, "
                 f"eps = {p.eps}, select = {p.select}; {len(self.groups)} groups (multiplicity {counts}), "
                 f"SFE of {len(self.sfe_columns)} GISIFs>")
 
@@ -119,7 +119,10 @@ class Analysis:
                 "warnings": list(self.warnings)}
 
     def sfd(self, source: int) -> np.ndarray:
-        """Symmetry-factored distance from vertex ``source`` to every vertex (``gisif.sfd``)."""
+        """Symmetry-factored distance from vertex ``source`` to every vertex (``gisif.sfd``).
+
+        ``ParameterError`` for a ``source`` that is not a vertex id (negative, too large, not an integer).
+        """
         return sfd(self.sfe, source)
 
     def hks(self, times: np.ndarray | None = None) -> np.ndarray:
@@ -138,7 +141,9 @@ class Analysis:
     def orbit(self, source: int, maps: np.ndarray | None = None) -> Orbit:
         """The detected symmetry orbit of vertex ``source`` (``gisif.symmetry_orbit``; minima within
         ``SOURCE_BASIN``·√area of the source count as its own basin, as in ``gisif orbits``). ``maps``:
-        verified symmetry maps (e.g. ``gisif.symmetry.mirror.accepted_mirror``) for near symmetries."""
+        verified symmetry maps (e.g. ``gisif.symmetry.mirror.accepted_mirror``) for near symmetries.
+        ``ParameterError`` for a ``source`` that is not a vertex id (negative, too large, not an integer)."""
+        source = vertex_id(source, self.shape.n_vertices)
         basin = SOURCE_BASIN * np.sqrt(self.spectrum.area)
         return symmetry_orbit(self.sfe, self.graph, source, V=self.shape.V, basin=basin, maps=maps)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..shapes.shape import vertex_id
 
 DEFAULT_M = 15
 
@@ -162,8 +163,12 @@ def sfd(embedding: np.ndarray, source: int) -> np.ndarray:
     >>> import numpy as np
     >>> sfd(np.array([[0.0], [3.0], [0.0]]), 0).tolist()
     [0.0, 3.0, 0.0]
+    >>> sfd(np.zeros((3, 1)), 3)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: source = 3 is not a vertex id; pass an integer in 0..2
     """
-    return np.linalg.norm(embedding - embedding[source], axis=1)
+    return np.linalg.norm(embedding - embedding[vertex_id(source, len(embedding))], axis=1)
 
 
 def sfd_between(embedding: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

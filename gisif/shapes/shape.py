@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InvalidShapeError
+from ..errors import InvalidShapeError, ParameterError
 
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
@@ -16,6 +16,23 @@ MAX_COORDINATE = 1e50
 def _first_ids(mask: np.ndarray, count: int = 5) -> str:
     ids = np.flatnonzero(mask)[:count]
     return ", ".join(str(int(i)) for i in ids)
+
+
+def compact_repr(kind: str, **parts) -> str:
+    """``<gisif.KIND(part=..., ...)>`` on one line: arrays by their shape, floats to 4 digits, the rest by repr.
+
+    The repr of gisif's values (``Shape``, ``Spectrum``, ``Symmetries``), in the manner of trimesh's
+    ``<trimesh.Trimesh(vertices.shape=(4999, 3), faces.shape=(9994, 3))>``.
+
+    Examples
+    --------
+    >>> compact_repr("Thing", name="x", V=np.zeros((4, 3)), F=None, area=0.123456)
+    "<gisif.Thing(name='x', V.shape=(4, 3), F=None, area=0.1235)>"
+    """
+    shown = [f"{key}.shape={value.shape}" if isinstance(value, np.ndarray)
+             else f"{key}={value:.4g}" if isinstance(value, float) else f"{key}={value!r}"
+             for key, value in parts.items()]
+    return f"<gisif.{kind}({', '.join(shown)})>"
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,6 +67,8 @@ class Shape:
     >>> F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     >>> Shape(V, F, "tetra").n_vertices
     4
+    >>> Shape(V, F, "tetra")
+    <gisif.Shape(name='tetra', V.shape=(4, 3), F.shape=(4, 3))>
     """
 
     V: np.ndarray
@@ -93,6 +112,9 @@ class Shape:
             ids.setflags(write=False)
             object.__setattr__(self, "source_ids", ids)
 
+    def __repr__(self) -> str:
+        return compact_repr("Shape", name=self.name, V=self.V, F=self.F)
+
     @property
     def n_vertices(self) -> int:
         """Number of vertices (or points)."""
@@ -130,6 +152,60 @@ class Shape:
         origin = keep if self.source_ids is None else self.source_ids[keep]
         normals = None if self.normals is None else self.normals[keep]
         return Shape(self.V[keep], F, name or self.name, normals, origin)
+
+
+def as_shape(shape, F=None, name: str | None = None) -> Shape:
+    """A ``Shape`` as given (renamed with ``name``), or one made of vertex (and face) arrays.
+
+    Parameters
+    ----------
+    shape : Shape or (n, 3) array_like
+        The shape, or its vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
+    name : str, optional
+        The name of the result (``"shape"`` for arrays when not given).
+
+    Examples
+    --------
+    >>> V = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> as_shape(V, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], name="tetra")
+    <gisif.Shape(name='tetra', V.shape=(4, 3), F.shape=(4, 3))>
+    >>> as_shape(V).is_point_cloud
+    True
+    """
+    if name is not None and not isinstance(name, str):
+        raise ParameterError(f"name = {name!r} must be a string", arguments=("name",))
+    if isinstance(shape, Shape):
+        if F is not None:
+            raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
+                                 arguments=("F",))
+        return shape if name in (None, shape.name) else Shape(shape.V, shape.F, name, shape.normals, shape.source_ids)
+    if shape is None or isinstance(shape, (str, bytes)):
+        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
+                             "read a file with gisif.read_shape", arguments=("shape",))
+    return Shape(shape, None if F is None else np.asarray(F), name or "shape")
+
+
+def vertex_id(value, n: int, argument: str = "source") -> int:
+    """``value`` as a vertex id of a shape with ``n`` vertices; refused with a ``ParameterError`` naming ``argument``.
+
+    A negative id, one beyond the last vertex, a float, a bool or a string is refused (numpy integers are ids).
+
+    Examples
+    --------
+    >>> vertex_id(np.int64(3), 10)
+    3
+    >>> vertex_id(-1, 10)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: source = -1 is not a vertex id; pass an integer in 0..9
+    """
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not integral or not 0 <= value < n:
+        raise ParameterError(f"{argument} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}",
+                             arguments=(argument,))
+    return int(value)
 
 
 def _real_array(values, what: str, name: str) -> np.ndarray:

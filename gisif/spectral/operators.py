@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InvalidShapeError, ParameterError
-from ..shapes.shape import Shape
+from ..shapes.shape import Shape, as_shape
 
 MASS_TYPES = {"voronoi": igl.MASSMATRIX_TYPE_VORONOI, "barycentric": igl.MASSMATRIX_TYPE_BARYCENTRIC}
 
@@ -70,12 +70,16 @@ def default_operator(shape: Shape) -> str:
     return "pbmh" if shape.is_point_cloud else "cotangent"
 
 
-def laplace_beltrami(shape: Shape, mass: str = "voronoi", operator: str | None = None) -> tuple[sp.csc_matrix, np.ndarray]:
-    """The pair ``(L, s)``: stiffness and the diagonal of the mass matrix for ``shape``.
+def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
+                     operator: str | None = None) -> tuple[sp.csc_matrix, np.ndarray]:
+    """The pair ``(L, s)``: stiffness and the diagonal of the lumped mass matrix, ``L φ = λ diag(s) φ``.
 
     Parameters
     ----------
-    shape : Shape
+    shape : Shape or (n, 3) array_like
+        The shape, or its vertex positions (with ``F``).
+    F : (m, 3) array_like of int, optional
+        Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
     mass : {"voronoi", "barycentric"}
         Lumped mass of the cotangent operator.
     operator : {"cotangent", "pbmh", "tufted"}, optional
@@ -83,13 +87,22 @@ def laplace_beltrami(shape: Shape, mass: str = "voronoi", operator: str | None =
         or the robust tufted Laplacian (Sharp & Crane 2020; meshes and clouds). By
         default cotangent for a mesh and pbmh for a point cloud.
 
+    Returns
+    -------
+    L : (n, n) scipy.sparse.csc_matrix
+        Positive semidefinite stiffness.
+    s : (n,) float array
+        The lumped mass; ``stiffness_and_mass`` gives it as a sparse matrix ``M`` instead.
+
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> L, s = laplace_beltrami(sphere(2).shape)
-    >>> L.shape[0] == s.shape[0]
-    True
+    >>> c = sphere(2).shape
+    >>> L, s = laplace_beltrami(c.V, c.F)
+    >>> L.shape, s.shape
+    ((162, 162), (162,))
     """
+    shape = as_shape(shape, F)
     operator = operator or default_operator(shape)
     if operator not in OPERATORS:
         raise ParameterError(f"operator = {operator!r} is not one of {', '.join(OPERATORS)}", arguments=("operator",))
@@ -106,6 +119,25 @@ def laplace_beltrami(shape: Shape, mass: str = "voronoi", operator: str | None =
     if operator == "tufted":
         return tufted_laplacian(shape.V)
     return point_cloud_laplacian(shape.V, name=shape.name)
+
+
+def stiffness_and_mass(shape, F=None, *, mass: str = "voronoi",
+                       operator: str | None = None) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    """The pair ``(L, M)`` of sparse matrices, ``L φ = λ M φ``, as robust_laplacian and pyFM give it.
+
+    The same operator as ``laplace_beltrami`` (same arguments), with the lumped mass as a
+    diagonal sparse matrix ``M`` (CSC, like ``L``) rather than the vector of its diagonal.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> c = sphere(2).shape
+    >>> L, M = stiffness_and_mass(c.V, c.F)
+    >>> M.shape, bool((M.diagonal() == laplace_beltrami(c.V, c.F)[1]).all())
+    ((162, 162), True)
+    """
+    L, s = laplace_beltrami(shape, F, mass=mass, operator=operator)
+    return L, sp.diags(s, format="csc")
 
 
 # -- point clouds --------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, ResourceError, SolverError
+from ..shapes.shape import compact_repr
 from ..threads import blas_threads, budget
 from .slicing import SLICE_MARGIN, ldl_solver, slice_count, sliced_eigenpairs
 
@@ -32,12 +33,21 @@ class Spectrum:
     mass : (n,) float array, the diagonal of ``S``
     info : dict
         What produced it: solver, k, shift, seconds, max backward error.
+
+    Examples
+    --------
+    >>> Spectrum(np.zeros(2), np.ones((5, 2)), np.full(5, 0.2), {"solver": "dense"})
+    <gisif.Spectrum(k=2, eigenvectors.shape=(5, 2), area=1, solver='dense')>
     """
 
     eigenvalues: np.ndarray
     eigenvectors: np.ndarray
     mass: np.ndarray
     info: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        return compact_repr("Spectrum", k=self.k, eigenvectors=self.eigenvectors, area=self.area,
+                            solver=self.info.get("solver"))
 
     @property
     def k(self) -> int:

@@ -60,6 +60,7 @@ from scipy.spatial import cKDTree
 from ..errors import ParameterError
 from ..invariants.embedding import sfd
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
+from ..shapes.shape import compact_repr
 from ..spectral.spectrum import Spectrum
 from .group_names import element_orders, is_group_table, point_group_name
 from .mirror import (REFINE_K, check_refine_k, functional_map, map_report, point_map, refine_mirror,
@@ -153,6 +154,10 @@ class Symmetries:
     closure_error: float
     name: str
     params: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        return compact_repr("Symmetries", name=self.name, order=self.order, maps=self.maps,
+                            closure_error=float(self.closure_error))
 
     @property
     def order(self) -> int:

@@ -72,7 +72,7 @@ def run_view(args) -> None:
 
     check_display()
     if args.results is not None:
-        view(read_analysis(read_shape(args.shape, as_points=args.as_points), args.results))
+        view(read_analysis(args.results, read_shape(args.shape, as_points=args.as_points)))
     else:
         view(analysis_of(args))
     finish(args, {"shape": str(args.shape)})

@@ -1,0 +1,123 @@
+"""To and from the field's mesh objects: trimesh's ``Trimesh`` / ``PointCloud`` and pyFM's ``TriMesh``.
+
+Vertex order is kept both ways (trimesh with ``process=False``), so ids, fields and maps carry over.
+``to_pyfm`` of an ``Analysis`` hands pyFM gisif's operator and spectrum, so that its functional
+maps need no second eigensolve. trimesh and pyFM (the ``pyfmaps`` distribution) are not dependencies of
+gisif: these functions import them when called.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from ..errors import MissingExtraError, ParameterError
+from ..shapes.shape import Shape, as_shape
+from ..spectral.operators import stiffness_and_mass
+from .result import Analysis
+
+
+def _module(name: str, distribution: str, what: str):
+    """Import ``name`` or say which distribution ``what`` needs (``MissingExtraError``)."""
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise MissingExtraError(f"{what} needs {distribution}: pip install {distribution}") from None
+
+
+def _shape_of(value, argument: str) -> Shape:
+    """The shape of a ``Shape`` or an ``Analysis``."""
+    if isinstance(value, Analysis):
+        return value.shape
+    if isinstance(value, Shape):
+        return value
+    raise ParameterError(f"{argument} = {type(value).__name__} must be a gisif Shape or Analysis",
+                         arguments=(argument,))
+
+
+def from_trimesh(mesh, name: str | None = None) -> Shape:
+    """A ``Shape`` of a ``trimesh.Trimesh`` (its vertices and faces, in order) or a ``trimesh.PointCloud``.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh or trimesh.PointCloud
+    name : str, optional
+        By default the mesh's ``metadata["name"]`` (``to_trimesh`` sets it) or the stem of its
+        ``metadata["file_name"]`` (some of trimesh's loaders set it), else ``"shape"``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from_trimesh(trimesh.creation.icosphere(2), "ball")
+    <gisif.Shape(name='ball', V.shape=(162, 3), F.shape=(320, 3))>
+    """
+    trimesh = _module("trimesh", "trimesh", "from_trimesh")
+    if not isinstance(mesh, (trimesh.Trimesh, trimesh.PointCloud)):
+        raise ParameterError(f"mesh = {type(mesh).__name__} must be a trimesh.Trimesh or trimesh.PointCloud (a "
+                             "Scene holds several: pass scene.to_mesh())", arguments=("mesh",))
+    if name is None:
+        name = mesh.metadata.get("name") or str(mesh.metadata.get("file_name", "shape.")).rsplit(".", 1)[0]
+    faces = mesh.faces if isinstance(mesh, trimesh.Trimesh) else None
+    return as_shape(mesh.vertices, faces, name)
+
+
+def to_trimesh(shape):
+    """A ``trimesh.Trimesh`` of a mesh (``process=False``: vertices and faces kept as they are) or a
+    ``trimesh.PointCloud`` of a point cloud; ``shape`` is a ``Shape`` or an ``Analysis``.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> mesh = to_trimesh(star(1).shape)
+    >>> mesh.vertices.shape, bool(mesh.is_watertight)
+    ((182, 3), True)
+    """
+    trimesh = _module("trimesh", "trimesh", "to_trimesh")
+    shape = _shape_of(shape, "shape")
+    if shape.is_point_cloud:
+        return trimesh.PointCloud(shape.V.copy())
+    return trimesh.Trimesh(shape.V.copy(), shape.F.copy(), process=False, metadata={"name": shape.name})
+
+
+def from_pyfm(mesh, name: str | None = None) -> Shape:
+    """A ``Shape`` of a pyFM ``TriMesh`` (its vertices and faces, in order; its name unless ``name``).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> from_pyfm(to_pyfm(star(1).shape))
+    <gisif.Shape(name='star', V.shape=(182, 3), F.shape=(360, 3))>
+    """
+    pyfm = _module("pyFM.mesh", "pyfmaps", "from_pyfm")
+    if not isinstance(mesh, pyfm.TriMesh):
+        raise ParameterError(f"mesh = {type(mesh).__name__} must be a pyFM.mesh.TriMesh", arguments=("mesh",))
+    return as_shape(mesh.vertices, mesh.faces, name or mesh.name or "shape")
+
+
+def to_pyfm(shape):
+    """A pyFM ``TriMesh`` of a mesh; of an ``Analysis``, one that holds its operator and spectrum.
+
+    With an ``Analysis`` the TriMesh's ``stiffness`` and ``mass`` are gisif's (``stiffness_and_mass`` with the
+    analysis's mass and operator) and its ``eigenvalues`` / ``eigenvectors`` the analysis's spectrum, so that
+    ``mesh.process(k)`` for ``k`` up to the analysis's needs no new solve.
+
+    Examples
+    --------
+    >>> import gisif
+    >>> from gisif.synthetic import star
+    >>> mesh = to_pyfm(gisif.analyze(star(1).shape, k=30)).process(k=20)  # no new solve: gisif's first 20
+    >>> mesh.eigenvectors.shape, mesh.mass.shape
+    ((182, 20), (182, 182))
+    """
+    pyfm = _module("pyFM.mesh", "pyfmaps", "to_pyfm")
+    analysis = shape if isinstance(shape, Analysis) else None
+    shape = _shape_of(shape, "shape")
+    if shape.is_point_cloud:
+        raise ParameterError(f"{shape.name}: a pyFM TriMesh needs faces; this shape is a point cloud",
+                             arguments=("shape",))
+    mesh = pyfm.TriMesh(shape.V.copy(), shape.F.copy(), name=shape.name)
+    if analysis is not None:
+        params = analysis.params
+        mesh.stiffness, mesh.mass = stiffness_and_mass(shape, mass=params.mass, operator=params.operator)
+        mesh.eigenvalues = analysis.spectrum.eigenvalues.copy()
+        mesh.eigenvectors = analysis.spectrum.eigenvectors.copy()
+    return mesh
