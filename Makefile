@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-core test-portable bench synthetic clean
+.PHONY: demo test test-core test-portable package bench synthetic clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -30,6 +30,14 @@ test-core:
 	$(CORE_VENV)/bin/gisif analyze data_synthetic/star.off --out $(CORE_VENV)/out --k 40
 	$(CORE_VENV)/bin/python -m pytest -q -p no:cacheprovider
 
+# The sdist and the wheel as a user gets them: build both (the wheel from the sdist), check what they hold, install the
+# wheel alone in a fresh virtualenv and run gisif from outside the clone (scripts/check_package.py).
+package: $(STAMP)
+	rm -rf dist
+	$(BIN)/python -m pip install --quiet build
+	$(BIN)/python -m build --outdir dist .
+	$(BIN)/python scripts/check_package.py dist
+
 # The numerics-sensitive tests again, with numpy and OpenBLAS on other kernels than this CPU's (CI runs both).
 PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_groups.py tests/test_multiplicity.py \
 	tests/test_descriptors.py tests/test_applications.py
@@ -40,7 +48,7 @@ synthetic: $(STAMP)
 	$(BIN)/python scripts/make_synthetic.py
 
 clean:
-	rm -rf $(VENV) $(CORE_VENV) gisif-out .pytest_cache
+	rm -rf $(VENV) $(CORE_VENV) gisif-out .pytest_cache dist build
 
 BENCH_STAMP := $(VENV)/.bench-installed
 $(BENCH_STAMP): $(STAMP)

@@ -1,0 +1,48 @@
+"""The README's install section against pyproject.toml: the extras table lists what each extra brings and every
+command (the built wheel itself is checked by ``make package``, scripts/check_package.py)."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+
+from gisif.app.cli import COMMANDS
+
+from .conftest import ROOT
+
+PROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+
+
+def extras_table() -> dict[str, tuple[set[str], str]]:
+    """Per README row (``core`` for the first): the distributions it names and its ``for`` text."""
+    text = (ROOT / "README.md").read_text()
+    rows = re.search(r"\| extra \| brings \| for \|\n\|[-|]+\|\n((?:\|.*\|\n)+)", text).group(1)
+    table = {}
+    for row in rows.splitlines():
+        extra, brings, used = (cell.strip() for cell in row.strip("|").split("|"))
+        table["core" if extra == "(core)" else extra.strip("`")] = ({b.strip() for b in brings.split(",")}, used)
+    return table
+
+
+def names(requirements: list[str]) -> set[str]:
+    """Distribution names of requirement strings, with their extras (``dask[distributed]``)."""
+    return {re.match(r"[A-Za-z0-9_.\-]+(\[[a-z,]+\])?", r).group(0) for r in requirements}
+
+
+def test_the_extras_table_lists_what_each_extra_brings():
+    table = extras_table()
+    optional = {extra: names(reqs) for extra, reqs in PROJECT["optional-dependencies"].items()
+                if extra not in ("all", "bench", "test")}
+    assert {extra: brings for extra, (brings, _) in table.items()} == {"core": names(PROJECT["dependencies"]),
+                                                                      **optional}
+
+
+def test_the_extras_table_names_every_command():
+    listed = {word for _, used in extras_table().values() for word in re.findall(r"`([a-z -]+)", used)
+              for word in word.split() if not word.startswith("-")}
+    assert set(COMMANDS) <= listed
+
+
+def test_all_is_every_user_extra():
+    (everything,) = PROJECT["optional-dependencies"]["all"]
+    assert set(re.fullmatch(r"gisif\[(.*)\]", everything).group(1).split(",")) == set(extras_table()) - {"core"}
