@@ -173,7 +173,7 @@ DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 @pytest.mark.parametrize("document", DOCUMENTS, ids=lambda p: p.name)
 def test_every_gisif_name_the_docs_mention_exists(document):
-    names = set(re.findall(r"\bgisif(?:\.[A-Za-z_][A-Za-z0-9_]*)+", document.read_text()))
+    names = set(re.findall(r"(?<![/\w.-])gisif(?:\.[A-Za-z_][A-Za-z0-9_]*)+", document.read_text()))  # not in a URL
     assert [name for name in sorted(names) if not resolves(name)] == []
 
 

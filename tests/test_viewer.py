@@ -18,26 +18,25 @@ def star_result():
     return analyze(star(2).shape)
 
 
-def egl_render(*args, **kwargs):
-    from gisif.app.viewer import RenderError, render
+def egl_panels(*args, **kwargs):
+    from gisif.app.viewer import RenderError, panels
 
     try:
-        return render(*args, **kwargs)
+        return panels(*args, **kwargs)
     except RenderError as exc:  # a machine without EGL
         pytest.skip(str(exc))
 
 
-def test_render_size_foreground_and_field_colours(star_result, tmp_path):
-    import matplotlib.pyplot as plt
-
+def test_render_size_foreground_and_field_colours(star_result):
     images = {}
     for name in ("gisif:1", "gisif:5"):
-        out = egl_render(star_result.shape, [named_field(star_result, name)], tmp_path / f"{name[-1]}.png", size=(320, 240))
-        images[name] = plt.imread(out)[..., :3]
-        assert images[name].shape == (240, 320, 3)
+        (image,) = egl_panels(star_result.shape, [named_field(star_result, name)], size=(320, 240))
+        images[name] = image[..., :3]
+        height, width = images[name].shape[:2]
+        assert (width == 320 and height <= 240) or (height == 240 and width <= 320)  # the shape's aspect, within
     image = images["gisif:1"]
     foreground = (image < 0.97).any(axis=2)
-    assert 0.05 < foreground.mean() < 0.9  # the shape fills part of the frame, the rest is background
+    assert 0.05 < foreground.mean() < 0.95  # the shape fills part of the frame, the rest is background
     assert image[foreground].std(axis=0).max() > 0.1  # colours vary over the shape
     assert np.abs(images["gisif:1"] - images["gisif:5"]).mean() > 0.01  # another field, another picture
 
@@ -52,7 +51,7 @@ def test_render_command_grid_with_colour_bars(tmp_path, capsys, monkeypatch):
     if status == 2 and "EGL" in capsys.readouterr().err:
         pytest.skip("no EGL")
     assert status == 0
-    assert plt.imread(out).shape[1] >= 600
+    assert plt.imread(out).shape[1] > 2 * 200  # two panels side by side
     assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.png"]  # no imgui.ini or .polyscope.ini
 
 

@@ -21,11 +21,12 @@ from ..invariants.embedding import sfd
 
 @dataclass(frozen=True)
 class Field:
-    """Values on the vertices, how to colour them, and a label."""
+    """Values on the vertices, how to colour them, a label (a picture's title) and the quantity (its colour bar's)."""
 
     values: np.ndarray
     label: str
     categorical: bool = False
+    quantity: str = "value"
 
 
 def gisif_label(analysis, g: int) -> str:
@@ -62,23 +63,26 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
         raise ParameterError(f"field '{name}': the part after ':' must be an integer") from None
     spectrum = analysis.spectrum
     if kind == "gisif" and i is not None and 0 <= i < len(analysis.groups):
-        return Field(analysis.gisifs[:, i], gisif_label(analysis, i))
+        return Field(analysis.gisifs[:, i], gisif_label(analysis, i), quantity="GISIF value")
     if kind == "sfe" and i is not None and 0 <= i < analysis.sfe.shape[1]:
-        return Field(analysis.sfe[:, i], f"SFE {i} ({gisif_label(analysis, analysis.sfe_columns[i])})")
+        return Field(analysis.sfe[:, i], f"SFE {i} ({gisif_label(analysis, analysis.sfe_columns[i])})",
+                     quantity="SFE component")
     if kind == "hks" and i is not None and 0 <= i < SCALES:
         t = hks_times(spectrum.eigenvalues)[i]
-        return Field(hks(spectrum, np.array([t]))[:, 0], f"HKS t={t:.3g}")
+        return Field(hks(spectrum, np.array([t]))[:, 0], f"HKS t={t:.3g}", quantity="HKS")
     if kind == "wks" and i is not None and 0 <= i < SCALES:
         energies, sigma = wks_energies(spectrum.eigenvalues)
-        return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}")
+        return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}",
+                     quantity="WKS")
     if kind == "labels" and i is not None and i >= 1:
         from ..symmetry.segmentation import segment_analysis
 
-        return Field(segment_analysis(analysis, i, seed).astype(float), f"{i} segments", categorical=True)
+        return Field(segment_analysis(analysis, i, seed).astype(float), f"{i} segments", categorical=True,
+                     quantity="segment")
     if kind == "sfd" and i is None:
         if source is None or not 0 <= source < analysis.shape.n_vertices:
             raise ParameterError("field 'sfd' needs --source with a vertex id of the shape")
-        return Field(sfd(analysis.sfe, source), f"SFD from vertex {source}")
+        return Field(sfd(analysis.sfe, source), f"SFD from vertex {source}", quantity="SFD")
     if kind in ("agd", "mgd") and i is None:
         from ..experiments.baselines import agd, mgd
         from ..shapes.geodesics import GeodesicDistances
@@ -87,15 +91,16 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
         geodesics = GeodesicDistances(analysis.shape)
         average = agd(geodesics, spectrum.mass, samples=200, seed=seed)
         if kind == "agd":
-            return Field(average, "AGD")
-        return Field(mgd(geodesics, average, neighbourhood_graph(analysis.shape)), "MGD")
+            return Field(average, "AGD", quantity="AGD")
+        return Field(mgd(geodesics, average, neighbourhood_graph(analysis.shape)), "MGD",
+                     quantity="MGD")
     if kind in ("x", "y", "z") and i is None:
-        return Field(analysis.shape.V[:, "xyz".index(kind)].copy(), kind)
+        return Field(analysis.shape.V[:, "xyz".index(kind)].copy(), kind, quantity=f"{kind} coordinate")
     raise ParameterError(f"unknown field '{name}'; use gisif:G (0..{len(analysis.groups) - 1}), "
                          f"sfe:J (0..{analysis.sfe.shape[1] - 1}), hks:T, wks:E (0..{SCALES - 1}), labels:K, sfd, agd, mgd, x, y or z")
 
 
-def colors(f: Field, cmap: str = "jet") -> np.ndarray:
+def colors(f: Field, cmap: str = "viridis") -> np.ndarray:
     """(n, 3) RGB colours of a field through a matplotlib colour map (categorical fields: tab20)."""
     import matplotlib
 
@@ -106,4 +111,4 @@ def colors(f: Field, cmap: str = "jet") -> np.ndarray:
     try:
         return matplotlib.colormaps[cmap](scaled)[:, :3]
     except KeyError:
-        raise ParameterError(f"unknown colour map '{cmap}'; use a matplotlib name such as jet or viridis") from None
+        raise ParameterError(f"unknown colour map '{cmap}'; use a matplotlib name such as viridis or magma") from None

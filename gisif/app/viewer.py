@@ -21,10 +21,9 @@ from ..errors import GisifError, ParameterError
 from ..invariants.descriptors import SCALES
 from ..invariants.groups import AUTO, PAPER_EPS
 from .fields import Field, colors, field_names, gisif_label, named_field
+from .figures import (DEFAULT_CMAP, FOV_DEGREES, VIEWS, compose, facing, fit_camera, font_points, mark_colour,
+                      picture_size)
 
-#: Camera directions (from the target towards the camera) of the view presets; y is up.
-VIEWS = {"front": (0.0, 0.0, 1.0), "back": (0.0, 0.0, -1.0), "side": (1.0, 0.0, 0.0),
-         "top": (0.0, 1.0, 1e-3), "iso": (1.0, 0.8, 1.0)}
 #: The shape's up axis in a picture: a coordinate axis, or ``auto`` (``up_axis``).
 UPS = ("x", "y", "z", "auto")
 
@@ -132,19 +131,22 @@ def _register(shape, name: str = "shape"):
     return ps.register_surface_mesh(name, shape.V, shape.F, smooth_shade=True)
 
 
-def camera(V: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
-    """Camera position and target that frame the shape from the preset ``view``."""
-    if view not in VIEWS:
-        raise ParameterError(f"unknown view '{view}'; use one of {', '.join(VIEWS)}")
-    lo, hi = V.min(axis=0), V.max(axis=0)
-    target = (lo + hi) / 2
-    direction = np.asarray(VIEWS[view]) / np.linalg.norm(VIEWS[view])
-    return target + direction * 1.1 * np.linalg.norm(hi - lo), target
+def shape_frame(V: np.ndarray, up: str = "y") -> np.ndarray:
+    """The vertices in the shape's own frame: ``up`` (``upright``) to +y, then its broadest side to +z (``facing``).
+
+    The frame of ``gisif render``'s views: ``front`` looks at the broadest side, ``side`` from 90° about the up
+    axis, ``top`` from above (``gisif.app.figures.VIEWS``). Both turns are rotations: the picture is never mirrored.
+    """
+    turned = upright(V, up)
+    return turned @ facing(turned).T
 
 
-def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800), cmap: str = "jet",
+def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800), cmap: str = DEFAULT_CMAP,
                marks: np.ndarray | None = None) -> None:
-    """Render one field headlessly to a PNG of ``size`` pixels (orbit points ``marks`` as red spheres)."""
+    """Render one field headlessly to a PNG of ``size`` pixels, the whole shape in the picture (``fit_camera``).
+
+    Orbit points ``marks`` are drawn as spheres in the colour farthest from ``cmap`` (``mark_colour``).
+    """
     import polyscope as ps
 
     _start(headless=True)
@@ -153,55 +155,59 @@ def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800)
     structure.add_color_quantity("field", colors(f, cmap), enabled=True)
     if marks is not None and len(marks):
         points = ps.register_point_cloud("marks", shape.V[marks], radius=0.012)
-        points.set_color((0.9, 0.05, 0.05))
-    ps.look_at(*camera(shape.V, view))
+        points.set_color(mark_colour("tab20" if f.categorical else cmap))
+    aspect = size[0] / size[1]
+    root, look, up = fit_camera(shape.V, view, aspect)
+    ps.set_view_camera_parameters(ps.CameraParameters(ps.CameraIntrinsics(fov_vertical_deg=FOV_DEGREES, aspect=aspect),
+                                                      ps.CameraExtrinsics(root=root, look_dir=look, up_dir=up)))
     ps.screenshot(str(path), transparent_bg=False)
 
 
-def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800, 800), cmap: str = "jet",
-           colorbar: bool = False, marks=None, up: str = "y") -> Path:
-    """Render fields side by side (one panel each) into ``out``, with titles and optional colour bars.
+def panels(shape, fields: list[Field], view: str = "front", size=(800, 800), cmap: str = DEFAULT_CMAP, marks=None,
+           up: str = "y") -> list[np.ndarray]:
+    """One picture (an RGB(A) array) per field, the shape in its frame (``shape_frame``) seen from ``view``.
 
-    ``marks`` (vertex ids drawn as red spheres) is one array for every panel or a list with one per panel;
-    ``up`` is the shape's axis drawn upwards (``upright``).
+    Each is the largest picture within ``size`` that has the aspect of the shape's projected bounding box
+    (``picture_size``): the shape fills it up to the ``MARGIN``.
+    ``marks`` (vertex ids) is one array for every panel or a list with one per panel.
     """
     import tempfile
 
+    from matplotlib.image import imread
+
     from ..shapes.shape import Shape
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..shapes.io import atomic_path
-
+    framed = Shape(shape_frame(shape.V, up), shape.F, shape.name)
+    size = picture_size(framed.V, view, size)
+    per_panel = marks if isinstance(marks, list) else [marks] * len(fields)
     images = []
-    shape = Shape(upright(shape.V, up), shape.F, shape.name)
     with tempfile.TemporaryDirectory() as folder:
-        per_panel = marks if isinstance(marks, list) else [marks] * len(fields)
         for i, (f, panel_marks) in enumerate(zip(fields, per_panel)):
             png = Path(folder) / f"{i}.png"
-            screenshot(shape, f, png, view, size, cmap, panel_marks)
-            images.append(plt.imread(png))
-    if len(fields) == 1 and not colorbar:
+            screenshot(framed, f, png, view, size, cmap, panel_marks)
+            images.append(imread(png))
+    return images
+
+
+def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800, 800), cmap: str | None = None,
+           colorbar: bool = True, marks=None, up: str = "y") -> Path:
+    """Render fields side by side (one panel each) into the PNG ``out``: a title and a labelled colour bar each.
+
+    The shape is seen in its own frame (``shape_frame``: ``up`` is the axis drawn upwards) from ``view``,
+    every vertex inside the picture (``fit_camera``); continuous fields use ``cmap`` (``DEFAULT_CMAP``,
+    viridis, by default), segment labels tab20. ``marks``: see ``panels``. Returns ``out``.
+    """
+    from ..shapes.io import atomic_path
+
+    cmap = cmap or DEFAULT_CMAP
+    fig = compose(panels(shape, fields, view, size, cmap, marks, up), fields, cmap, colorbar, font_points(size[1], 100))
+    try:
         with atomic_path(Path(out)) as tmp:
-            plt.imsave(tmp, images[0], format="png")
-        return Path(out)
-    dpi = 100
-    fig, axes = plt.subplots(1, len(fields), figsize=(len(fields) * size[0] / dpi, size[1] / dpi + 0.5),
-                             squeeze=False)
-    for ax, image, f in zip(axes[0], images, fields):
-        ax.imshow(image)
-        ax.set_axis_off()
-        ax.set_title(f.label, fontsize=9)
-        if colorbar and not f.categorical:
-            norm = matplotlib.colors.Normalize(float(f.values.min()), float(f.values.max()))
-            fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, fraction=0.04, pad=0.01)
-    fig.tight_layout()
-    with atomic_path(Path(out)) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png")
-    plt.close(fig)
+            fig.savefig(tmp, format="png")
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
     return Path(out)
 
 
@@ -311,7 +317,7 @@ class ViewerState:
         """The field ``transfer`` pulled back through the selected symmetry ``T``: ``f(T(x))`` at ``x``."""
         f = named_field(self.analysis, self.transfer)
         T = self.symmetries().maps[self.symmetry or 0]
-        return Field(f.values[T], f"{f.label} through symmetry {self.symmetry or 0}", f.categorical)
+        return Field(f.values[T], f"{f.label} through symmetry {self.symmetry or 0}", f.categorical, f.quantity)
 
     def fixed_points(self) -> np.ndarray:
         """Vertices the selected symmetry maps within half a mean edge length of themselves."""
@@ -356,21 +362,21 @@ def view(analysis) -> None:
         if f.categorical:
             structure.add_scalar_quantity(name, f.values, datatype="categorical")
         else:
-            structure.add_scalar_quantity(name, f.values, cmap="jet", isolines_enabled=False)
+            structure.add_scalar_quantity(name, f.values, cmap=DEFAULT_CMAP, isolines_enabled=False)
 
     def show_current():
         f = state.current()
-        structure.add_scalar_quantity("selected", f.values, cmap="jet", enabled=True,
+        structure.add_scalar_quantity("selected", f.values, cmap=DEFAULT_CMAP, enabled=True,
                                       isolines_enabled=state.isolines)
         marks = np.concatenate([o.ids for o in state.orbits()]) if state.sources else np.array([], int)
         if len(marks):
-            ps.register_point_cloud("orbit points", analysis.shape.V[marks], radius=0.01).set_color((0.9, 0, 0))
+            ps.register_point_cloud("orbit points", analysis.shape.V[marks], radius=0.01).set_color(mark_colour(DEFAULT_CMAP))
         elif ps.has_point_cloud("orbit points"):
             ps.remove_point_cloud("orbit points")
 
     def show_symmetry():
         f = state.transferred()
-        structure.add_scalar_quantity("symmetry transfer", f.values, cmap="jet", enabled=True)
+        structure.add_scalar_quantity("symmetry transfer", f.values, cmap=DEFAULT_CMAP, enabled=True)
         ps.register_point_cloud("fixed points", analysis.shape.V[state.fixed_points()],
                                 radius=0.006).set_color((1.0, 1.0, 1.0))
 

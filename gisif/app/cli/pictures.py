@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
@@ -21,12 +22,18 @@ def register(commands) -> None:
                    help="field to draw (repeatable): gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, x, y, z")
     p.add_argument("--source", type=integer(0), default=None, help="source vertex: SFD field and orbit marks")
     p.add_argument("--view", choices=list(VIEWS), default="front",
-                   help="camera direction, with the up axis drawn upwards (default front)")
+                   help="camera direction in the shape's own frame (default front: its broadest side, e.g. a "
+                        "person's front or an animal's flank; side: turned 90 degrees about the up axis; top: from "
+                        "above); the whole shape is always in the picture")
     p.add_argument("--up", choices=UPS, default="y",
                    help="the shape's axis that points up in the picture (default y; TOSCA shapes are z-up); "
                         "auto guesses it from the principal axes")
-    p.add_argument("--cmap", default="jet", help="matplotlib colour map (default jet: blue-green-red)")
-    p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
+    p.add_argument("--cmap", default=None,
+                   help="matplotlib colour map of continuous fields (default viridis; segment labels use tab20); "
+                        "orbit marks take the colour farthest from the map's")
+    p.add_argument("--colorbar", action=argparse.BooleanOptionalAction, default=True,
+                   help="a colour bar under each panel with the field's quantity and its minimum, middle and maximum "
+                        "(default on; --no-colorbar leaves it out)")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
     p.add_argument("--width", type=integer(16, MAX_PIXELS), default=800,
