@@ -41,9 +41,21 @@ def test_analyze_writes_npz_ply_json(tmp_path, capsys):
     status, out, _ = run(capsys, "analyze", SYNTHETIC / "star.off", "--k", 40, "--m", 10, "--select", "first",
                           "--out", tmp_path)
     assert status == 0
-    assert "eigenvalue" in out and "timings:" in out
+    assert "groups:" in out and "timings:" in out
     summary = check_outputs(tmp_path, "star", 1982, 40)
     assert summary["parameters"]["m_used"] == 10
+
+
+def test_analyze_prints_a_summary_and_every_group_with_groups(tmp_path, capsys):
+    status, out, _ = run(capsys, "analyze", SYNTHETIC / "star.off", "--k", 40, "--out", tmp_path / "a")
+    groups = json.loads((tmp_path / "a" / "star.json").read_text())["groups"]
+    assert status == 0 and len(groups) > 8
+    report = [line for line in out.splitlines() if not line.startswith("wrote ")]
+    assert len(report) == 3 and f"{len(groups)} groups" in report[0]
+    assert report[1].count(" ×") == 8 and f"{len(groups) - 8} more; --groups lists every group" in report[1]
+    status, out, _ = run(capsys, "analyze", SYNTHETIC / "star.off", "--k", 40, "--out", tmp_path / "b", "--groups")
+    table = [line for line in out.splitlines() if line.split()[:1] and line.split()[0].isdigit()]
+    assert status == 0 and [int(line.split()[0]) for line in table] == list(range(len(groups)))
 
 
 def test_existing_results_are_kept_without_force(tmp_path, capsys):

@@ -43,18 +43,28 @@ def test_ply_keeps_every_named_field_beside_quality(written):
     assert sum(name.startswith("sfe_") for name in fields) == data["sfe"].shape[1]
 
 
-def test_meshio_reads_the_vtu_with_every_field(written):
+def test_meshio_reads_the_vtu_with_one_array_per_field_kind(written):
     import meshio
 
     vtu = meshio.read(written / "star.vtu")
     data = np.load(written / "star.npz")
     np.testing.assert_array_equal(vtu.points, read_shape(SYNTHETIC / "star.off").V)
     assert vtu.cells_dict["triangle"].shape == (3960, 3)
+    assert sorted(vtu.point_data) == ["gisif", "sfe"]
     for name, array in (("gisif", data["gisifs"]), ("sfe", data["sfe"])):
-        for c in range(array.shape[1]):
-            column = vtu.point_data[f"{name}_{c:03d}"]
-            assert column.dtype == np.float32  # mesh files are for viewing (saved.MESH_FLOAT32)
-            np.testing.assert_allclose(column, array[:, c], rtol=1e-6, atol=1e-6 * np.abs(array).max())
+        field = vtu.point_data[name]
+        assert field.shape == array.shape and field.dtype == np.float32  # mesh files are for viewing (MESH_FLOAT32)
+        np.testing.assert_allclose(field, array, rtol=1e-6, atol=1e-6 * np.abs(array).max())
+
+
+def test_paraview_sees_each_kind_as_one_array_of_components(written):
+    """What ParaView's reader goes by: each DataArray's name and NumberOfComponents in the XML."""
+    import xml.etree.ElementTree as ET
+
+    data = np.load(written / "star.npz")
+    arrays = {a.get("Name"): a.get("NumberOfComponents")
+              for a in ET.parse(written / "star.vtu").getroot().iter("DataArray") if a.get("Name") in ("gisif", "sfe")}
+    assert arrays == {"gisif": str(data["gisifs"].shape[1]), "sfe": str(data["sfe"].shape[1])}
 
 
 def test_json_records_the_input_hash_and_versions(written):

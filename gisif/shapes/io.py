@@ -667,10 +667,11 @@ def _write_blocks(path: Path, header: bytes, blocks: list[np.ndarray]) -> None:
 
 def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: bool = True,
               float32: bool = False) -> None:
-    """Write the shape as a VTK unstructured grid (``.vtu``, meshio) with every field column as point data.
+    """Write the shape as a VTK unstructured grid (``.vtu``, meshio) with one point-data array per field.
 
-    ParaView opens it with each column (``field_columns`` names) as a scalar array; a point cloud is
-    written as vertex cells. ``atomic=False`` writes straight to ``path``.
+    A field of shape (n, c) is one array of c components (``gisif``, ``sfe``), from which ParaView's colouring
+    menu picks a component (or the magnitude); an (n,) field is a scalar array. A point cloud is written as
+    vertex cells. ``atomic=False`` writes straight to ``path``.
 
     Examples
     --------
@@ -678,16 +679,16 @@ def write_vtu(path: Path, shape: Shape, fields: dict[str, np.ndarray], atomic: b
     >>> from gisif.synthetic import sphere
     >>> s = sphere(1).shape
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.vtu"
-    >>> write_vtu(p, s, {"xy": s.V[:, :2]})
-    >>> sorted(meshio.read(p).point_data)
-    ['xy_000', 'xy_001']
+    >>> write_vtu(p, s, {"xy": s.V[:, :2], "z": s.V[:, 2]})
+    >>> {name: array.shape for name, array in meshio.read(p).point_data.items()}
+    {'xy': (42, 2), 'z': (42,)}
     """
     import meshio
 
     if not atomic:
         cells = [("vertex", np.arange(shape.n_vertices)[:, None])] if shape.F is None else [("triangle", shape.F)]
         kind = np.float32 if float32 else np.float64
-        data = {name: column.astype(kind) for name, column in field_columns(fields).items()}
+        data = {name: np.asarray(field, dtype=kind) for name, field in fields.items()}
         meshio.Mesh(shape.V, cells, point_data=data).write(str(path), file_format="vtu")
         return
     with atomic_path(Path(path)) as tmp:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
@@ -14,6 +15,8 @@ from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
                      command, finish, output_formats, params_from, require_extra, say)
 
+#: Groups ``gisif analyze`` lists without ``--groups``.
+SUMMARY_GROUPS = 8
 
 def register(commands) -> None:
     p = command(commands, run_analyze)
@@ -28,6 +31,7 @@ def register(commands) -> None:
                    help="several connected components: analyze the largest (default, with a warning) "
                         "or each one (STEM.c0, STEM.c1, ...)")
     add_output_options(p, DEFAULT_OUT)
+    _add_groups_option(p)
 
     p = command(commands, run_groups)
     add_shape_options(p)
@@ -42,6 +46,13 @@ def register(commands) -> None:
     p = command(commands, run_demo)
     add_analysis_options(p)
     add_output_options(p, DEFAULT_OUT / "demo")
+    _add_groups_option(p)
+
+
+def _add_groups_option(parser) -> None:
+    parser.add_argument("--groups", action="store_true",
+                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary with "
+                             f"the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
 
 
 def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
@@ -53,7 +64,8 @@ def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | No
         start = time.perf_counter()
         paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
         written = time.perf_counter() - start
-    say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
+    report = format_report(analysis) if args.groups else format_summary(analysis)
+    say(args, report, *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
     return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
 
@@ -156,8 +168,39 @@ def format_groups(analysis: Analysis) -> str:
     return "\n".join(lines)
 
 
+def format_summary(analysis: Analysis) -> str:
+    """What ``gisif analyze`` prints by default: the size, the groups by multiplicity, the first
+    ``SUMMARY_GROUPS`` groups and the stage timings, in three lines.
+
+    Examples
+    --------
+    >>> from gisif.analysis.pipeline import analyze
+    >>> from gisif.synthetic import sphere
+    >>> a = analyze(sphere(3).shape, k=25, eps=0.1, select="first", m=4)
+    >>> for line in format_summary(a).splitlines()[:2]:
+    ...     print(line)
+    sphere: 642 vertices, k = 25, 5 groups (multiplicity 1 ×1, 3 ×1, 5 ×1, 7 ×1, 9 ×1), SFE of 4 GISIFs
+    groups: [0,1) 0 ×1, [1,4) 2 ×3, [4,9) 5.97 ×5, [9,16) 11.8 ×7, [16,25) 19.5 ×9
+    """
+    shape, rows = analysis.shape, analysis.group_table()
+    counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(analysis.multiplicities.tolist()).items()))
+    top = max(abs(r["eigenvalue"]) for r in rows)
+    shown = ", ".join(f"[{r['start']},{r['stop']}) {_rounded(r['eigenvalue'], top):.3g} ×{r['multiplicity']}"
+                      for r in rows[:SUMMARY_GROUPS])
+    more = f", ... ({len(rows) - SUMMARY_GROUPS} more; --groups lists every group)" if len(rows) > SUMMARY_GROUPS else ""
+    times = ", ".join(f"{stage} {seconds:.2f} s" for stage, seconds in analysis.timings.items())
+    return "\n".join([f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, {len(rows)} groups "
+                      f"(multiplicity {counts}), SFE of {len(analysis.sfe_columns)} GISIFs",
+                      f"groups: {shown}{more}", f"timings: {times}"])
+
+
+def _rounded(value: float, top: float) -> float:
+    """``value`` with rounding noise below 1e-8 of ``top`` shown as 0 (λ₀ is 0 up to the solver's accuracy)."""
+    return 0.0 if abs(value) <= 1e-8 * top else value
+
+
 def format_report(analysis: Analysis) -> str:
-    """The group table and stage timings as printed by ``gisif analyze``."""
+    """The group table and stage timings as printed by ``gisif analyze --groups``."""
     shape = analysis.shape
     lines = [f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, "
              f"{len(analysis.groups)} groups, SFE of {len(analysis.sfe_columns)} GISIFs",

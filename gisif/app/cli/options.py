@@ -201,7 +201,8 @@ def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> No
     parser.add_argument("--force", action="store_true", help="overwrite existing results")
     parser.add_argument("--format", dest="formats", action="append", choices=MESH_FORMATS, default=None,
                         help="mesh file of the fields: ply (MeshLab; the first non-constant GISIF also as 'quality' "
-                             "and vertex colours) or vtu (ParaView, every field as point data); repeat for both "
+                             "and vertex colours) or vtu (ParaView: one array per field kind, gisif and sfe, whose "
+                             "components it lists); repeat for both "
                              "(default ply)")
     parser.add_argument("--float32", action="store_true",
                         help="store eigenvectors and fields in single precision (half the size; eigenvalues stay "
