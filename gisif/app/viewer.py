@@ -197,12 +197,12 @@ def render(shape, fields: list[Field], out: Path, view: str = "front", size=(800
     every vertex inside the picture (``fit_camera``); continuous fields use ``cmap`` (``DEFAULT_CMAP``,
     viridis, by default), segment labels tab20. ``marks``: see ``panels``. Returns ``out``.
     """
-    from ..shapes.io import atomic_path
+    from ..files import staged
 
     cmap = cmap or DEFAULT_CMAP
     fig = compose(panels(shape, fields, view, size, cmap, marks, up), fields, cmap, colorbar, font_points(size[1], 100))
     try:
-        with atomic_path(Path(out)) as tmp:
+        with staged([out]) as (tmp,):
             fig.savefig(tmp, format="png")
     finally:
         import matplotlib.pyplot as plt
@@ -333,13 +333,16 @@ class ViewerState:
         """Screenshot ``STEM_view.png`` and ``STEM_view.ply`` with the selected field, GISIFs and SFE."""
         import polyscope as ps
 
+        from ..files import staged
         from ..shapes.io import write_ply
 
         name = self.analysis.shape.name
         png, ply = Path(folder) / f"{name}_view.png", Path(folder) / f"{name}_view.ply"
-        ps.screenshot(str(png), transparent_bg=False)
-        write_ply(ply, self.analysis.shape, {"selected": self.current().values, "gisif": self.analysis.gisifs,
-                                             "sfe": self.analysis.sfe})
+        with staged([png, ply]) as (png_file, ply_file):
+            ps.screenshot(str(png_file), transparent_bg=False)
+            write_ply(ply_file, self.analysis.shape, {"selected": self.current().values,
+                                                      "gisif": self.analysis.gisifs, "sfe": self.analysis.sfe},
+                      atomic=False)
         return [png, ply]
 
     def histogram(self, bins: int = 40) -> np.ndarray:
