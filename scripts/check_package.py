@@ -5,7 +5,9 @@ lacks fails the build), check that the sdist holds the sources, docs and license
 with ``py.typed`` and the ``gisif`` command but no tests; then install the wheel alone (no extras) into a
 fresh virtualenv and, from a folder outside the clone, run ``gisif --version``, ``gisif synth``,
 ``gisif analyze`` on the synthesized shape and on the clone's ``data_synthetic/star.off``, and read the
-result back with the library. Exits non-zero with the reason on the first failure.
+result back with the library. Last, run the README's install lines as written (``readme_install_lines``)
+in a fresh copy of the clone's tracked files, and check that every extra's modules import there.
+Exits non-zero with the reason on the first failure.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -94,6 +98,25 @@ def check_install(wheel: Path, work: Path) -> None:
     print(f"ok: gisif {version} from {wheel.name}: analyzed {vertices} vertices in a fresh virtualenv")
 
 
+def readme_install_lines(readme: str) -> list[str]:
+    """The commands of the first ``sh`` block under the README's ``## Install`` heading, comments dropped."""
+    section = readme.split("\n## Install\n", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```sh\n", 1)[1].split("```", 1)[0]
+    return [re.sub(r"\s+#.*$", "", line).strip() for line in block.splitlines() if line.strip()]
+
+
+def check_readme_install(work: Path) -> None:
+    """Run the README's install lines in ``work``, where ``work/gisif`` is a copy of the clone's tracked files."""
+    tracked = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, text=True, check=True)
+    for name in filter(None, tracked.stdout.split("\0")):
+        (work / "gisif" / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, work / "gisif" / name)
+    lines = readme_install_lines((ROOT / "README.md").read_text())
+    probe = "python -c 'import gisif, polyscope, matplotlib, pymeshlab, distributed'"
+    run(["bash", "-euo", "pipefail", "-c", "\n".join([*lines, "gisif --version", probe])], work)
+    print(f"ok: the README's {len(lines)} install lines ran as written in a fresh copy of the clone")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dist", type=Path, help="the folder python -m build wrote")
@@ -103,6 +126,8 @@ def main() -> None:
     check_wheel(wheel)
     with tempfile.TemporaryDirectory(prefix="gisif-package-") as work:
         check_install(wheel.resolve(), Path(work))
+    with tempfile.TemporaryDirectory(prefix="gisif-readme-") as work:
+        check_readme_install(Path(work))
 
 
 if __name__ == "__main__":

@@ -6,6 +6,8 @@ from __future__ import annotations
 import re
 import tomllib
 
+import pytest
+
 from gisif.app.cli import COMMANDS
 
 from .conftest import ROOT
@@ -46,3 +48,22 @@ def test_the_extras_table_names_every_command():
 def test_all_is_every_user_extra():
     (everything,) = PROJECT["optional-dependencies"]["all"]
     assert set(re.fullmatch(r"gisif\[(.*)\]", everything).group(1).split(",")) == set(extras_table()) - {"core"}
+
+
+def test_citation_file_names_this_version_and_the_paper():
+    import gisif
+
+    yaml = pytest.importorskip("yaml", reason="PyYAML comes with the batch extra (dask)")
+
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert cff["cff-version"] == "1.2.0" and cff["version"] == gisif.__version__
+    assert {"message", "title", "authors", "license"} <= set(cff) and cff["license"] == PROJECT["license"]
+    paper = cff["preferred-citation"]
+    assert paper["year"] == 2014 and [a["family-names"] for a in paper["authors"]] == ["Wang", "Simari", "Su", "Zhang"]
+
+
+def test_the_changelog_has_this_version():
+    import gisif
+
+    text = (ROOT / "CHANGELOG.md").read_text()
+    assert "## [Unreleased]" in text and f"## [{gisif.__version__}]" in text
