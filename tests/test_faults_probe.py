@@ -251,7 +251,7 @@ def test_a_commit_cut_between_renames_leaves_a_set_that_reads_as_incomplete(tmp_
     monkeypatch.setattr(os, "replace", real_replace)
     assert not (tmp_path / "sphere.json").exists()  # the manifest went first
     with pytest.raises(ShapeFileError, match="missing"):
-        read_analysis(shape, tmp_path / "sphere.npz")
+        read_analysis(tmp_path / "sphere.npz", shape)
 
 
 def test_a_json_beside_another_runs_npz_is_refused(tmp_path):
@@ -262,7 +262,7 @@ def test_a_json_beside_another_runs_npz_is_refused(tmp_path):
     write_analysis(analyze(shape, k=K), tmp_path / "b")
     (tmp_path / "a" / "sphere.json").write_bytes((tmp_path / "b" / "sphere.json").read_bytes())
     with pytest.raises(ShapeFileError, match="another run"):
-        read_analysis(shape, tmp_path / "a" / "sphere.npz")
+        read_analysis(tmp_path / "a" / "sphere.npz", shape)
 
 
 # -- data loss: temporaries are never written through a link, nothing is chmod-ed ---------------
@@ -342,7 +342,7 @@ def test_a_tampered_result_is_refused(saved, change):
             "sfe_columns repeated": lambda: {"sfe_columns": np.repeat(columns[:1], len(columns))},
         }[change]())
     with pytest.raises(ShapeFileError, match="not a gisif result|holds"):
-        read_analysis(shape, npz)
+        read_analysis(npz, shape)
 
 
 def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
@@ -360,7 +360,7 @@ def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
     assert npz.stat().st_size < 2 * 2**20
     tracemalloc.start()
     with pytest.raises(ShapeFileError, match="not a gisif result"):
-        read_analysis(shape, npz)
+        read_analysis(npz, shape)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 8 * 2**20

@@ -52,7 +52,8 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     them exists and ``force`` is false, or another run claims them (``gisif.files.claim``;
     take the claim before the computation to fail early), nothing is written.
 
-    When the shape has ``source_ids`` (a component or a repaired mesh), the npz
+    The npz holds the shape too (``vertices``, ``faces`` for a mesh), so that ``read_analysis`` needs
+    nothing else. When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
     The PLY shows the first non-constant GISIF as ``quality`` and vertex colours
     (``gisif.shapes.io.write_ply``); its fields, and the VTU's, are single precision
@@ -92,9 +93,13 @@ def shown_field(analysis: Analysis) -> np.ndarray:
 def _arrays(analysis: Analysis, float32: bool) -> dict[str, np.ndarray]:
     """The npz's arrays; with ``float32`` the vertex fields in single precision (eigenvalues stay double)."""
     spec = analysis.spectrum
-    ids = {} if analysis.shape.source_ids is None else {"source_vertex_ids": analysis.shape.source_ids}
+    shape = analysis.shape
+    ids = {} if shape.source_ids is None else {"source_vertex_ids": shape.source_ids}
+    faces = {} if shape.F is None else {"faces": shape.F}
     single = (lambda a: a.astype(np.float32)) if float32 else (lambda a: a)
     return {
+        "vertices": shape.V,
+        **faces,
         **ids,
         "eigenvalues": spec.eigenvalues,
         "eigenvectors": single(spec.eigenvectors),
@@ -115,8 +120,8 @@ SAVED_ARRAYS = {"eigenvalues": ("k",), "eigenvectors": ("n", "k"), "mass": ("n",
 SAVED_TOLERANCE = 1e-3
 
 
-def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
-    """An analysis saved by ``write_analysis`` (``STEM.npz`` and ``STEM.json`` beside it), for ``shape``.
+def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = True) -> Analysis:
+    """An analysis saved by ``write_analysis``: ``STEM.npz`` and the ``STEM.json`` beside it.
 
     Every array is checked before it is used: the headers against the shape and the JSON
     (nothing larger is read), then the values (finite, sorted eigenvalues, positive mass,
@@ -124,11 +129,35 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
     from the eigenvectors, S-orthonormal eigenvectors) and the npz's and JSON's shared
     ``output_token``.
 
+    Parameters
+    ----------
+    npz_path : path
+        The ``STEM.npz`` file; it holds the shape (``vertices``, ``faces``).
+    shape : Shape, optional
+        The shape it was computed for, to use instead of the saved one (needed for files without
+        ``vertices``, written before gisif 0.2). Its vertex count must be the file's.
+    check : bool
+        With ``shape``: refuse it unless its faces and positions (to 1e-9 of its size, or of the shape
+        analyzed after scaling, see ``analyze``) are the saved ones.
+
     Raises
     ------
     ShapeFileError
-        If the JSON is missing (an interrupted write), or any check fails; the message says which.
+        If the JSON is missing (an interrupted write), any check fails, or ``shape`` is not the one
+        the file was computed for; the message says which.
+
+    Examples
+    --------
+    >>> import tempfile, gisif
+    >>> from gisif.synthetic import star
+    >>> folder = tempfile.mkdtemp()
+    >>> paths = gisif.write_analysis(gisif.analyze(star(1).shape, k=30), folder)
+    >>> read_analysis(paths["npz"]).shape
+    <gisif.Shape(name='star', V.shape=(182, 3), F.shape=(360, 3))>
     """
+    if isinstance(npz_path, Shape):
+        raise ParameterError("read_analysis takes the npz path first: read_analysis(npz_path, shape=None)",
+                             arguments=("npz_path",))
     npz_path = Path(npz_path)
     json_path = npz_path.with_suffix(".json")
     if not json_path.is_file():
@@ -136,32 +165,68 @@ def read_analysis(shape: Shape, npz_path: Path) -> Analysis:
                              "analyze the shape again")
     try:
         summary_data = read_json(json_path)
-        vertices = npz_headers(npz_path).get("eigenvectors", ((None,), None))[0][0]
+        headers = npz_headers(npz_path)
     except ShapeFileError as exc:
         raise _not_a_result(npz_path, exc) from exc
-    if vertices != shape.n_vertices:
+    vertices = headers.get("eigenvectors", ((None,), None))[0][0]
+    if shape is None and "vertices" not in headers:
+        raise ShapeFileError(f"{npz_path} holds no vertices (written before gisif 0.2); pass the shape it was "
+                             "computed for: read_analysis(npz_path, shape)", arguments=("shape",))
+    if shape is not None and vertices != shape.n_vertices:
         raise ShapeFileError(f"{npz_path} holds {vertices} vertices, the shape has {shape.n_vertices}; pass the "
-                             "shape it was computed for")
+                             "shape it was computed for (or none: the file has its own)", arguments=("shape",))
     try:
         record = summary_data["parameters"]
-        sizes = {"n": shape.n_vertices, "k": int(record["k"])}
+        sizes = {"n": vertices, "k": int(record["k"])}
         expected = {name: tuple(sizes.get(d, d) for d in dims) for name, dims in SAVED_ARRAYS.items()}
-        data = read_npz(npz_path, expected, optional={"output_token": (), "source_vertex_ids": (shape.n_vertices,)})
+        optional = {"output_token": (), "source_vertex_ids": (vertices,), "vertices": (vertices, 3),
+                    "faces": (None, 3)}
+        data = read_npz(npz_path, expected, optional=optional)
         problem = saved_problem(data, summary_data)
         if problem:
             raise ValueError(problem)
-        double = {key: np.asarray(data[key], dtype=np.float64) for key in ("eigenvectors", "gisifs", "sfe")}
-        spectrum = Spectrum(data["eigenvalues"], double["eigenvectors"], data["mass"], record.get("solver", {}))
-        table_keys = {"group", "start", "stop", "eigenvalue", "multiplicity", "in_sfe"}
-        evidence = [{key: value for key, value in row.items() if key not in table_keys}
-                    for row in summary_data.get("groups", [])]
-        return Analysis(shape, spectrum, data["groups"].astype(np.int64), double["gisifs"],
-                        data["sfe_columns"].astype(np.int64), double["sfe"], Params.from_json(record),
-                        float(record["next_eigenvalue"]), summary_data.get("timings", {}),
-                        evidence if any(evidence) else [], tuple(record.get("warnings", ())),
-                        record.get("gisif_version", "unknown"))
+        saved = _saved_shape(data, summary_data, npz_path)
+        result = _analysis(data, summary_data, shape or saved)
     except Exception as exc:  # a damaged JSON record or array fails in many ways; all mean "not a result"
         raise _not_a_result(npz_path, exc) from exc
+    if shape is not None and check and saved is not None:
+        _check_shape(shape, saved, result.spectrum, npz_path)
+    return result
+
+
+def _saved_shape(data: dict, summary_data: dict, npz_path: Path) -> Shape | None:
+    """The shape stored in the npz (None in files without ``vertices``)."""
+    if "vertices" not in data:
+        return None
+    name = summary_data.get("shape", {}).get("name", npz_path.stem)
+    return Shape(data["vertices"], data.get("faces"), name, source_ids=data.get("source_vertex_ids"))
+
+
+def _analysis(data: dict, summary_data: dict, shape: Shape) -> Analysis:
+    """The ``Analysis`` of the checked npz arrays and the JSON summary, for ``shape``."""
+    record = summary_data["parameters"]
+    double = {key: np.asarray(data[key], dtype=np.float64) for key in ("eigenvectors", "gisifs", "sfe")}
+    spectrum = Spectrum(data["eigenvalues"], double["eigenvectors"], data["mass"], record.get("solver", {}))
+    table_keys = {"group", "start", "stop", "eigenvalue", "multiplicity", "in_sfe"}
+    evidence = [{key: value for key, value in row.items() if key not in table_keys}
+                for row in summary_data.get("groups", [])]
+    return Analysis(shape, spectrum, data["groups"].astype(np.int64), double["gisifs"],
+                    data["sfe_columns"].astype(np.int64), double["sfe"], Params.from_json(record),
+                    float(record["next_eigenvalue"]), summary_data.get("timings", {}),
+                    evidence if any(evidence) else [], tuple(record.get("warnings", ())),
+                    record.get("gisif_version", "unknown"))
+
+
+def _check_shape(shape: Shape, saved: Shape, spectrum: Spectrum, npz_path: Path) -> None:
+    """Refuse a ``shape`` whose faces or vertex positions are not those the result in ``npz_path`` was computed for."""
+    same_faces = (shape.F is None) == (saved.F is None) and (shape.F is None or np.array_equal(shape.F, saved.F))
+    scale = float(spectrum.info.get("scale", 1.0))  # ``analyze`` divides very large or small shapes by ``scale``
+    same_places = any(np.allclose(shape.V, saved.V * factor, rtol=0, atol=1e-9 * saved.diameter * factor)
+                      for factor in (1.0, scale))
+    if not (same_faces and same_places):
+        what = "faces" if not same_faces else "vertex positions"
+        raise ShapeFileError(f"{npz_path} was computed for other {what} than the shape's; pass the shape it was "
+                             "computed for, none (the file has its own) or check=False", arguments=("shape", "check"))
 
 
 def _not_a_result(npz_path: Path, exc: Exception) -> ShapeFileError:
