@@ -91,13 +91,11 @@ def test_paper_preset_on_the_command_line(tmp_path, capsys):
     assert "--refine-k 4 must be at least 6" in capsys.readouterr().err
 
 
-def test_the_readme_library_tour_runs_with_top_level_names_only(tmp_path):
+def test_the_readme_library_tour_uses_top_level_names_only():
+    """Only names of ``gisif`` itself (tests/test_readme.py runs the tour as written)."""
     import re
     from pathlib import Path
 
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     tour = readme.split("## Library", 1)[1].split("```python", 1)[1].split("```", 1)[0]
     assert set(re.findall(r"\bgisif\.(\w+)", tour)) <= set(gisif.__all__)
-    path = tmp_path / "star.off"
-    gisif.write_mesh(path, star(1).shape)
-    exec(tour.replace('"bunny.obj"', repr(str(path))), {})
