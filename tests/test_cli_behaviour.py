@@ -4,6 +4,7 @@ extras and displays, progress on stderr, pictures the right way up."""
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -50,7 +51,7 @@ def run(capsys, argv):
 
 
 @pytest.mark.parametrize("name", _cases())
-def test_every_command_has_quiet_and_json(name, tmp_path, capsys):
+def test_every_command_has_quiet_and_one_json_contract(name, tmp_path, capsys):
     argv = next(argv for n, argv, _ in invocations(tmp_path) if n == name)
     status, out, err = run(capsys, [*argv, "--quiet"])
     if status == 2 and "EGL" in err:
@@ -59,29 +60,36 @@ def test_every_command_has_quiet_and_json(name, tmp_path, capsys):
     status, out, _ = run(capsys, [*argv, "--json", "--force"])
     assert status == 0
     summary = json.loads(out)
-    assert summary["command"] == name
-    assert all(isinstance(path, str) for path in summary.get("files", []))
+    assert list(summary)[:3] == ["command", "shape", "files"] and summary["command"] == name
+    shape = argv[1] if name not in ("demo", "synth", "batch") else None
+    assert summary["shape"] == (None if shape is None else str(shape))
+    assert all(isinstance(path, str) and Path(path).is_file() for path in summary["files"])
+    assert (summary["files"] == []) == (name in ("groups", "evaluate"))
 
 
-def test_json_file_keeps_the_text(tmp_path, capsys):
-    status, out, _ = run(capsys, ["segment", STAR, *ANALYSIS, "--clusters", "3", "--out", tmp_path,
-                                  f"--json={tmp_path / 's.json'}"])
-    assert status == 0 and "3 segments" in out
-    assert json.loads((tmp_path / "s.json").read_text())["sizes"] and "wrote" in out
+def test_cache_speaks_the_same_json(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("GISIF_CACHE_DIR", str(tmp_path / "c"))
+    for action in ("info", "clear"):
+        status, out, _ = run(capsys, ["cache", action, "--json"])
+        summary = json.loads(out)
+        assert status == 0 and list(summary)[:3] == ["command", "shape", "files"] and summary["action"] == action
 
 
-def test_groups_out_and_the_older_json_file_write_the_same_table(tmp_path, capsys):
-    assert run(capsys, ["groups", STAR, *ANALYSIS, "--out", tmp_path / "a.json"])[0] == 0
-    assert run(capsys, ["groups", STAR, *ANALYSIS, "--json", tmp_path / "b.json"])[0] == 0
+def test_json_is_a_flag_before_the_shape_and_json_out_writes_a_file(tmp_path, capsys):
+    status, out, _ = run(capsys, ["groups", "--json", STAR, *ANALYSIS])
+    assert status == 0 and json.loads(out)["shape"] == STAR
+    for option in ([f"--json={tmp_path / 'a.json'}"], ["--json-out", tmp_path / "b.json"]):
+        status, out, _ = run(capsys, ["segment", STAR, *ANALYSIS, "--clusters", "3", "--out", tmp_path, *option,
+                                      "--force"])
+        assert status == 0 and "3 segments" in out and "wrote" in out
     a, b = (json.loads((tmp_path / name).read_text()) for name in ("a.json", "b.json"))
-    assert {k: v for k, v in a.items() if k != "groups"} == {k: v for k, v in b.items() if k != "groups"}
-    assert [(g["start"], g["stop"]) for g in a["groups"]] == [(g["start"], g["stop"]) for g in b["groups"]]
-    for row_a, row_b in zip(a["groups"], b["groups"]):  # the idle cores set the BLAS threads: last bits may differ
-        for key, value in row_a.items():
-            if isinstance(value, float):
-                assert value == pytest.approx(row_b[key], rel=1e-6, abs=1e-9), key
-            else:
-                assert value == row_b[key], key
+    assert a["sizes"] == b["sizes"] and a["files"] == b["files"]
+
+
+def test_threads_only_where_numerical_stages_run():
+    with_threads = {path.split()[-1] for path, parser in _parsers(build_parser())
+                    if any("--threads" in action.option_strings for action in parser._actions)}
+    assert with_threads.isdisjoint({"synth", "cache", "repair", "perturb"}) and {"analyze", "batch"} <= with_threads
 
 
 def _parsers(parser, path="gisif"):

@@ -42,20 +42,22 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 
 @dataclass(frozen=True)
 class BatchParams:
-    """What every shape of a batch shares: the analysis parameters, whether to score, BLAS threads per worker.
+    """What every shape of a batch shares: the analysis parameters, whether to score, BLAS threads per worker,
+    and the spectrum cache folder (None: no cache).
 
     Examples
     --------
-    >>> BatchParams(Params(k=30)).digest() == BatchParams(Params(k=30), threads=2).digest()
+    >>> BatchParams(Params(k=30)).digest() == BatchParams(Params(k=30), threads=2, cache="/tmp/c").digest()
     True
     """
 
     analysis: Params = Params()
     evaluate: bool = False
     threads: int = 1
+    cache: str | None = None
 
     def digest(self) -> str:
-        """Hash of the parameters that change results (not ``threads``)."""
+        """Hash of the parameters that change results (not ``threads`` or ``cache``)."""
         settings = {**self.analysis.to_json(), "evaluate": self.evaluate, "version": __version__}
         return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -253,6 +255,7 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
     from ..analysis.saved import write_analysis
     from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
     from ..shapes.io import read_shape, read_symmetry, read_vts
+    from ..spectral.cache import SpectrumCache
 
     outputs = [paths[ext] for ext in ("npz", "ply", "json", "manifest.json")]
     with claim(outputs, force=True, inputs=[path]):  # a concurrent batch on the same folder fails this shape
@@ -261,7 +264,8 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
         shape = shapes[0]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
-            analysis = analyze(shape, params=params.analysis)
+            cache = None if params.cache is None else SpectrumCache(params.cache)
+            analysis = analyze(shape, params=params.analysis, cache=cache)
         row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
                "notes": notes}
         truth = ground_truth(path) if params.evaluate else None

@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _raise_interrupted)
     warnings.showwarning = _show_warning
     try:
-        argv = sys.argv[1:] if argv is None else list(argv)
+        argv = json_file_option(sys.argv[1:] if argv is None else list(argv))
         args = build_parser(argv).parse_args(argv)
         return _run(args)
     except KeyboardInterrupt as exc:
@@ -123,6 +123,24 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
         warnings.showwarning = _PYTHON_SHOWWARNING
+
+
+def json_file_option(argv: list[str]) -> list[str]:
+    """``argv`` with ``--json=FILE`` written as ``--json-out FILE`` (the form that ``--json`` had before it became
+    a plain flag).
+
+    Examples
+    --------
+    >>> json_file_option(["analyze", "--json=s.json", "s.off", "--json"])
+    ['analyze', '--json-out', 's.json', 's.off', '--json']
+    """
+    out = []
+    for item in argv:
+        if item.startswith("--json="):
+            out += ["--json-out", item.removeprefix("--json=")]
+        else:
+            out.append(item)
+    return out
 
 
 def _run(args) -> int:

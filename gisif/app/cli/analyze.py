@@ -37,10 +37,9 @@ def register(commands) -> None:
 
     p = command(commands, run_groups)
     add_shape_options(p)
-    p.add_argument("--out", type=Path, default=None,
-                   help="also write the table to this JSON file (the older form --json FILE does the same)")
+    p.add_argument("--out", type=Path, default=None, help="also write the table to this JSON file")
 
-    p = command(commands, run_repair, extra="perturb")
+    p = command(commands, run_repair, extra="perturb", threads=False)
     p.add_argument("shape", type=Path, help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument("--out", type=Path, required=True, help="repaired mesh (.off, .obj or .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -74,7 +73,7 @@ def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | No
     report = format_report(analysis) if args.groups else format_summary(analysis)
     say(args, report, *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
-    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
+    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "outputs": paths}
 
 
 def run_analyze(args) -> None:
@@ -94,7 +93,8 @@ def run_analyze(args) -> None:
     claim_results(args, shapes)
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    finish(args, {"shapes": [_analyze_and_write(shape, args, source, before) for shape in shapes]})
+    summaries = [_analyze_and_write(shape, args, source, before) for shape in shapes]
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_repair(args) -> None:
@@ -116,7 +116,7 @@ def run_repair(args) -> None:
     remaining = ", ".join(f"{code} ({count})" for code, count in report["after"].items()) or "none"
     steps = [f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces" for step in report["steps"]]
     say(args, *steps, f"remaining findings: {remaining}", f"wrote {args.out} and {report_path}")
-    finish(args, {**report, "files": [args.out, report_path]})
+    finish(args, [args.out, report_path], **report)
 
 
 def run_demo(args) -> None:
@@ -134,7 +134,7 @@ def run_demo(args) -> None:
         summaries.append(_analyze_and_write(shape, args))
         say(args, "")
     say(args, f"results are in {args.out.resolve()}")
-    finish(args, {"shapes": summaries})
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_groups(args) -> None:
@@ -145,16 +145,14 @@ def run_groups(args) -> None:
     cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    out = args.out or (Path(args.json) if args.json not in (None, "-") else None)
-    analysis = analysis_of(args, lambda shape: [] if out is None else [out])
+    analysis = analysis_of(args, lambda shape: [] if args.out is None else [args.out])
     say(args, format_groups(analysis))
-    table = {"shape": analysis.shape.name, "eps": analysis.params.eps, "select": analysis.params.select,
+    table = {"shape": str(args.shape), "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}
-    if out is not None:
-        write_json(out, table)
-        say(args, f"wrote {out}")
-    if args.json == "-":
-        finish(args, table)
+    if args.out is not None:
+        write_json(args.out, table)
+        say(args, f"wrote {args.out}")
+    finish(args, [] if args.out is None else [args.out], **{key: table[key] for key in ("eps", "select", "groups")})
 
 
 def _number(value, digits: int = 3) -> str:

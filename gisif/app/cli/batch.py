@@ -22,6 +22,13 @@ def register(commands) -> None:
     p.add_argument("--force", action="store_true", help="redo shapes whose results exist")
 
 
+def claim_summary_files(args) -> None:
+    """Claim the batch's summary files (rewritten by every run): a second batch on the same folder fails at once."""
+    from ...files import claim
+
+    args.held.enter_context(claim([args.out / "summary.csv", args.out / "summary.json"], force=True))
+
+
 def run_batch(args) -> int:
     """Analyze many shapes on local processes or a Dask cluster.
 
@@ -34,6 +41,7 @@ def run_batch(args) -> int:
     """
     from tqdm import tqdm
 
+    from ...spectral.cache import default_cache_dir
     from ...threads import machine_cores
     from ..batch import BatchParams, run
 
@@ -45,12 +53,17 @@ def run_batch(args) -> int:
             print(f"note: {option} {asked} is more than the {cores} cores this process may use; using {cores}",
                   file=sys.stderr)
     jobs = None if args.jobs is None else min(args.jobs, cores)
-    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=min(args.threads or 1, cores))
-    bar = tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=True if args.quiet else None)
+    cache = None if args.no_cache else str(default_cache_dir())
+    params = BatchParams(params_from(args), evaluate=args.evaluate, threads=min(args.threads or 1, cores), cache=cache)
+    claim_summary_files(args)
+    bars = []  # made when the first shape is done, so that an error before it stays one line
     failures = 0
 
     def progress(row: dict) -> None:
         nonlocal failures
+        if not bars:
+            bars.append(tqdm(unit="shape", desc="gisif batch", file=sys.stderr, disable=args.quiet, mininterval=0.5))
+        bar = bars[0]
         failures += row["status"] == "failed"
         bar.update(1)
         bar.set_postfix(failed=failures)
@@ -59,11 +72,14 @@ def run_batch(args) -> int:
         if row["status"] == "failed":
             bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
 
-    rows = run(args.inputs, args.out, params, jobs=jobs, scheduler=args.scheduler,
-               dask_workers=args.dask_workers, force=args.force, progress=progress)
-    bar.close()
+    try:
+        rows = run(args.inputs, args.out, params, jobs=jobs, scheduler=args.scheduler,
+                   dask_workers=args.dask_workers, force=args.force, progress=progress)
+    finally:
+        for bar in bars:
+            bar.close()
     counts = {status: sum(r["status"] == status for r in rows) for status in ("done", "skipped", "failed")}
     say(args, f"{len(rows)} shapes: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed",
         f"wrote {args.out / 'summary.csv'} and {args.out / 'summary.json'}")
-    finish(args, {**counts, "shapes": rows, "files": [args.out / "summary.csv", args.out / "summary.json"]})
+    finish(args, [args.out / "summary.csv", args.out / "summary.json"], inputs=args.inputs, **counts, shapes=rows)
     return 1 if counts["failed"] else 0

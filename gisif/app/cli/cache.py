@@ -7,7 +7,7 @@ from .options import command, finish, say
 
 
 def register(commands) -> None:
-    p = command(commands, run_cache)
+    p = command(commands, run_cache, threads=False)
     p.add_argument("action", choices=("info", "clear"), help="info: where, how many entries, size; clear: remove all")
 
 
@@ -21,11 +21,11 @@ def run_cache(args) -> None:
     if args.action == "clear":
         removed = cache.clear()
         say(args, f"removed {removed} entries from {cache.directory}")
-        finish(args, {"directory": cache.directory, "removed": removed, "files": []})
+        finish(args, [], action="clear", directory=cache.directory, removed=removed)
         return
     entries, size, cap = len(cache.entries()), cache.size(), max_cache_bytes()
     cap_text = "no cap" if cap == float("inf") else f"cap {cap / 2**20:.0f} MiB"
     say(args, f"{cache.directory}: {entries} entries, {size / 2**20:.1f} MiB ({cap_text})"
               f"{'' if cache.owned() or not cache.directory.exists() else '; not a gisif cache folder, so unused'}")
-    finish(args, {"directory": cache.directory, "entries": entries, "bytes": size,
-                  "cap_bytes": None if cap == float("inf") else int(cap), "gisif_cache": cache.owned(), "files": []})
+    finish(args, [], action="info", directory=cache.directory, entries=entries, bytes=size,
+           cap_bytes=None if cap == float("inf") else int(cap), gisif_cache=cache.owned())

@@ -101,27 +101,31 @@ def number(low: float, high: float = float("inf"), what: str = "", open_low: boo
     return parse
 
 
-def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
+def command(commands, run, extra: str | None = None, threads: bool = True) -> argparse.ArgumentParser:
     """The sub-command ``NAME`` that ``run_NAME`` carries out; its docstring gives the help and the description.
 
     The docstring's first line (its full stop dropped, first letter lowered) is the line in ``gisif --help``,
-    the paragraph after it the command's own description. Every command gets ``--quiet``, ``--threads`` and ``--json``;
-    with ``extra`` the command first checks that ``gisif[extra]`` is installed.
+    the paragraph after it the command's own description. Every command gets ``--quiet``, ``--json`` and
+    ``--json-out``, and with ``threads`` (a command with numerical stages) ``--threads``; with ``extra`` the
+    command first checks that ``gisif[extra]`` is installed.
     """
     summary, _, description = run.__doc__.partition("\n\n")
     summary = summary.strip().rstrip(".")
     parser = commands.add_parser(run.__name__.removeprefix("run_"), help=summary[0].lower() + summary[1:],
                                  description=" ".join(description.split()))
-    parser.set_defaults(run=run if extra is None else _needing(extra, run))
+    parser.set_defaults(run=run if extra is None else _needing(extra, run), threads=None)
     parser.add_argument("--quiet", action="store_true",
                         help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
-    parser.add_argument("--threads", type=integer(1), default=None,
-                        help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores less "
-                             "the processes running when it starts; two or more let a large spectrum run as slices "
-                             "side by side; batch: per worker, default 1)")
-    parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
-                        help="print a machine-readable JSON summary on stdout instead of the text (with FILE: "
-                             "write it to FILE and keep the text; use --json=FILE before the shape argument)")
+    if threads:
+        parser.add_argument("--threads", type=integer(1), default=None,
+                            help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores "
+                                 "less the processes running when it starts; two or more let a large spectrum run as "
+                                 "slices side by side; batch: per worker, default 1)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the machine-readable JSON summary on stdout instead of the text (keys: command, "
+                             "shape, files, then the command's own)")
+    parser.add_argument("--json-out", type=Path, default=None, metavar="FILE",
+                        help="also write the JSON summary to FILE (--json=FILE is the same)")
     return parser
 
 
@@ -156,7 +160,7 @@ def write_stdout(text: str, end: str = "\n") -> None:
 
 def say(args, *lines: str) -> None:
     """Print ``lines`` on stdout unless ``--quiet`` or ``--json`` (JSON on stdout) asks for silence."""
-    if not (args.quiet or args.json == "-"):
+    if not (args.quiet or args.json):
         for line in lines:
             write_stdout(line)
 
@@ -205,24 +209,24 @@ def claim_outputs(args, paths) -> list[Path]:
 
 
 def claim_summary(args) -> None:
-    """Claim the ``--json FILE`` of the command before it starts (``claim_outputs``)."""
-    if getattr(args, "json", None) not in (None, "-"):
-        claim_outputs(args, [Path(args.json)])
+    """Claim the ``--json-out`` file of the command before it starts (``claim_outputs``)."""
+    if args.json_out is not None:
+        claim_outputs(args, [args.json_out])
 
 
-def finish(args, summary: dict) -> None:
-    """The command's machine-readable summary: on stdout with ``--json``, into FILE with ``--json FILE``."""
-    summary = {"command": args.command, **summary}
-    if args.json == "-" and not args.quiet:
+def finish(args, files, **keys) -> None:
+    """The command's machine-readable summary, with the same first keys for every command: ``command``, ``shape``
+    (the input path, or None), ``files`` (every file written, a flat list), then the command's own ``keys``.
+    Printed on stdout with ``--json``, written to FILE with ``--json-out FILE``.
+    """
+    shape = getattr(args, "shape", None)
+    summary = {"command": args.command, "shape": None if shape is None else str(shape),
+               "files": [str(path) for path in files], **keys}
+    if args.json and not args.quiet:
         write_stdout(to_json(summary), end="")
-    elif args.json not in (None, "-"):
-        write_json(Path(args.json), summary)
-        say(args, f"wrote {args.json}")
-
-
-def paths(*items) -> list[str]:
-    """File names for a summary."""
-    return [str(item) for item in items]
+    if args.json_out is not None:
+        write_json(args.json_out, summary)
+        say(args, f"wrote {args.json_out}")
 
 
 def add_analysis_options(parser: argparse.ArgumentParser) -> None:

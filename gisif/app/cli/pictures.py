@@ -64,7 +64,7 @@ def run_render(args) -> None:
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
            args.up)
     say(args, f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "fields": [f.label for f in fields], "files": [args.out]})
+    finish(args, [args.out], fields=[f.label for f in fields])
 
 
 def run_view(args) -> None:
@@ -81,4 +81,4 @@ def run_view(args) -> None:
         view(read_analysis(args.results, read_shape(args.shape, as_points=args.as_points)))
     else:
         view(analysis_of(args))
-    finish(args, {"shape": str(args.shape)})
+    finish(args, [])

@@ -14,7 +14,7 @@ MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000
 
 
 def register(commands) -> None:
-    p = command(commands, run_perturb)
+    p = command(commands, run_perturb, threads=False)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
     how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"), help="Gaussian noise, std as a fraction of the mean edge length")
@@ -36,7 +36,7 @@ def register(commands) -> None:
 
     from ...synthetic import SHAPES
 
-    p = command(commands, run_synth)
+    p = command(commands, run_synth, threads=False)
     p.add_argument("name", choices=sorted(SHAPES), help="which shape")
     p.add_argument("--resolution", type=integer(1), default=None,
                    help="tessellation resolution (each shape's default when omitted)")
@@ -82,7 +82,7 @@ def run_perturb(args) -> None:
         write_mesh(mesh_file, new, atomic=False)
         write_npz(map_file, {"back": back}, atomic=False)
     say(args, f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
-    finish(args, {"shape": str(args.shape), "vertices": new.n_vertices, "files": [args.out, map_path]})
+    finish(args, [args.out, map_path], vertices=new.n_vertices)
 
 
 def _how(args) -> str:
@@ -139,5 +139,5 @@ def run_synth(args) -> None:
     kind = "exact" if symmetric.exact else "nearest-vertex"
     say(args, f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
               f"({symmetric.order} {kind} symmetries)")
-    finish(args, {"shape": args.name, "vertices": symmetric.shape.n_vertices, "symmetries": symmetric.order,
-                  "exact": symmetric.exact, "files": [args.out, sidecar]})
+    finish(args, [args.out, sidecar], name=args.name, vertices=symmetric.shape.n_vertices,
+           symmetries=symmetric.order, exact=symmetric.exact)

@@ -50,7 +50,9 @@ def register(commands) -> None:
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
                        help="symmetric pairs: line i of A and of B (1-based ids)")
     truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
-    p.add_argument("--sources", type=integer(1), default=50, help="random sources for the orbit scores (default 50)")
+    p.add_argument("--random-sources", "--sources", dest="sources", type=integer(1), default=50,
+                   help="how many random source vertices the orbit scores use (default 50; not vertex ids, unlike "
+                        "orbits --source)")
     add_refine_option(p)
     add_smoothing_option(p)
     p.add_argument("--seed", type=integer(0), default=0, help="random seed of the sources and the k-means (default 0)")
@@ -96,7 +98,7 @@ def run_orbits(args) -> None:
     say(args, *(f"source {orbit.source}: {len(orbit.ids)} points ({orbit.by}), threshold {orbit.threshold:.3g}: "
                 f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
     say(args, f"wrote {out}")
-    finish(args, {**result, "files": [out]})
+    finish(args, [out], **{key: value for key, value in result.items() if key != "shape"})
 
 
 def run_segment(args) -> None:
@@ -114,8 +116,7 @@ def run_segment(args) -> None:
                   atomic=False)
     sizes = np.bincount(labels, minlength=args.clusters)
     say(args, f"{args.clusters} segments of sizes {', '.join(map(str, sizes))}; wrote {paths[0]} and {paths[1]}")
-    finish(args, {"shape": str(args.shape), "clusters": args.clusters, "seed": args.seed, "sizes": sizes,
-                  "files": paths})
+    finish(args, paths, clusters=args.clusters, seed=args.seed, sizes=sizes)
 
 
 def run_mirror(args) -> None:
@@ -144,8 +145,7 @@ def run_mirror(args) -> None:
     say(args, f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
               f"refined map fixes {report['fixed_fraction']:.1%} of the area, orientation {orientation}, "
               f"{'accepted' if report['accepted'] else 'REJECTED'} as a mirror; wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "vertices": len(raw), "involution": involution, "maps": reports,
-                  "files": [args.out]})
+    finish(args, [args.out], vertices=len(raw), involution=involution, maps=reports)
 
 
 def run_symmetries(args) -> None:
@@ -169,9 +169,29 @@ def run_symmetries(args) -> None:
         *([f"  dropped {len(dropped)} map(s) that no group table holds together with these "
            f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if (dropped := found.params['dropped_residuals']) else []),
         f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "order": int(found.order), "name": found.name,
-                  "closure_error": float(found.closure_error), "dropped": len(found.params["dropped_residuals"]),
-                  "files": [args.out]})
+    finish(args, [args.out], order=int(found.order), name=found.name, closure_error=float(found.closure_error),
+           dropped=len(found.params["dropped_residuals"]))
+
+
+def score_lines(scores: dict, prefix: str = "") -> list[str]:
+    """One ``name: value`` line per number of ``scores`` (nested names joined by dots; curves and lists left to
+    the JSON).
+
+    Examples
+    --------
+    >>> score_lines({"invariance": {"max": 0.0123456, "median": 1e-5}, "curve": [1, 2], "ok": True})
+    ['invariance.max: 0.01235', 'invariance.median: 1e-05', 'ok: True']
+    """
+    lines = []
+    for key, value in scores.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            lines += score_lines(value, f"{name}.")
+        elif isinstance(value, float):
+            lines.append(f"{name}: {value:.4g}")
+        elif isinstance(value, (int, str, bool, np.integer)) or value is None:
+            lines.append(f"{name}: {value}")
+    return lines
 
 
 def _ground_truth(args, n: int):
@@ -216,7 +236,8 @@ def run_evaluate(args) -> None:
             found = symmetries(analysis, seed=args.seed, progress=progress, refine_k=refine,
                                cache=spectrum_cache(args))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
-    say(args, to_json(scores).rstrip("\n"))
+    say(args, *score_lines(scores))
     if args.out:
         write_json(args.out, scores)
-    finish(args, {"shape": str(args.shape), **scores, "files": [args.out] if args.out else []})
+        say(args, f"wrote {args.out}")
+    finish(args, [args.out] if args.out else [], **scores)
