@@ -558,3 +558,13 @@ def test_ply_face_ids_must_be_integers_and_long_headers_are_read(tmp_path):
     long = header.format(comment="comment " + "x" * 70_000 + "\n") + "end_header\n0 0 0\n1 0 0\n0 1 0\n"
     (tmp_path / "c.ply").write_text(long)
     assert read_shape(tmp_path / "c.ply").n_vertices == 3
+
+
+def test_an_older_untagged_cache_of_entries_only_is_adopted(tmp_path):
+    cache = SpectrumCache(tmp_path / "c")
+    shape = sphere(1).shape
+    analyze(shape, k=K, cache=cache)
+    (cache.directory / "CACHEDIR.TAG").unlink()  # as an older gisif left it
+    assert cache.entries() == []
+    analyze(shape, k=K + 2, cache=cache)
+    assert cache.owned() and len(cache.entries()) == 2

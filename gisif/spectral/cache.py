@@ -3,9 +3,10 @@
 Safe by construction:
 
 - **It only touches its own files.** The folder holds a ``CACHEDIR.TAG`` written by gisif (the Cache
-  Directory Tagging convention, which backup tools honour); a folder without it that holds anything
-  else is never written to, listed, evicted or cleared (a ``CacheWarning``, or for ``clear`` an error).
-  Entries are ``KEY.npz`` with a 32-hex-digit key; no other file counts as an entry.
+  Directory Tagging convention, which backup tools honour). A new folder, or one that holds only gisif's
+  entries (an older gisif's untagged cache), gets the tag when the first entry is written; a folder without
+  the tag that holds anything else is never written to, listed, evicted or cleared (a ``CacheWarning``, or
+  for ``clear`` an error). Entries are ``KEY.npz`` with a 32-hex-digit key; no other file counts as an entry.
 - **It proves what it returns.** The key hashes each array's shape, dtype and bytes with the operator,
   mass, k and ``CACHE_VERSION``; every entry carries a checksum of its contents; on load the npz headers
   are checked against the problem before anything is read, then every pair's residual, the
@@ -29,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GisifWarning, OutputExistsError, ParameterError
-from ..files import claim, read_npz, staged, write_npz, write_text
+from ..errors import GisifWarning, OutputExistsError, ParameterError, ShapeFileError
+from ..files import claim, npz_headers, read_npz, staged, write_npz, write_text
 from ..shapes.shape import Shape
 from .spectrum import (MAX_BACKWARD_ERROR, MAX_GRAM_ERROR, Spectrum, backward_errors, count_shift, eigenpairs,
                        eigenvalue_count)
@@ -156,11 +157,12 @@ class SpectrumCache:
             return False
 
     def _adopt(self) -> bool:
-        """Tag the folder as the cache when it is new or empty; whether it is the cache now."""
+        """Tag the folder as the cache when it is new, or holds only gisif's entries (an older gisif's cache,
+        which had no tag: each file has an entry's name and an entry's arrays); whether it is the cache now."""
         if self.owned():
             return True
         self.directory.mkdir(parents=True, exist_ok=True)
-        if any(self.directory.iterdir()):
+        if not all(_entry_file(path) for path in self.directory.iterdir()):
             return False
         with staged([self.directory / TAG_NAME]) as (tag,):
             write_text(tag, TAG_TEXT)
@@ -272,6 +274,23 @@ class SpectrumCache:
             raise ParameterError(f"{self.directory} is not a gisif spectrum cache (it has no {TAG_NAME} written by "
                                  "gisif); nothing was removed; set GISIF_CACHE_DIR to gisif's cache folder")
         return len(self.evict(0))
+
+
+#: The files an untagged folder may hold to be taken as gisif's cache: entries, and the temporaries and claims
+#: of their writes (this gisif's ``.KEY.npz.claim`` and ``.KEY.npz.*.stage``, an older one's ``.KEY.npz.*.part.npz``).
+_ENTRY_TEMPORARY = re.compile(r"^\.[0-9a-f]{32}\.npz\.(claim|.+\.stage|.+\.part\.npz)$")
+
+
+def _entry_file(path: Path) -> bool:
+    """Whether ``path`` is one of gisif's cache files by its name and, for an entry, its arrays' headers."""
+    if _ENTRY_TEMPORARY.match(path.name):
+        return True
+    if not (ENTRY_NAME.match(path.name) and path.is_file() and not path.is_symlink()):
+        return False
+    try:
+        return set(npz_headers(path)) == {*ARRAYS, "info", "checksum"}
+    except ShapeFileError:
+        return False
 
 
 def _remove_unclaimed(path: Path, keep: bool = False) -> bool:
