@@ -369,7 +369,7 @@ def match_elements(found: np.ndarray, truth: np.ndarray, V: np.ndarray) -> tuple
 
 
 def symmetry_scores(found, truth: np.ndarray, V: np.ndarray, area: float) -> dict:
-    """Scores of the symmetries ``found`` (``gisif.symmetries.Symmetries``) against the true maps ``truth``.
+    """Scores of the symmetries ``found`` (``gisif.symmetry.group.Symmetries``) against the true maps ``truth``.
 
     Each true map is matched to the nearest found one (``match_elements``).
 

@@ -21,7 +21,7 @@ blocks. The search:
 5. after the anchor's candidates, unless an exact element was found (an exactly symmetric
    mesh, where every candidate converges at once: the exact synthetic shapes lose no element
    without this step; a 5.7k-vertex star, order 20: 86.9 s → 44.3 s for the whole command),
-   gisif mirror's map (``gisif.mirror.mirror_maps``: raw
+   gisif mirror's map (``gisif.symmetry.mirror.mirror_maps``: raw
    SFD matches refined among involutions on ``refine_k`` eigenpairs) as one more: on a
    nearly bilateral shape (FAUST, TOSCA) the anchors' maps do not always converge to the
    mirror, this one does; it replaces a known element whose map has a larger residual.
@@ -33,7 +33,7 @@ blocks. The search:
 6. closure: compositions of the elements found that match none of them are
    refined and verified as further candidates, until the set is closed;
 7. polish: every orientation-reversing involution that is not exact is refined
-   by gisif mirror's refinement (``gisif.mirror.refine_mirror``, involutions on
+   by gisif mirror's refinement (``gisif.symmetry.mirror.refine_mirror``, involutions on
    ``refine_k`` eigenpairs), kept where it stays the same element, reverses the
    orientation and passes the residual bar (``polished_mirrors``).
 
@@ -554,7 +554,7 @@ def acceptance_threshold(residuals: np.ndarray) -> float:
 
 def candidate_images(embedding: np.ndarray, graph, source: int) -> tuple[np.ndarray, np.ndarray, float]:
     """Local minima of SFD(``source``, ·) other than the source, by increasing SFD, split into those below and
-    above the largest ratio gap between them (``gisif.orbits.orbit_threshold``, the source left out: on a
+    above the largest ratio gap between them (``gisif.symmetry.orbits.orbit_threshold``, the source left out: on a
     tessellation that is not symmetric the jump from the source's own 0 would dominate).
 
     Returns ``below, above, gap``: ``len(below) + 1`` estimates the source's orbit size and ``gap`` (the
