@@ -31,7 +31,7 @@ from .version import __version__
 #: Each public name and the module (below ``gisif``) it is imported from when first used.
 _LAZY = {
     # shapes
-    "Shape": "shapes.shape", "validate": "shapes.shape", "read_shape": "shapes.io", "write_mesh": "shapes.io",
+    "Shape": "shapes.shape", "validate": "shapes.validation", "read_shape": "shapes.io", "write_mesh": "shapes.io",
     "from_trimesh": "analysis.adapters", "to_trimesh": "analysis.adapters", "from_pyfm": "analysis.adapters",
     "to_pyfm": "analysis.adapters",
     # the pipeline and its result
@@ -83,7 +83,8 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`
     from .invariants.groups import group_eigenvalues
     from .invariants.multiplicity import auto_groups
     from .shapes.io import read_shape, write_mesh
-    from .shapes.shape import Shape, validate
+    from .shapes.shape import Shape
+    from .shapes.validation import validate
     from .spectral.cache import SpectrumCache
     from .spectral.operators import laplace_beltrami, stiffness_and_mass
     from .spectral.spectrum import Spectrum, eigenpairs

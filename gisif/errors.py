@@ -25,7 +25,7 @@ class ShapeFileError(GisifError):
 class InvalidShapeError(GisifError):
     """The shape was read but is not a valid input for the method (NaN, bad faces, too few vertices).
 
-    ``findings`` lists each problem (see ``gisif.shapes.shape.Finding``); the message has one line per problem.
+    ``findings`` lists each problem (see ``gisif.shapes.validation.Finding``); the message has one line per problem.
     """
 
     def __init__(self, message: str, findings: list | None = None, arguments: tuple[str, ...] = ()):

@@ -142,7 +142,7 @@ def gisif_row(path: Path, out: Path, env: dict | None, extra: list[str]) -> dict
         row.update({f"stage_{name}": value for name, value in stages.items()})
         row["stage_start_up"] = wall - sum(stages.values())
         row["solver"] = shape.get("parameters", {}).get("solver", {}).get("solver")
-        row["output_mib"] = sum(Path(f).stat().st_size for f in shape["files"].values()) / 2**20
+        row["output_mib"] = sum(Path(f).stat().st_size for f in shape["outputs"].values()) / 2**20
     return row
 
 

@@ -31,9 +31,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+from common import ROOT, SHARED, experiment_parser, shared_shapes, write_rows
 from scipy.spatial import cKDTree
 
-from common import ROOT, SHARED, experiment_parser, shared_shapes, write_rows
 from gisif.analysis.pipeline import analyze
 from gisif.errors import InvalidShapeError
 from gisif.experiments import perturb
@@ -41,7 +41,7 @@ from gisif.experiments.baselines import agd, agd_images, mgd
 from gisif.experiments.evaluate import HIT_RADIUS, evaluate, mirror_errors, pair_maps
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
-from gisif.shapes.shape import euler_characteristic
+from gisif.shapes.topology import euler_characteristic
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
 from gisif.symmetry.orbits import SOURCE_BASIN, neighbourhood_graph
 

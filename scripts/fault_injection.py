@@ -126,7 +126,7 @@ def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
 
 #: The adversarial probe's classes of defect (issue 32) and the tests that reproduce them (name prefixes).
 PROBE_CLASSES = {
-    "--json FILE replaced the input, a device or a file": ("test_json_",),
+    "--json=FILE replaced the input, a device or a file": ("test_json_",),
     "the cache touched files that are not its own": ("test_cache_clear", "test_eviction", "test_odd_cache_caps",
                                                      "test_a_consistently_forged"),
     "batch names outside --out or on its own files": ("test_batch_",),

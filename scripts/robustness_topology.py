@@ -21,16 +21,16 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from common import ROOT, shared_shapes, write_rows
 from scipy.spatial import cKDTree
 
-from common import ROOT, shared_shapes, write_rows
 from gisif import Params, analyze
 from gisif.experiments.baselines import agd
 from gisif.experiments.field_statistics import matched_gisif_correlations
 from gisif.experiments.perturb import bridge, glue
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape
-from gisif.shapes.shape import euler_characteristic
+from gisif.shapes.topology import euler_characteristic
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()

@@ -358,7 +358,7 @@ def test_out_naming_an_existing_file_is_one_error_line(tmp_path, command):
 @pytest.mark.parametrize("args", [
     ["analyze", "S", "--k", K, "--out", "/proc/gisif-out"],
     ["segment", "S", "--k", K, "--m", 4, "--clusters", 2, "--out", "/proc/gisif-out"],
-    ["groups", "S", "--k", K, "--json", "/proc/gisif-out/g.json"],
+    ["groups", "S", "--k", K, "--json-out", "/proc/gisif-out/g.json"],
     ["orbits", "S", "--k", K, "--source", 0, "--out", "/proc/gisif-out/o.json"],
     ["batch", "S", "--k", K, "--out", "/proc/gisif-out"],
     ["perturb", "S", "--noise", 0.1, "--out", "/proc/gisif-out/p.off"],

@@ -45,9 +45,11 @@ def test_obj_with_texture_coordinates_keeps_vertex_order(tmp_path):
 
 
 def test_ply_fields_round_trip(tmp_path, mesh):
+    from gisif.analysis.field_files import write_fields_ply
+
     path = tmp_path / "f.ply"
     fields = {"a": mesh.V[:, 0], "b": np.arange(3 * mesh.n_vertices, dtype=float).reshape(-1, 3)}
-    write_ply(path, mesh, fields)
+    write_fields_ply(path, mesh, fields)
     back = read_ply_fields(path)
     assert set(back) == {"a", "b_000", "b_001", "b_002"}
     np.testing.assert_array_equal(back["b_002"], fields["b"][:, 2])
@@ -57,7 +59,7 @@ def test_ply_without_faces_is_a_point_cloud(tmp_path, mesh):
     from gisif.shapes.shape import Shape
 
     path = tmp_path / "cloud.ply"
-    write_ply(path, Shape(mesh.V), {})
+    write_ply(path, Shape(mesh.V))
     assert read_shape(path).is_point_cloud
 
 

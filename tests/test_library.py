@@ -83,7 +83,7 @@ def test_the_command_line_names_its_options():
 def test_paper_preset_on_the_command_line(tmp_path, capsys):
     star_file = tmp_path / "star.off"
     gisif.write_mesh(star_file, star(1).shape)
-    assert main(["groups", str(star_file), "--k", "30", "--paper", "--json", str(tmp_path / "g.json")]) == 0
+    assert main(["groups", str(star_file), "--k", "30", "--paper", "--out", str(tmp_path / "g.json")]) == 0
     assert "eps = 0.1" in capsys.readouterr().out
     assert main(["groups", str(star_file), "--k", "30", "--paper", "--eps", "auto"]) == 0
     assert "eps = auto" in capsys.readouterr().out
@@ -91,7 +91,7 @@ def test_paper_preset_on_the_command_line(tmp_path, capsys):
     assert "--refine-k 4 must be at least 6" in capsys.readouterr().err
 
 
-def test_the_readme_library_tour_runs_with_top_level_names_only(tmp_path):
+def test_the_readme_library_tour_runs_with_top_level_names_only(tmp_path, monkeypatch):
     import re
     from pathlib import Path
 
@@ -100,4 +100,6 @@ def test_the_readme_library_tour_runs_with_top_level_names_only(tmp_path):
     assert set(re.findall(r"\bgisif\.(\w+)", tour)) <= set(gisif.__all__)
     path = tmp_path / "star.off"
     gisif.write_mesh(path, star(1).shape)
+    (tmp_path / "data_synthetic").symlink_to(Path(__file__).resolve().parents[1] / "data_synthetic")
+    monkeypatch.chdir(tmp_path)  # the tour reads data_synthetic/ and writes gisif-out/ in the working folder
     exec(tour.replace('"bunny.obj"', repr(str(path))), {})

@@ -106,12 +106,12 @@ def test_select_auto_keeps_every_invariant_gisif_of_an_exact_shape(star_analysis
 
 def test_groups_command_prints_and_writes_the_table(tmp_path, capsys):
     out = tmp_path / "star.groups.json"
-    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--json", str(out), "--no-cache"]) == 0
+    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--out", str(out), "--no-cache"]) == 0
     text = capsys.readouterr().out
     assert "confidence" not in text and "conf" in text and "numerically equal" in text
     table = json.loads(out.read_text())
     assert table["eps"] == "auto" and [g["multiplicity"] for g in table["groups"]][:3] == [1, 2, 2]
-    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--json", str(out)]) == 2  # no overwrite
+    assert main(["groups", str(SYNTHETIC / "star.off"), "--k", "30", "--out", str(out)]) == 2  # no overwrite
 
 
 def test_bad_eps_on_the_command_line_is_a_usage_error(capsys):

@@ -88,10 +88,10 @@ def test_float32_and_compressed_npz_are_smaller_and_read_back(star_analysis, tmp
 def test_point_cloud_vtu_has_vertex_cells(tmp_path):
     import meshio
 
-    from gisif.shapes.io import write_vtu
+    from gisif.analysis.field_files import write_fields_vtu
 
     cloud = read_shape(SYNTHETIC / "sphere.off", as_points=True)
-    write_vtu(tmp_path / "c.vtu", cloud, {"z": cloud.V[:, 2]}, float32=True)
+    write_fields_vtu(tmp_path / "c.vtu", cloud, {"z": cloud.V[:, 2]}, float32=True)
     vtu = meshio.read(tmp_path / "c.vtu")
     assert vtu.cells_dict["vertex"].shape == (cloud.n_vertices, 1) and vtu.point_data["z"].dtype == np.float32
 

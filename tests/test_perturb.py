@@ -3,7 +3,13 @@ import pytest
 
 from gisif.app.cli import main
 from gisif.errors import ParameterError
-from gisif.experiments.perturb import decimate, gaussian_noise, mean_edge_length, remesh, sample_points
+from gisif.experiments.perturb import (
+    decimate,
+    gaussian_noise,
+    mean_edge_length,
+    remesh,
+    sample_points,
+)
 from gisif.shapes.io import read_shape
 from gisif.synthetic import creature
 
@@ -56,7 +62,7 @@ def test_glue_changes_the_topology_of_a_shared_shape():
     from .conftest import shared_file
 
     shape = read_shape(shared_file("meshes/tosca_cat0.off"))
-    from gisif.shapes.shape import euler_characteristic
+    from gisif.shapes.topology import euler_characteristic
 
     glued, back = glue(shape)
     assert euler_characteristic(glued) < 2  # genus > 0
@@ -65,7 +71,8 @@ def test_glue_changes_the_topology_of_a_shared_shape():
 
 def test_bridge_adds_one_handle_and_moves_nothing_else(tmp_path):
     from gisif.experiments.perturb import bridge
-    from gisif.shapes.shape import euler_characteristic, validate
+    from gisif.shapes.topology import euler_characteristic
+    from gisif.shapes.validation import validate
 
     shape = read_shape(SYNTHETIC / "creature.off")
     tube, back = bridge(shape)

@@ -1,11 +1,20 @@
 import numpy as np
 import pytest
 
-from gisif.shapes.io import read_shape, read_symmetry
 from gisif.analysis.pipeline import analyze
-from gisif.shapes.shape import euler_characteristic
-from gisif.synthetic import (BUNDLED, SHAPES, as_point_cloud, remeshed, sampled_point_cloud, sphere, star, wheel,
-                             write_symmetric_shape)
+from gisif.shapes.io import read_shape, read_symmetry
+from gisif.shapes.topology import euler_characteristic
+from gisif.synthetic import (
+    BUNDLED,
+    SHAPES,
+    as_point_cloud,
+    remeshed,
+    sampled_point_cloud,
+    sphere,
+    star,
+    wheel,
+    write_symmetric_shape,
+)
 
 from .conftest import SYNTHETIC, needs_perturb
 

@@ -7,10 +7,18 @@ import pytest
 
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.app.cli import main
-from gisif.errors import GisifError, GisifWarning, InvalidShapeError, ResourceError, ShapeFileError, SolverError
+from gisif.errors import (
+    GisifError,
+    GisifWarning,
+    InvalidShapeError,
+    ResourceError,
+    ShapeFileError,
+    SolverError,
+)
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.shapes.repair import repair
-from gisif.shapes.shape import Shape, check_analyzable, validate
+from gisif.shapes.shape import Shape
+from gisif.shapes.validation import check_analyzable, validate
 from gisif.synthetic import sphere
 
 from .conftest import needs_perturb, shared_file
@@ -240,7 +248,7 @@ def test_interrupted_write_leaves_no_file(monkeypatch, tmp_path):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gisif.analysis.saved, "write_ply", interrupted)
+    monkeypatch.setattr(gisif.analysis.saved, "write_fields_ply", interrupted)
     with pytest.raises(KeyboardInterrupt):
         gisif.analysis.saved.write_analysis(a, tmp_path)
     assert list(tmp_path.iterdir()) == []

@@ -19,8 +19,9 @@ from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups
-from ..shapes.shape import (REPAIR, Shape, as_shape, check_analyzable, mesh_components, scale_exponent, unit_scaled,
-                            validate)
+from ..shapes.shape import Shape, as_shape, scale_exponent, unit_scaled
+from ..shapes.topology import mesh_components
+from ..shapes.validation import REPAIR, check_analyzable, validate
 from ..spectral.cache import SpectrumCache, cached_eigenpairs, spectrum_key
 from ..spectral.operators import default_operator, laplace_beltrami
 from ..spectral.spectrum import Spectrum, check_memory
@@ -100,7 +101,7 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
     Raises
     ------
     InvalidShapeError
-        Listing every defect that makes the operator undefined (see ``gisif.shapes.shape.validate``);
+        Listing every defect that makes the operator undefined (see ``gisif.shapes.validation.validate``);
         ``prepare`` repairs or splits such shapes.
     ParameterError
         For a parameter out of range, naming the argument.

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ParameterError, ShapeFileError
 from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
-from ..shapes.io import write_ply, write_vtu
+from .field_files import write_fields_ply, write_fields_vtu
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from ..version import versions
@@ -56,7 +56,7 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     nothing else. When the shape has ``source_ids`` (a component or a repaired mesh), the npz
     also holds ``source_vertex_ids``. ``extra`` is merged into the JSON summary.
     The PLY shows the first non-constant GISIF as ``quality`` and vertex colours
-    (``gisif.shapes.io.write_ply``); its fields, and the VTU's, are single precision
+    (``gisif.analysis.field_files.write_fields_ply``); its fields, and the VTU's, are single precision
     (``MESH_FLOAT32``). ``float32`` stores the npz's fields in single precision too,
     ``compressed`` deflates the npz. The files are written side by side (threads).
 
@@ -75,10 +75,11 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
                 lambda: write_text(written["json"], to_json({**summary(analysis), **(extra or {}),
                                                               "output_token": token}))]
         if "ply" in written:
-            jobs.append(lambda: write_ply(written["ply"], analysis.shape, fields, atomic=False,
-                                          quality=shown_field(analysis), float32=MESH_FLOAT32))
+            jobs.append(lambda: write_fields_ply(written["ply"], analysis.shape, fields, quality=shown_field(analysis),
+                                                 float32=MESH_FLOAT32, atomic=False))
         if "vtu" in written:
-            jobs.append(lambda: write_vtu(written["vtu"], analysis.shape, fields, atomic=False, float32=MESH_FLOAT32))
+            jobs.append(lambda: write_fields_vtu(written["vtu"], analysis.shape, fields, atomic=False,
+                                                 float32=MESH_FLOAT32))
         with ThreadPoolExecutor(max_workers=len(jobs)) as pool:  # file writes release the GIL
             for job in [pool.submit(job) for job in jobs]:
                 job.result()

@@ -334,15 +334,14 @@ class ViewerState:
         import polyscope as ps
 
         from ..files import staged
-        from ..shapes.io import write_ply
+        from ..analysis.field_files import write_fields_ply
 
         name = self.analysis.shape.name
         png, ply = Path(folder) / f"{name}_view.png", Path(folder) / f"{name}_view.ply"
         with staged([png, ply]) as (png_file, ply_file):
             ps.screenshot(str(png_file), transparent_bg=False)
-            write_ply(ply_file, self.analysis.shape, {"selected": self.current().values,
-                                                      "gisif": self.analysis.gisifs, "sfe": self.analysis.sfe},
-                      atomic=False)
+            fields = {"selected": self.current().values, "gisif": self.analysis.gisifs, "sfe": self.analysis.sfe}
+            write_fields_ply(ply_file, self.analysis.shape, fields, atomic=False)
         return [png, ply]
 
     def histogram(self, bins: int = 40) -> np.ndarray:

@@ -70,7 +70,8 @@ def _pymeshlab(shape: Shape, name: str, apply) -> tuple[Shape, np.ndarray]:
 def _valid(shape: Shape) -> Shape:
     """Repair what a pymeshlab filter may leave (non-manifold edges) and keep the largest component."""
     from ..shapes.repair import repair
-    from ..shapes.shape import mesh_components, validate
+    from ..shapes.topology import mesh_components
+    from ..shapes.validation import validate
 
     if any(f.severity == "error" for f in validate(shape)):
         shape, _ = repair(shape)

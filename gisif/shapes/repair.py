@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidShapeError, require
-from .shape import Shape, scale_exponent, validate
+from .shape import Shape, scale_exponent
+from .validation import validate
 
 #: pymeshlab filters applied in order, with what each one fixes.
 STEPS = (

@@ -9,7 +9,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..invariants.embedding import sfd
-from ..shapes.shape import Shape, directed_edges
+from ..shapes.shape import Shape
+from ..shapes.topology import directed_edges
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..shapes.shape import directed_edges
+from ..shapes.topology import directed_edges
 
 
 def icosahedron() -> tuple[np.ndarray, np.ndarray]:

@@ -8,7 +8,8 @@ import numpy as np
 
 from ...errors import ParameterError
 from ...files import staged, to_json, write_json, write_npz
-from ...shapes.io import read_symmetry, read_vts, write_ply
+from ...analysis.field_files import write_fields_ply
+from ...shapes.io import read_symmetry, read_vts
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of,
                      claim_outputs, command, finish, integer, refine_k, say, spectrum_cache, stages)
 
@@ -111,7 +112,7 @@ def run_segment(args) -> None:
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
     with staged(paths) as (ply, npz):
-        write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False, quality=labels)
+        write_fields_ply(ply, analysis.shape, {"label": labels.astype(float)}, quality=labels, atomic=False)
         write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
                   atomic=False)
     sizes = np.bincount(labels, minlength=args.clusters)

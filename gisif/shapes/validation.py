@@ -1,0 +1,211 @@
+"""Validation: everything that is wrong with a shape as input for the Laplace–Beltrami operator."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidShapeError
+from .shape import Shape, unit_scaled
+from .topology import directed_edges, edge_face_counts, mesh_components, unique_rows
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One problem found in a shape.
+
+    Attributes
+    ----------
+    code : str
+        Machine-readable kind, e.g. ``"non_manifold_edge"``.
+    severity : {"error", "warning"}
+        Errors stop the analysis; warnings are reported.
+    count : int
+        How many elements are affected.
+    ids : tuple of int
+        The first offending vertex or face ids.
+    message : str
+        What was found, where, and what to do.
+    arguments : tuple of str
+        The Python arguments the advice names (see ``GisifError.arguments``).
+    """
+
+    code: str
+    severity: str
+    count: int
+    ids: tuple
+    message: str
+    arguments: tuple = ()
+
+
+def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
+    ids = np.flatnonzero(mask_or_ids) if np.asarray(mask_or_ids).dtype == bool else np.asarray(mask_or_ids)
+    if len(ids) == 0:
+        return None
+    first = ", ".join(str(int(i)) for i in ids[:5])
+    return Finding(code, severity, int(len(ids)), tuple(int(i) for i in ids[:5]),
+                   f"{name}: {len(ids)} {what} (first: {first}); {advice}")
+
+
+REPAIR = "pass repair=True to gisif.prepare to fix it"
+
+
+def validate(shape: Shape, k: int | None = None) -> list[Finding]:
+    """Everything that is wrong with ``shape`` as input for the Laplace–Beltrami operator.
+
+    Checks non-manifold edges and (pinch) vertices, degenerate and duplicate
+    faces, duplicate and unreferenced vertices, inconsistent orientation,
+    connected components, boundaries, and (with ``k``) too few vertices.
+
+    Returns
+    -------
+    list of Finding
+        Errors first; an empty list for a clean closed manifold.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> validate(sphere(1).shape)
+    []
+    """
+    name = shape.name
+    found = []
+    if k is not None and shape.n_vertices <= k + 1:
+        found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
+                             f"{name}: {shape.n_vertices} vertices cannot give k = {k} eigenpairs; "
+                             f"pass k <= {max(shape.n_vertices - 2, 1)}", ("k",)))
+    rows = np.ascontiguousarray(shape.V + 0.0)  # one byte string per position (+0.0: −0.0 equals 0.0)
+    _, first = np.unique(rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel(), return_index=True)
+    duplicate = np.ones(shape.n_vertices, dtype=bool)
+    duplicate[first] = False
+    advice = ("unwelded, they cut the surface open (repair=True welds them; a split pinch vertex stays doubled "
+              "on purpose)" if shape.F is not None else "remove the duplicate points")
+    found.append(_finding("duplicate_vertex", "warning" if shape.F is not None else "error", duplicate,
+                          "vertices repeat the position of another vertex", advice, name))
+    if shape.F is not None:
+        found += _mesh_findings(shape)
+    else:
+        found.append(_flat_cloud(shape))
+    found = [f for f in found if f is not None]
+    return sorted(found, key=lambda f: f.severity != "error")
+
+
+#: A point cloud whose second principal extent is below this fraction of its first lies on a line (to rounding).
+COLLINEAR = 1e-9
+
+
+def _flat_cloud(shape: Shape) -> Finding | None:
+    """An error when the points lie on a line: they sample no surface, and no Laplace–Beltrami operator exists.
+
+    Examples
+    --------
+    >>> line = Shape(np.column_stack([np.linspace(0, 1, 9), np.zeros(9), np.zeros(9)]), None, "line")
+    >>> _flat_cloud(line).message
+    'line: the 9 points lie on a line (second principal extent 0 of the first); a point cloud must sample a surface'
+    """
+    if shape.n_vertices < 3:
+        return None
+    extents = np.linalg.svd(shape.V - shape.V.mean(axis=0), compute_uv=False)
+    ratio = float(extents[1] / extents[0]) if extents[0] > 0 else 0.0
+    if ratio > COLLINEAR:
+        return None
+    return Finding("collinear_points", "error", shape.n_vertices, (),
+                   f"{shape.name}: the {shape.n_vertices} points lie on a line (second principal extent {ratio:.2g} "
+                   "of the first); a point cloud must sample a surface")
+
+
+def _mesh_findings(shape: Shape) -> list[Finding | None]:
+    shape = unit_scaled(shape)  # areas of a tiny shape would underflow
+    V, F, name = shape.V, shape.F, shape.name
+    found = []
+    edges, counts = edge_face_counts(F)
+    over = edges[counts > 2]
+    if len(over):
+        pairs = ", ".join(f"{a}-{b}" for a, b in over[:5])
+        found.append(Finding("non_manifold_edge", "error", len(over), tuple(int(v) for v in over[:5, 0]),
+                             f"{name}: {len(over)} non-manifold edges shared by more than two faces "
+                             f"(first between vertices {pairs}); {REPAIR}"))
+    repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
+    area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+    found.append(_finding("degenerate_face", "error", repeated | (area <= 1e-14 * shape.diameter**2),
+                          "degenerate faces (zero area or a repeated corner)", REPAIR, name))
+    _, first = unique_rows(np.sort(F, axis=1), return_index=True)
+    duplicate = np.ones(len(F), dtype=bool)
+    duplicate[first] = False
+    found.append(_finding("duplicate_face", "error", duplicate, "faces repeat another face", REPAIR, name))
+    referenced = np.zeros(shape.n_vertices, dtype=bool)
+    referenced[F.ravel()] = True
+    found.append(_finding("unreferenced_vertex", "error", ~referenced, "vertices belong to no face", REPAIR, name))
+    if len(over) == 0 and not repeated.any():
+        found.append(_finding("non_manifold_vertex", "error", _pinch_vertices(F, shape.n_vertices),
+                              "non-manifold (pinch) vertices where separate sheets of faces touch", REPAIR, name))
+        _, dcounts = unique_rows(directed_edges(F), return_counts=True)
+        flipped = int((dcounts > 1).sum())
+        if flipped:
+            found.append(Finding("inconsistent_orientation", "warning", flipped, (),
+                                 f"{name}: {flipped} edges are traversed in the same direction by both faces "
+                                 "(inconsistent orientation); the Laplacian does not depend on it, but normals do"))
+    boundary = edges[counts == 1]
+    if len(boundary):
+        on_boundary = np.unique(boundary)
+        first = ", ".join(str(int(i)) for i in on_boundary[:5])
+        found.append(Finding("boundary", "warning", len(boundary), tuple(int(i) for i in on_boundary[:5]),
+                             f"{name}: {len(boundary)} boundary edges (first vertices: {first}); the method "
+                             "assumes a closed surface and uses a Neumann condition here; close the holes if "
+                             "the shape should be closed"))
+    parts = mesh_components(shape) if referenced.any() else []
+    if len(parts) > 1:
+        sizes = ", ".join(str(len(p)) for p in parts[:5])
+        found.append(Finding("components", "error", len(parts), tuple(int(p[0]) for p in parts[:5]),
+                             f"{name}: {len(parts)} connected components (vertices: {sizes}{', …' if len(parts) > 5 else ''}); "
+                             "each adds a zero eigenvalue; pass components='largest' or components='all' to gisif.prepare"))
+    return found
+
+
+def _pinch_vertices(F: np.ndarray, n: int) -> np.ndarray:
+    """Vertices whose incident faces form more than one fan (assumes an edge-manifold mesh).
+
+    Corners (a face at one of its vertices) are joined when their faces share an edge at
+    that vertex; a vertex is a pinch when its corners fall into more than one component.
+
+    Examples
+    --------
+    >>> bowtie = np.array([[0, 1, 2], [0, 3, 4]])  # two triangles touching at vertex 0
+    >>> np.flatnonzero(_pinch_vertices(bowtie, 5)).tolist()
+    [0]
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    corners = 3 * np.arange(len(F))[:, None]
+    start, end = F.ravel(), F[:, [1, 2, 0]].ravel()  # half-edge j of a face runs from corner j to corner j + 1
+    start_corner, end_corner = (corners + [0, 1, 2]).ravel(), (corners + [1, 2, 0]).ravel()
+    keys = np.minimum(start, end).astype(np.int64) * n + np.maximum(start, end)
+    order = np.argsort(keys, kind="stable")
+    paired = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    a, b = order[paired], order[paired + 1]
+    same = start[a] == start[b]  # both faces run the edge the same way (inconsistent orientation)
+    rows = np.concatenate([start_corner[a], end_corner[a]])
+    cols = np.concatenate([np.where(same, start_corner[b], end_corner[b]), np.where(same, end_corner[b], start_corner[b])])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * len(F), 3 * len(F)))
+    labels = connected_components(graph, directed=False)[1]
+    fans = unique_rows(np.column_stack([F.ravel(), labels]))[:, 0]
+    return np.bincount(fans, minlength=n)[:n] > 1
+
+
+def check_analyzable(shape: Shape, k: int | None = None) -> list[Finding]:
+    """Raise ``InvalidShapeError`` listing every error in ``shape``; return the warnings.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> check_analyzable(sphere(1).shape, k=10)
+    []
+    """
+    found = validate(shape, k)
+    errors = [f for f in found if f.severity == "error"]
+    if errors:
+        raise InvalidShapeError("\n".join(f.message for f in errors), findings=errors,
+                                arguments=tuple(a for f in errors for a in f.arguments))
+    return found
