@@ -352,48 +352,87 @@ class ViewerState:
 def view(analysis) -> None:
     """Open the interactive viewer on an analysis (needs a display)."""
     import polyscope as ps
-    import polyscope.imgui as psim
 
     _start(headless=False)
-    state = ViewerState(analysis)
-    structure = _register(analysis.shape)
-    for name in state.names():
-        if name in LAZY_FIELDS:  # computed when first selected
-            continue
-        f = named_field(analysis, name)
-        if f.categorical:
-            structure.add_scalar_quantity(name, f.values, datatype="categorical")
-        else:
-            structure.add_scalar_quantity(name, f.values, cmap=DEFAULT_CMAP, isolines_enabled=False)
+    window = _Window(analysis)
+    window.show_current()
+    ps.set_user_callback(window.frame)
+    ps.show()
 
-    def show_current():
-        f = state.current()
-        structure.add_scalar_quantity("selected", f.values, cmap=DEFAULT_CMAP, enabled=True,
-                                      isolines_enabled=state.isolines)
+
+class _Window:
+    """The interactive viewer's polyscope structures and its control panel, drawn once per frame."""
+
+    def __init__(self, analysis):
+        self.analysis, self.state = analysis, ViewerState(analysis)
+        self.structure = _register(analysis.shape)
+        for name in self.state.names():
+            if name in LAZY_FIELDS:  # computed when first selected
+                continue
+            f = named_field(analysis, name)
+            if f.categorical:
+                self.structure.add_scalar_quantity(name, f.values, datatype="categorical")
+            else:
+                self.structure.add_scalar_quantity(name, f.values, cmap=DEFAULT_CMAP, isolines_enabled=False)
+
+    def show_current(self) -> None:
+        """The selected field, and the orbit points of the picked sources."""
+        import polyscope as ps
+
+        state = self.state
+        self.structure.add_scalar_quantity("selected", state.current().values, cmap=DEFAULT_CMAP, enabled=True,
+                                           isolines_enabled=state.isolines)
         marks = np.concatenate([o.ids for o in state.orbits()]) if state.sources else np.array([], int)
         if len(marks):
-            ps.register_point_cloud("orbit points", analysis.shape.V[marks], radius=0.01).set_color(mark_colour(DEFAULT_CMAP))
+            cloud = ps.register_point_cloud("orbit points", self.analysis.shape.V[marks], radius=0.01)
+            cloud.set_color(mark_colour(DEFAULT_CMAP))
         elif ps.has_point_cloud("orbit points"):
             ps.remove_point_cloud("orbit points")
 
-    def show_symmetry():
-        f = state.transferred()
-        structure.add_scalar_quantity("symmetry transfer", f.values, cmap=DEFAULT_CMAP, enabled=True)
-        ps.register_point_cloud("fixed points", analysis.shape.V[state.fixed_points()],
+    def show_symmetry(self) -> None:
+        """The selected field moved by the selected symmetry, and its fixed points."""
+        import polyscope as ps
+
+        self.structure.add_scalar_quantity("symmetry transfer", self.state.transferred().values, cmap=DEFAULT_CMAP,
+                                           enabled=True)
+        ps.register_point_cloud("fixed points", self.analysis.shape.V[self.state.fixed_points()],
                                 radius=0.006).set_color((1.0, 1.0, 1.0))
 
-    def callback():
+    def frame(self) -> None:
+        """One frame of the control panel (polyscope's user callback)."""
+        self._pick()
+        self._field_choice()
+        self._regroup()
+        self._sliders()
+        self._tables()
+        self._symmetries()
+        self._save()
+
+    def _pick(self) -> None:
+        import polyscope as ps
+        import polyscope.imgui as psim
+
         io = psim.GetIO()
         if io.MouseClicked[0] and not io.WantCaptureMouse:
             hit = ps.pick(screen_coords=io.MousePos)
             if hit.is_hit and hit.structure_name == "shape" and hit.element_type == "vertex":
-                state.pick(hit.local_index, add=io.KeyShift)
-                show_current()
-        changed, index = psim.Combo("field", state.names().index(state.selected)
-                                    if state.selected in state.names() else 0, state.names())
+                self.state.pick(hit.local_index, add=io.KeyShift)
+                self.show_current()
+
+    def _field_choice(self) -> None:
+        import polyscope.imgui as psim
+
+        names = self.state.names()
+        changed, index = psim.Combo("field", names.index(self.state.selected) if self.state.selected in names else 0,
+                                    names)
         if changed:
-            state.selected = state.names()[index]
-            show_current()
+            self.state.selected = names[index]
+            self.show_current()
+
+    def _regroup(self) -> None:
+        import polyscope.imgui as psim
+
+        state = self.state
         changed_eps, eps = psim.InputFloat("eps (Weyl units)", state.eps)
         changed_auto, auto_eps = psim.Checkbox("automatic eps", state.auto_eps)
         changed_select, auto_select = psim.Checkbox("automatic GISIF selection", state.auto_select)
@@ -401,32 +440,46 @@ def view(analysis) -> None:
         if (psim.Button("regroup (no new solve)") or (changed_eps and eps > 0) or changed_m or changed_auto
                 or changed_select):
             state.regroup(max(eps, 0.0), m, auto_eps, auto_select)
-            show_current()
+            self.show_current()
+
+    def _sliders(self) -> None:
+        import polyscope.imgui as psim
+
+        state = self.state
         _, state.isolines = psim.Checkbox("isolines", state.isolines)
         changed_t, state.hks_index = psim.SliderInt("HKS time index", state.hks_index, 0, SCALES - 1)
         changed_e, state.wks_index = psim.SliderInt("WKS energy index", state.wks_index, 0, SCALES - 1)
         changed_k, state.clusters = psim.SliderInt("segments K", state.clusters, 2, 20)
         if changed_t or changed_e or changed_k:
-            show_current()
-        psim.PlotHistogram("histogram", state.histogram())
-        for orbit in state.orbits():
+            self.show_current()
+
+    def _tables(self) -> None:
+        import polyscope.imgui as psim
+
+        psim.PlotHistogram("histogram", self.state.histogram())
+        for orbit in self.state.orbits():
             psim.TextUnformatted(f"source {orbit.source}: " + ", ".join(
                 f"{i} ({d:.2g})" for i, d in zip(orbit.ids.tolist(), orbit.sfd.tolist())))
-        for line in state.group_table()[:40]:
+        for line in self.state.group_table()[:40]:
             psim.TextUnformatted(line)
+
+    def _symmetries(self) -> None:
+        import polyscope.imgui as psim
+
+        state = self.state
         if state.symmetry is None and psim.Button("find symmetries"):
             state.select_symmetry(0)
-            show_symmetry()
+            self.show_symmetry()
         if state.symmetry is not None:
             psim.TextUnformatted(f"group {state.symmetries().name}")
             for e, line in enumerate(state.symmetry_list()):
                 if psim.Selectable(line, e == state.symmetry)[0]:
                     state.select_symmetry(e)
-                    show_symmetry()
-        if psim.Button("save screenshot and fields"):
-            for path in state.save(Path.cwd()):
-                print(f"wrote {path}")
+                    self.show_symmetry()
 
-    show_current()
-    ps.set_user_callback(callback)
-    ps.show()
+    def _save(self) -> None:
+        import polyscope.imgui as psim
+
+        if psim.Button("save screenshot and fields"):
+            for path in self.state.save(Path.cwd()):
+                print(f"wrote {path}")
