@@ -27,6 +27,8 @@ def invocations(tmp):
         ("segment", ["segment", STAR, *ANALYSIS, "--clusters", "4", "--out", tmp / "s"], None),
         ("mirror", ["mirror", str(SYNTHETIC / "creature.off"), *ANALYSIS, "--refine-k", "40",
                     "--out", tmp / "m.npz"], None),
+        ("symmetries", ["symmetries", str(SYNTHETIC / "cup.off"), "--k", "40", "--refine-k", "40",
+                        "--out", tmp / "g.npz"], None),
         ("evaluate", ["evaluate", STAR, *ANALYSIS, "--symmetry", str(SYNTHETIC / "star.off.symmetry.npz"),
                       "--sources", "3"], None),
         ("synth", ["synth", "wheel", "--resolution", "1", "--out", tmp / "w.off"], None),
