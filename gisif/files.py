@@ -109,7 +109,7 @@ def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ())
     >>> check_target(Path("/dev/null"), force=True)
     Traceback (most recent call last):
     ...
-    gisif.errors.OutputExistsError: /dev/null exists and is not a regular file (a device, FIFO or socket); write to a file
+    gisif.errors.OutputExistsError: /dev/null is not a regular file (a device, FIFO or socket); write to a file
     """
     folder = target.parent
     if folder.exists() and not folder.is_dir():
@@ -121,8 +121,7 @@ def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ())
     if target.is_dir() and not target.is_symlink():
         raise OutputExistsError(f"{target} exists and is a folder; pass a file name")
     if target.exists() and not target.is_file():
-        raise OutputExistsError(f"{target} exists and is not a regular file (a device, FIFO or socket); "
-                                "write to a file")
+        raise OutputExistsError(f"{target} is not a regular file (a device, FIFO or socket); write to a file")
     if not force:
         raise OutputExistsError(f"{target} exists; pass force=True to overwrite, or another path", arguments=("force",))
 
@@ -218,7 +217,8 @@ def staged(targets: Iterable[str | os.PathLike]):
 
     The targets are claimed (``claim`` with ``force=True``, unless this thread claimed them
     already: then that claim's ``force`` decides whether a file that appeared meanwhile may be
-    replaced) while they are staged. On an error nothing is renamed and the temporaries are removed. Before anything is renamed the
+    replaced) while they are staged. On an error nothing is renamed and the temporaries are removed. Before
+    anything is renamed the
     last target (the set's manifest) is removed when it exists, so an interrupted commit leaves a
     set without its manifest, never old and new files side by side.
 
@@ -352,7 +352,8 @@ def write_json(path: str | os.PathLike, data: dict) -> None:
 
 
 def read_json(path: str | os.PathLike, max_bytes: int = 64 * 2**20) -> dict:
-    """A JSON object read from ``path``; ``ShapeFileError`` if it is larger than ``max_bytes``, not JSON or not an object.
+    """A JSON object read from ``path``; ``ShapeFileError`` if it is larger than ``max_bytes``, not JSON or not
+    an object.
 
     Examples
     --------
@@ -458,7 +459,8 @@ def read_npz(path: str | os.PathLike, expected: Shapes, optional: Shapes | None 
         shape = headers[name][0]
         if len(shape) != len(want) or not all(_fits(have, size, sizes) for have, size in zip(shape, want)):
             shown = ", ".join("*" if size is None else str(sizes.get(size, size)) for size in want)
-            raise ShapeFileError(f"{path}: array {name!r} has shape {shape}, expected ({shown}{',' * (len(want) == 1)})")
+            shown += "," * (len(want) == 1)
+            raise ShapeFileError(f"{path}: array {name!r} has shape {shape}, expected ({shown})")
     try:
         with np.load(path, allow_pickle=False) as data:
             return {name: data[name] for name in wanted}

@@ -35,7 +35,8 @@ def one_error_line(result) -> str:
 
 
 #: A child process that claims the file ``sys.argv[1]`` (as a gisif run does), says so, and waits.
-HOLD_CLAIM = ("import sys, time\nfrom gisif.files import claim\nheld = claim([sys.argv[1]], force=True)\nheld.__enter__()\n"
+HOLD_CLAIM = ("import sys, time\nfrom gisif.files import claim\n"
+              "held = claim([sys.argv[1]], force=True)\nheld.__enter__()\n"
               "print('held', flush=True)\ntime.sleep(120)\n")
 
 

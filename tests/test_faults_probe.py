@@ -366,7 +366,8 @@ def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
     assert peak < 8 * 2**20
 
 
-@pytest.mark.parametrize("perms", [np.vstack([np.arange(42), np.r_[np.arange(41), 42]]), np.zeros(42, dtype=int), np.zeros((0, 42), dtype=int),
+@pytest.mark.parametrize("perms", [np.vstack([np.arange(42), np.r_[np.arange(41), 42]]), np.zeros(42, dtype=int),
+                                   np.zeros((0, 42), dtype=int),
                                    np.zeros((1, 42, 2), dtype=int), np.full((2, 42), -1), np.zeros((2, 42)) + 0.5,
                                    np.zeros((2, 42), dtype=int)])
 def test_evaluate_refuses_symmetry_files_that_are_not_maps_of_the_shape(tmp_path, perms):

@@ -89,7 +89,8 @@ def test_fewer_points_than_k():
 def test_readers(tmp_path):
     P = np.random.default_rng(3).normal(size=(20, 3))
     N = P / np.linalg.norm(P, axis=1, keepdims=True)
-    (tmp_path / "a.xyz").write_text("# comment\n" + "\n".join(" ".join(f"{x!r}" for x in r.tolist()) for r in np.hstack([P, N])))
+    rows = np.hstack([P, N])
+    (tmp_path / "a.xyz").write_text("# comment\n" + "\n".join(" ".join(f"{x!r}" for x in r.tolist()) for r in rows))
     (tmp_path / "b.pts").write_text("20\n" + "\n".join(" ".join(f"{x!r}" for x in r.tolist()) for r in P))
     np.save(tmp_path / "c.npy", P)
     for name in ("a.xyz", "b.pts", "c.npy"):

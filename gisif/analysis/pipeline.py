@@ -139,7 +139,8 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
         clock = now
 
     report = progress or (lambda stage: None)
-    if cache is None or not cache.holds(spectrum_key(shape, operator=params.operator, mass=params.mass, k=params.k + 1)):
+    key = spectrum_key(shape, operator=params.operator, mass=params.mass, k=params.k + 1)
+    if cache is None or not cache.holds(key):
         check_memory(shape.n_vertices, params.k + 1)  # before the operators: they take long at the sizes it refuses
     report("operators")
     L, s = laplace_beltrami(shape, mass=params.mass, operator=params.operator)

@@ -25,7 +25,7 @@ EPS_UNITS = "4*pi/area (Weyl mean spacing)"
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Analysis:
-    """Everything ``analyze`` computed for one shape.
+    r"""Everything ``analyze`` computed for one shape.
 
     Attributes
     ----------
@@ -60,8 +60,9 @@ class Analysis:
     >>> import gisif
     >>> from gisif.synthetic import star
     >>> a = gisif.analyze(star(1).shape, k=30)
-    >>> a
-    <gisif.Analysis of star: 182 vertices, k = 30, eps = auto, select = auto; 18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
+    >>> print(repr(a).replace("; ", ";\n"))
+    <gisif.Analysis of star: 182 vertices, k = 30, eps = auto, select = auto;
+    18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
     >>> len(a.orbit(0).ids), a.segment(4).shape, a.hks().shape
     (2, (182,), (182, 100))
     """

@@ -248,7 +248,7 @@ def saved_problem(data: dict[str, np.ndarray], summary_data: dict) -> str:
     >>> saved_problem(arrays, {})
     'groups do not tile the spectrum from 0 in increasing ranges'
     """
-    values, vectors, mass = data["eigenvalues"], data["eigenvectors"], data["mass"]
+    values, mass = data["eigenvalues"], data["mass"]
     groups, columns = data["groups"], data["sfe_columns"]
     if not all(np.isfinite(np.asarray(data[name], dtype=np.float64)).all() for name in SAVED_ARRAYS):
         return "non-finite values"
@@ -261,7 +261,8 @@ def saved_problem(data: dict[str, np.ndarray], summary_data: dict) -> str:
     if len(groups) and not (groups[0, 0] == 0 and np.all(groups[:, 0] < groups[:, 1])
                             and np.all(groups[1:, 0] == groups[:-1, 1]) and groups[-1, 1] <= len(values)):
         return "groups do not tile the spectrum from 0 in increasing ranges"
-    if len(np.unique(columns)) != len(columns) or (len(columns) and not 0 <= columns.min() <= columns.max() < len(groups)):
+    inside = not len(columns) or 0 <= columns.min() <= columns.max() < len(groups)
+    if len(np.unique(columns)) != len(columns) or not inside:
         return "sfe_columns are not distinct groups"
     token = summary_data.get("output_token")
     if token is not None or "output_token" in data:

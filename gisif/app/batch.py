@@ -2,7 +2,8 @@
 
 Each shape gets the outputs of ``gisif analyze`` and a manifest (``gisif.app.batch_files``).
 A shape is skipped only while its manifest still matches, so an interrupted batch resumes where it
-stopped and a changed input or a damaged result is recomputed (``row["redone"]`` says why). A failure on one shape is recorded with its
+stopped and a changed input or a damaged result is recomputed (``row["redone"]`` says why). A failure on one
+shape is recorded with its
 reason and does not stop the others; Ctrl-C or SIGTERM stops the workers, keeps every
 finished shape and writes the summary.
 """

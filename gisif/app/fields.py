@@ -97,7 +97,8 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
     if kind in ("x", "y", "z") and i is None:
         return Field(analysis.shape.V[:, "xyz".index(kind)].copy(), kind, quantity=f"{kind} coordinate")
     raise ParameterError(f"unknown field '{name}'; use gisif:G (0..{len(analysis.groups) - 1}), "
-                         f"sfe:J (0..{analysis.sfe.shape[1] - 1}), hks:T, wks:E (0..{SCALES - 1}), labels:K, sfd, agd, mgd, x, y or z")
+                         f"sfe:J (0..{analysis.sfe.shape[1] - 1}), hks:T, wks:E (0..{SCALES - 1}), labels:K, sfd, agd, "
+                         "mgd, x, y or z")
 
 
 def colors(f: Field, cmap: str = "viridis") -> np.ndarray:

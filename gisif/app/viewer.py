@@ -21,7 +21,7 @@ from ..errors import GisifError, ParameterError
 from ..invariants.descriptors import SCALES
 from ..invariants.groups import AUTO, PAPER_EPS
 from .fields import Field, colors, field_names, gisif_label, named_field
-from .figures import (DEFAULT_CMAP, FOV_DEGREES, VIEWS, compose, facing, fit_camera, font_points, mark_colour,
+from .figures import (DEFAULT_CMAP, FOV_DEGREES, compose, facing, fit_camera, font_points, mark_colour,
                       picture_size)
 
 #: The shape's up axis in a picture: a coordinate axis, or ``auto`` (``up_axis``).

@@ -81,7 +81,8 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
     except MemoryError as exc:
         raise ShapeFileError(f"{path}: too large to read into memory") from exc
     except Exception as exc:  # plyfile's and numpy's parse errors are untyped
-        raise ShapeFileError(f"{path}: could not be read as {suffix[1:].upper()} ({type(exc).__name__}: {exc})") from exc
+        kind = suffix[1:].upper()
+        raise ShapeFileError(f"{path}: could not be read as {kind} ({type(exc).__name__}: {exc})") from exc
     if len(V) == 0:
         raise ShapeFileError(f"{path}: no vertices found; is it a {suffix[1:].upper()} file?")
     if F is not None and len(F) == 0 and not as_points:

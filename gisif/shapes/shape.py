@@ -252,7 +252,8 @@ SCALE_BAND = 20
 
 
 def scale_exponent(V: np.ndarray) -> int:
-    """The power of two ``e`` that ``unit_scaled`` divides by: 0 for ordinary sizes, else that of the largest coordinate.
+    """The power of two ``e`` that ``unit_scaled`` divides by: 0 for ordinary sizes, else that of the largest
+    coordinate.
 
     The method is scale-invariant up to known factors (λ ∝ c⁻², mass ∝ c², φ ∝ c⁻¹ for
     ``V → cV``); a power of two scales every coordinate exactly, so exact symmetries stay exact.

@@ -158,8 +158,9 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     if len(parts) > 1:
         sizes = ", ".join(str(len(p)) for p in parts[:5])
         found.append(Finding("components", "error", len(parts), tuple(int(p[0]) for p in parts[:5]),
-                             f"{name}: {len(parts)} connected components (vertices: {sizes}{', …' if len(parts) > 5 else ''}); "
-                             "each adds a zero eigenvalue; pass components='largest' or components='all' to gisif.prepare"))
+                             f"{name}: {len(parts)} connected components (vertices: {sizes}"
+                             f"{', …' if len(parts) > 5 else ''}); each adds a zero eigenvalue; pass "
+                             "components='largest' or components='all' to gisif.prepare"))
     return found
 
 
@@ -187,7 +188,8 @@ def _pinch_vertices(F: np.ndarray, n: int) -> np.ndarray:
     a, b = order[paired], order[paired + 1]
     same = start[a] == start[b]  # both faces run the edge the same way (inconsistent orientation)
     rows = np.concatenate([start_corner[a], end_corner[a]])
-    cols = np.concatenate([np.where(same, start_corner[b], end_corner[b]), np.where(same, end_corner[b], start_corner[b])])
+    cols = np.concatenate([np.where(same, start_corner[b], end_corner[b]),
+                           np.where(same, end_corner[b], start_corner[b])])
     graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * len(F), 3 * len(F)))
     labels = connected_components(graph, directed=False)[1]
     fans = unique_rows(np.column_stack([F.ravel(), labels]))[:, 0]

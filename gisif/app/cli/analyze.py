@@ -52,8 +52,8 @@ def register(commands) -> None:
 
 def _add_groups_option(parser) -> None:
     parser.add_argument("--groups", action="store_true",
-                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary with "
-                             f"the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
+                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary "
+                             f"with the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
 
 
 def claim_results(args, shapes) -> None:
@@ -194,7 +194,8 @@ def format_summary(analysis: Analysis) -> str:
     top = max(abs(r["eigenvalue"]) for r in rows)
     shown = ", ".join(f"[{r['start']},{r['stop']}) {_rounded(r['eigenvalue'], top):.3g} ×{r['multiplicity']}"
                       for r in rows[:SUMMARY_GROUPS])
-    more = f", ... ({len(rows) - SUMMARY_GROUPS} more; --groups lists every group)" if len(rows) > SUMMARY_GROUPS else ""
+    left = len(rows) - SUMMARY_GROUPS
+    more = f", ... ({left} more; --groups lists every group)" if left > 0 else ""
     times = ", ".join(f"{stage} {seconds:.2f} s" for stage, seconds in analysis.timings.items())
     return "\n".join([f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, {len(rows)} groups "
                       f"(multiplicity {counts}), SFE of {len(analysis.sfe_columns)} GISIFs",

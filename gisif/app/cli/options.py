@@ -294,7 +294,8 @@ def add_refine_option(parser: argparse.ArgumentParser) -> None:
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--smoothing", type=number(0, MAX_SMOOTHING, what="a fraction of sqrt(area)"), default=SMOOTHING,
+    parser.add_argument("--smoothing", type=number(0, MAX_SMOOTHING, what="a fraction of sqrt(area)"),
+                        default=SMOOTHING,
                         help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
                              f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
 

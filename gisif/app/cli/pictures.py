@@ -8,7 +8,8 @@ from pathlib import Path
 from ...analysis.saved import read_analysis
 from ...errors import ParameterError
 from ...shapes.io import read_shape
-from ..viewer import UPS, VIEWS
+from ..figures import VIEWS
+from ..viewer import UPS
 from .options import add_shape_options, analysis_of, command, finish, integer, say
 
 #: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).

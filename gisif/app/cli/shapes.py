@@ -17,10 +17,13 @@ def register(commands) -> None:
     p = command(commands, run_perturb, threads=False)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
-    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"), help="Gaussian noise, std as a fraction of the mean edge length")
+    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"),
+                     help="Gaussian noise, std as a fraction of the mean edge length")
     how.add_argument("--remesh", action="store_true", help="isotropic remeshing at the mean edge length")
-    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F", help="quadric decimation to fraction F of the faces")
-    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
+    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F",
+                     help="quadric decimation to fraction F of the faces")
+    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N",
+                     help="sample N points uniformly by area (a cloud, .ply)")
     how.add_argument("--glue", action="store_true",
                      help="topological noise: bring the closest geodesically distant parts into contact and "
                           "fuse them (alpha wrap)")

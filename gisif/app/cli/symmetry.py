@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ParameterError
-from ...files import staged, to_json, write_json, write_npz
 from ...analysis.field_files import write_fields_ply
+from ...files import staged, write_json, write_npz
 from ...shapes.io import read_symmetry, read_vts
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of,
-                     claim_outputs, command, finish, integer, refine_k, say, spectrum_cache, stages)
+                     command, finish, integer, refine_k, say, spectrum_cache, stages)
 
 
 def register(commands) -> None:
