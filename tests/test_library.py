@@ -83,7 +83,7 @@ def test_the_command_line_names_its_options():
 def test_paper_preset_on_the_command_line(tmp_path, capsys):
     star_file = tmp_path / "star.off"
     gisif.write_mesh(star_file, star(1).shape)
-    assert main(["groups", str(star_file), "--k", "30", "--paper", "--json", str(tmp_path / "g.json")]) == 0
+    assert main(["groups", str(star_file), "--k", "30", "--paper", "--out", str(tmp_path / "g.json")]) == 0
     assert "eps = 0.1" in capsys.readouterr().out
     assert main(["groups", str(star_file), "--k", "30", "--paper", "--eps", "auto"]) == 0
     assert "eps = auto" in capsys.readouterr().out

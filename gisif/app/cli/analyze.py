@@ -37,10 +37,9 @@ def register(commands) -> None:
 
     p = command(commands, run_groups)
     add_shape_options(p)
-    p.add_argument("--out", type=Path, default=None,
-                   help="also write the table to this JSON file (the older form --json FILE does the same)")
+    p.add_argument("--out", type=Path, default=None, help="also write the table to this JSON file")
 
-    p = command(commands, run_repair, extra="perturb")
+    p = command(commands, run_repair, extra="perturb", threads=False)
     p.add_argument("shape", type=Path, help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument("--out", type=Path, required=True, help="repaired mesh (.off, .obj or .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -53,8 +52,8 @@ def register(commands) -> None:
 
 def _add_groups_option(parser) -> None:
     parser.add_argument("--groups", action="store_true",
-                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary with "
-                             f"the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
+                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary "
+                             f"with the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
 
 
 def claim_results(args, shapes) -> None:
@@ -74,7 +73,7 @@ def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | No
     report = format_report(analysis) if args.groups else format_summary(analysis)
     say(args, report, *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
-    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
+    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "outputs": paths}
 
 
 def run_analyze(args) -> None:
@@ -94,7 +93,8 @@ def run_analyze(args) -> None:
     claim_results(args, shapes)
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    finish(args, {"shapes": [_analyze_and_write(shape, args, source, before) for shape in shapes]})
+    summaries = [_analyze_and_write(shape, args, source, before) for shape in shapes]
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_repair(args) -> None:
@@ -116,7 +116,7 @@ def run_repair(args) -> None:
     remaining = ", ".join(f"{code} ({count})" for code, count in report["after"].items()) or "none"
     steps = [f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces" for step in report["steps"]]
     say(args, *steps, f"remaining findings: {remaining}", f"wrote {args.out} and {report_path}")
-    finish(args, {**report, "files": [args.out, report_path]})
+    finish(args, [args.out, report_path], **report)
 
 
 def run_demo(args) -> None:
@@ -134,7 +134,7 @@ def run_demo(args) -> None:
         summaries.append(_analyze_and_write(shape, args))
         say(args, "")
     say(args, f"results are in {args.out.resolve()}")
-    finish(args, {"shapes": summaries})
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_groups(args) -> None:
@@ -145,16 +145,14 @@ def run_groups(args) -> None:
     cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    out = args.out or (Path(args.json) if args.json not in (None, "-") else None)
-    analysis = analysis_of(args, lambda shape: [] if out is None else [out])
+    analysis = analysis_of(args, lambda shape: [] if args.out is None else [args.out])
     say(args, format_groups(analysis))
-    table = {"shape": analysis.shape.name, "eps": analysis.params.eps, "select": analysis.params.select,
+    table = {"shape": str(args.shape), "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}
-    if out is not None:
-        write_json(out, table)
-        say(args, f"wrote {out}")
-    if args.json == "-":
-        finish(args, table)
+    if args.out is not None:
+        write_json(args.out, table)
+        say(args, f"wrote {args.out}")
+    finish(args, [] if args.out is None else [args.out], **{key: table[key] for key in ("eps", "select", "groups")})
 
 
 def _number(value, digits: int = 3) -> str:
@@ -196,7 +194,8 @@ def format_summary(analysis: Analysis) -> str:
     top = max(abs(r["eigenvalue"]) for r in rows)
     shown = ", ".join(f"[{r['start']},{r['stop']}) {_rounded(r['eigenvalue'], top):.3g} ×{r['multiplicity']}"
                       for r in rows[:SUMMARY_GROUPS])
-    more = f", ... ({len(rows) - SUMMARY_GROUPS} more; --groups lists every group)" if len(rows) > SUMMARY_GROUPS else ""
+    left = len(rows) - SUMMARY_GROUPS
+    more = f", ... ({left} more; --groups lists every group)" if left > 0 else ""
     times = ", ".join(f"{stage} {seconds:.2f} s" for stage, seconds in analysis.timings.items())
     return "\n".join([f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, {len(rows)} groups "
                       f"(multiplicity {counts}), SFE of {len(analysis.sfe_columns)} GISIFs",

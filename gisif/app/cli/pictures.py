@@ -8,7 +8,8 @@ from pathlib import Path
 from ...analysis.saved import read_analysis
 from ...errors import ParameterError
 from ...shapes.io import read_shape
-from ..viewer import UPS, VIEWS
+from ..figures import VIEWS
+from ..viewer import UPS
 from .options import add_shape_options, analysis_of, command, finish, integer, say
 
 #: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
@@ -64,7 +65,7 @@ def run_render(args) -> None:
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
            args.up)
     say(args, f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "fields": [f.label for f in fields], "files": [args.out]})
+    finish(args, [args.out], fields=[f.label for f in fields])
 
 
 def run_view(args) -> None:
@@ -81,4 +82,4 @@ def run_view(args) -> None:
         view(read_analysis(args.results, read_shape(args.shape, as_points=args.as_points)))
     else:
         view(analysis_of(args))
-    finish(args, {"shape": str(args.shape)})
+    finish(args, [])
