@@ -7,8 +7,9 @@ kill-at-random-moments loop.
    with ``--examples`` cases each (default 400, three tests: 1200 cases).
 3. Kills: ``--kills`` runs (default 20) of ``gisif analyze`` and ``gisif batch --jobs 2``, alternating,
    each sent SIGKILL or SIGTERM at a random moment (seeded) of its run. After each: every result set
-   is complete and valid or absent, no process of the run is left, and a rerun succeeds and leaves
-   no stage folder or claim file.
+   is complete and valid, absent, or without its manifest and refused by ``read_analysis`` (a commit cut
+   between renames), no process of the run is left, and a rerun succeeds, leaves every set complete and
+   leaves no stage folder or claim file.
 
 Writes ``OUT/fault_injection.json`` and ``.csv`` (default ``benchmarks``); see
 docs/experiments/fault_injection.md. Exit status 1 when a check failed.
@@ -36,12 +37,18 @@ ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 RESULT_SUFFIXES = (".npz", ".ply", ".json")
 
 
+def out_of(kind: str, work: Path) -> Path:
+    """The output folder of one kind of run (analyze and batch apart: batch never replaces analyze's results)."""
+    return work / f"out-{kind}"
+
+
 def command(kind: str, work: Path) -> list[str]:
     """The command line of one run: ``analyze`` of a 2562-vertex sphere, or ``batch`` of six small shapes."""
     gisif = [sys.executable, "-m", "gisif"]
     if kind == "analyze":
-        return gisif + ["analyze", str(work / "in" / "s4.off"), "--k", "100", "--out", str(work / "out"), "--force"]
-    return gisif + ["batch", str(work / "in"), "--k", "40", "--out", str(work / "out"), "--jobs", "2"]
+        return gisif + ["analyze", str(work / "in" / "s4.off"), "--k", "100", "--out", str(out_of(kind, work)),
+                        "--force"]
+    return gisif + ["batch", str(work / "in"), "--k", "40", "--out", str(out_of(kind, work)), "--jobs", "2"]
 
 
 def make_inputs(work: Path) -> None:
@@ -52,20 +59,24 @@ def make_inputs(work: Path) -> None:
         write_mesh(work / "in" / f"{name}.off", symmetric.shape)
 
 
-def result_problems(out: Path, inputs: Path) -> list[str]:
-    """Result sets that are neither complete and valid nor absent."""
+def result_problems(out: Path, inputs: Path, incomplete_allowed: bool = True) -> list[str]:
+    """Result sets that are neither complete and valid, nor absent, nor incomplete in the one way a commit
+    cut short leaves them: without their manifest (``STEM.json``, renamed last), which ``read_analysis``
+    must then refuse (with ``incomplete_allowed=False``, after a rerun, that is a problem too)."""
     problems = []
     stems = {p.name.split(".")[0] for p in out.glob("*") if p.suffix in RESULT_SUFFIXES and p.name[0] != "."}
     for stem in sorted(stems - {"summary"}):
         present = [s for s in RESULT_SUFFIXES if (out / f"{stem}{s}").is_file()]
-        if len(present) != len(RESULT_SUFFIXES):
-            problems.append(f"{stem}: only {', '.join(present)}")
-            continue
         try:
             read_analysis(out / f"{stem}.npz", read_shape(inputs / f"{stem}.off"))
             json.loads((out / f"{stem}.json").read_text())
-        except Exception as exc:  # any failure to read back is what this loop looks for
-            problems.append(f"{stem}: unreadable ({type(exc).__name__}: {exc})")
+            readable = True
+        except Exception:  # any failure to read back is what this loop looks for
+            readable = False
+        if ".json" not in present and incomplete_allowed and not readable:
+            continue  # cut short between renames: no manifest, and refused as incomplete
+        if len(present) != len(RESULT_SUFFIXES) or not readable:
+            problems.append(f"{stem}: {', '.join(present)}, {'readable' if readable else 'unreadable'}")
     return problems
 
 
@@ -93,10 +104,10 @@ def one_kill(kind: str, work: Path, signum: int, delay: float) -> dict:
     orphans = alive(seen)
     for pid in orphans:
         os.kill(pid, signal.SIGKILL)
-    left = result_problems(work / "out", work / "in")
+    left = result_problems(out_of(kind, work), work / "in")
     rerun = subprocess.run(command(kind, work), env=ENV, capture_output=True, text=True, timeout=600)
-    leftovers = [p.name for p in (work / "out").glob(".*") if p.name.endswith((".stage", ".claim"))]
-    after = result_problems(work / "out", work / "in")
+    leftovers = [p.name for p in out_of(kind, work).glob(".*") if p.name.endswith((".stage", ".claim"))]
+    after = result_problems(out_of(kind, work), work / "in", incomplete_allowed=False)
     ok = not orphans and not left and rerun.returncode == 0 and not after and not leftovers and \
         "Traceback" not in stderr + rerun.stderr
     return {"kind": kind, "signal": signal.Signals(signum).name, "delay_s": round(delay, 3),
@@ -115,7 +126,7 @@ def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
         kind = ("analyze", "batch")[i % 2]
         signum = (signal.SIGKILL, signal.SIGTERM)[(i // 2) % 2]
         if kind == "batch":
-            for path in (work / "out").glob("*.manifest.json"):
+            for path in out_of(kind, work).glob("*.manifest.json"):
                 path.unlink()  # let each batch run have shapes to compute
         row = one_kill(kind, work, signum, float(rng.uniform(0.05, 1.1) * windows[kind]))
         rows.append(row)
@@ -128,7 +139,7 @@ def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
 PROBE_CLASSES = {
     "--json=FILE replaced the input, a device or a file": ("test_json_",),
     "the cache touched files that are not its own": ("test_cache_clear", "test_eviction", "test_odd_cache_caps",
-                                                     "test_a_consistently_forged"),
+                                                     "test_a_consistently_forged", "test_an_older_untagged_cache"),
     "batch names outside --out or on its own files": ("test_batch_",),
     "outputs not claimed before the work, sets renamed one by one": (
         "test_a_command_refuses", "test_a_file_created_during", "test_a_folder_in_the_way", "test_a_commit_cut",

@@ -459,7 +459,9 @@ def test_a_stopped_dask_batch_keeps_what_finished_and_writes_only_inside_out(tmp
         time.sleep(0.05)
     batch.send_signal(signal.SIGTERM)
     _, stderr = batch.communicate(timeout=60)
-    assert batch.returncode == 143 and stderr.strip().splitlines() and len(stderr.strip().splitlines()) <= 2, stderr
+    lines = stderr.strip().splitlines()
+    assert batch.returncode == 143 and lines[-1].startswith("gisif: stopped by SIGTERM"), stderr
+    assert all(line.startswith("gisif batch:") for line in lines[:-1]), stderr  # progress only, no worker notes
     kept = len(list(out.glob("*.manifest.json")))
     assert f"{kept} of 8 shapes finished and kept" in stderr or kept > 2
     rows = json.loads((out / "summary.json").read_text())["shapes"]
