@@ -1,8 +1,10 @@
 import numpy as np
+import pytest
 
 from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
-from gisif.spectral.cache import SpectrumCache, spectrum_key
+from gisif.errors import ParameterError
+from gisif.spectral.cache import CacheWarning, SpectrumCache, spectrum_key
 from gisif.synthetic import star
 
 from .conftest import SYNTHETIC
@@ -29,14 +31,23 @@ def test_key_depends_on_geometry_and_settings():
 
 def test_damaged_entry_is_ignored(tmp_path):
     cache = SpectrumCache(tmp_path)
-    cache.path("bad").write_bytes(b"not an npz")
-    assert cache.get("bad") is None
+    key = "0" * 32
+    cache._adopt()  # a new cache folder, tagged
+    cache.path(key).write_bytes(b"not an npz")
+    with pytest.warns(CacheWarning, match="bad"):
+        assert cache.get(key) is None
+    assert not cache.path(key).exists()
+
+
+def test_a_key_is_a_cache_key(tmp_path):
+    with pytest.raises(ParameterError, match="32 hex digits"):
+        SpectrumCache(tmp_path).path("../../etc/passwd")
 
 
 def test_cli_cache_and_no_cache(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("GISIF_CACHE_DIR", str(tmp_path / "cache"))
     args = ["analyze", str(SYNTHETIC / "star.off"), "--k", "20", "--m", "5"]
     assert main(args + ["--out", str(tmp_path / "a")]) == 0
-    assert len(list((tmp_path / "cache").iterdir())) == 1
+    assert len(SpectrumCache(tmp_path / "cache").entries()) == 1
     assert main(args + ["--out", str(tmp_path / "b"), "--no-cache"]) == 0
-    assert len(list((tmp_path / "cache").iterdir())) == 1
+    assert len(SpectrumCache(tmp_path / "cache").entries()) == 1

@@ -167,7 +167,7 @@ def bridge(shape: Shape, seed: int = 0) -> tuple[Shape, np.ndarray]:
     Examples
     --------
     >>> from gisif.synthetic import sphere
-    >>> from gisif.shapes.shape import euler_characteristic
+    >>> from gisif.shapes.topology import euler_characteristic
     >>> s = sphere(3).shape
     >>> tube, back = bridge(Shape(s.V * [1.0, 1.0, 0.3], s.F, "flat"))  # a flat disc: top and bottom are close
     >>> euler_characteristic(s), euler_characteristic(tube)
