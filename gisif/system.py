@@ -9,8 +9,10 @@ their work (``stop_pool``).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
+import threading
 
 #: Linux's prctl option that sends a signal to a process when its parent dies.
 PR_SET_PDEATHSIG = 1
@@ -64,3 +66,36 @@ def stop_pool(pool) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     if manager is not None:
         manager.join(timeout=STOP_SECONDS)
+
+
+@contextlib.contextmanager
+def signals_deferred(signums=(signal.SIGTERM,)):
+    """Hold back ``signums`` during the block and deliver them after it, to the handlers that were in place.
+
+    For moments a signal must not cut in two, such as starting a worker process (a parent stopped while it
+    hands a new process its start-up data leaves that process to fail on a half-read pipe). In the main
+    thread only (elsewhere the block runs as it is: only the main thread has signal handlers).
+
+    Examples
+    --------
+    >>> got = []
+    >>> previous = signal.signal(signal.SIGUSR1, lambda received, frame: got.append(received))
+    >>> with signals_deferred([signal.SIGUSR1]):
+    ...     os.kill(os.getpid(), signal.SIGUSR1)
+    ...     held_back = not got
+    >>> _ = signal.signal(signal.SIGUSR1, previous)
+    >>> held_back, got == [signal.SIGUSR1]
+    (True, True)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    previous = {signum: signal.signal(signum, lambda received, frame: held.append(received)) for signum in signums}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        for signum in dict.fromkeys(held):
+            os.kill(os.getpid(), signum)

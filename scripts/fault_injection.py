@@ -80,6 +80,11 @@ def result_problems(out: Path, inputs: Path, incomplete_allowed: bool = True) ->
     return problems
 
 
+def incomplete_sets(out: Path) -> int:
+    """Result sets a commit cut short left without their manifest (``STEM.json``)."""
+    return sum(not p.with_suffix(".json").exists() for p in out.glob("*.npz") if p.name[0] != ".")
+
+
 def duration(kind: str, work: Path) -> float:
     """Seconds of one uninterrupted run (the window the kill times are drawn from)."""
     start = time.perf_counter()
@@ -105,6 +110,7 @@ def one_kill(kind: str, work: Path, signum: int, delay: float) -> dict:
     for pid in orphans:
         os.kill(pid, signal.SIGKILL)
     left = result_problems(out_of(kind, work), work / "in")
+    cut = incomplete_sets(out_of(kind, work))
     rerun = subprocess.run(command(kind, work), env=ENV, capture_output=True, text=True, timeout=600)
     leftovers = [p.name for p in out_of(kind, work).glob(".*") if p.name.endswith((".stage", ".claim"))]
     after = result_problems(out_of(kind, work), work / "in", incomplete_allowed=False)
@@ -112,8 +118,10 @@ def one_kill(kind: str, work: Path, signum: int, delay: float) -> dict:
         "Traceback" not in stderr + rerun.stderr
     return {"kind": kind, "signal": signal.Signals(signum).name, "delay_s": round(delay, 3),
             "finished_before_signal": finished_first, "exit": run.returncode, "workers_seen": len(seen),
-            "orphans": len(orphans), "bad_results": "; ".join(left), "rerun_exit": rerun.returncode,
-            "bad_after_rerun": "; ".join(after), "leftovers_after_rerun": len(leftovers), "ok": ok}
+            "orphans": len(orphans), "bad_results": "; ".join(left), "sets_without_manifest": cut,
+            "rerun_exit": rerun.returncode,
+            "bad_after_rerun": "; ".join(after), "leftovers_after_rerun": len(leftovers), "ok": ok,
+            "stderr_tail": "" if ok else (stderr + rerun.stderr)[-600:]}
 
 
 def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
@@ -126,8 +134,9 @@ def kill_loop(kills: int, seed: int, work: Path) -> list[dict]:
         kind = ("analyze", "batch")[i % 2]
         signum = (signal.SIGKILL, signal.SIGTERM)[(i // 2) % 2]
         if kind == "batch":
-            for path in out_of(kind, work).glob("*.manifest.json"):
-                path.unlink()  # let each batch run have shapes to compute
+            for path in out_of(kind, work).glob("*"):
+                if path.is_file():
+                    path.unlink()  # let each batch run have shapes to compute
         row = one_kill(kind, work, signum, float(rng.uniform(0.05, 1.1) * windows[kind]))
         rows.append(row)
         print(f"{i + 1:2d} {kind:7s} {row['signal']:7s} at {row['delay_s']:6.2f} s: "

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ..errors import GisifError, GisifWarning, Interrupted, OutputExistsError, ParameterError
 from ..files import claim, write_json
-from ..system import die_with_parent, stop_pool
+from ..system import die_with_parent, signals_deferred, stop_pool
 from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, manifest, result_paths, stale_reason,
                           write_summary)
 
@@ -268,9 +268,10 @@ def _new_pool(jobs: int) -> ProcessPoolExecutor:
 
 @contextlib.contextmanager
 def _spawning(threads: int):
-    """Around submits, which start the pool's workers: Ctrl-C ignored during their start-up (``_sigint_ignored``)
-    and ``threads`` BLAS threads each (read when numpy loads in the new process)."""
-    with _sigint_ignored(), _environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
+    """Around submits, which start the pool's workers: Ctrl-C ignored during their start-up (``_sigint_ignored``),
+    SIGTERM held back until they have their start-up data (``gisif.system.signals_deferred``), and ``threads``
+    BLAS threads each (read when numpy loads in the new process)."""
+    with _sigint_ignored(), signals_deferred(), _environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
         yield
 
 

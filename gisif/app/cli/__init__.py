@@ -89,7 +89,13 @@ def command_named(argv: list[str]) -> str | None:
     return next((word for word in argv if not word.startswith("-")), None)
 
 
+#: The stop signals this process received: an exception a signal caused elsewhere than in Python code (e.g. a
+#: native module's initialization turns it into ``ImportError``) is then reported as that stop.
+_RECEIVED: list[int] = []
+
+
 def _raise_interrupted(signum, frame):
+    _RECEIVED.append(signum)
     raise Interrupted(signum)
 
 
@@ -106,23 +112,37 @@ _PYTHON_SHOWWARNING = warnings.showwarning
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (2 for bad input, 128 + signal when stopped)."""
-    previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    _RECEIVED.clear()
+    previous = {signum: signal.signal(signum, _raise_interrupted) for signum in _stop_signals()}
     warnings.showwarning = _show_warning
     try:
         argv = json_file_option(sys.argv[1:] if argv is None else list(argv))
         args = build_parser(argv).parse_args(argv)
         return _run(args)
     except KeyboardInterrupt as exc:
-        signum = getattr(exc, "signum", signal.SIGINT)
-        detail = getattr(exc, "message", "")
-        print(f"gisif: stopped by {signal.Signals(signum).name}{'; ' + detail if detail else ''}", file=sys.stderr)
-        return 128 + signum
+        return _stopped(getattr(exc, "signum", signal.SIGINT), getattr(exc, "message", ""))
     except BrokenPipeError:  # the reader of stdout went away (``| head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return BROKEN_PIPE
+    except Exception:
+        if _RECEIVED:  # raised where the signal struck (inside a native import), not a fault of its own
+            return _stopped(_RECEIVED[0], "")
+        raise
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
         warnings.showwarning = _PYTHON_SHOWWARNING
+
+
+def _stop_signals() -> list[int]:
+    """SIGTERM, and SIGINT where Python's own handler is in place (not where the caller ignores Ctrl-C)."""
+    return [signal.SIGTERM] + ([signal.SIGINT] if signal.getsignal(signal.SIGINT) is signal.default_int_handler
+                               else [])
+
+
+def _stopped(signum: int, detail: str) -> int:
+    print(f"gisif: stopped by {signal.Signals(signum).name}{'; ' + detail if detail else ''}", file=sys.stderr)
+    return 128 + signum
 
 
 def json_file_option(argv: list[str]) -> list[str]:
