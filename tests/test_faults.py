@@ -439,11 +439,13 @@ def test_memory_check_honours_the_address_space_limit():
 
 
 def test_cgroup_limits_are_read(tmp_path):
+    from gisif import system
+
     (tmp_path / "memory.max").write_text("1000000\n")
     (tmp_path / "memory.current").write_text("400000\n")
-    assert spectral._limit_room(str(tmp_path), "memory.max", "memory.current") == 600000
+    assert system._limit_room(str(tmp_path), "memory.max", "memory.current") == 600000
     (tmp_path / "memory.max").write_text("max\n")
-    assert spectral._limit_room(str(tmp_path), "memory.max", "memory.current") is None
+    assert system._limit_room(str(tmp_path), "memory.max", "memory.current") is None
 
 
 def test_large_requests_print_an_estimate(capsys):

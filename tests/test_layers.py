@@ -8,7 +8,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "gisif"
 
 #: Lowest first; a module may import from its own layer and the ones before it.
-LAYERS = ("version", "errors", "threads", "shapes", "spectral", "invariants", "symmetry", "analysis", "experiments",
+LAYERS = ("version", "errors", "system", "threads", "shapes", "spectral", "invariants", "symmetry", "analysis", "experiments",
           "synthetic", "app")
 #: The package's front door and entry point sit above every layer.
 TOP = ("__init__", "__main__")
@@ -91,3 +91,50 @@ def test_below_app_nothing_prints_or_opens_windows(path):
     imported = [alias.name for n in ast.walk(tree) if isinstance(n, ast.Import) for alias in n.names]
     imported += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
     assert prints == [] and [m for m in imported if m.startswith(APPLICATION_ONLY)] == []
+
+
+def import_graph(paths) -> dict[str, set[str]]:
+    """Module → the gisif modules it imports (``from X import a`` resolved to the module ``X.a`` where that is one,
+    else ``X``), lazy imports included."""
+    modules = {module_name(p) for p in paths}
+    graph = {}
+    for path in paths:
+        targets = set()
+        for _, target in imported_modules(path.read_text(), package_of(path)):
+            while target and target not in modules:
+                target = target.rpartition(".")[0]
+            if target and target != module_name(path):
+                targets.add(target)
+        graph[module_name(path)] = targets
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import circles among modules of one folder: each as a path that returns to its start."""
+    found, done = [], set()
+
+    def visit(module, path):
+        for target in sorted(graph.get(module, ())):
+            if target.rpartition(".")[0] != module.rpartition(".")[0] or target.endswith("__init__"):
+                continue
+            if target in path:
+                found.append(path[path.index(target):] + [target])
+            elif target not in done:
+                visit(target, path + [target])
+        done.add(module)
+
+    for module in sorted(graph):
+        if module not in done:
+            visit(module, [module])
+    return found
+
+
+def test_no_import_circle_inside_a_folder():
+    """Within a folder, modules import one another one way only (a lower room never imports a higher one)."""
+    assert circles(import_graph(MODULES)) == []
+
+
+def test_the_circle_check_finds_a_circle():
+    graph = {"gisif.spectral.spectrum": {"gisif.spectral.slicing"}, "gisif.spectral.slicing": {"gisif.spectral.spectrum"},
+             "gisif.spectral.cache": {"gisif.spectral.spectrum", "gisif.shapes.io"}}
+    assert circles(graph) == [["gisif.spectral.spectrum", "gisif.spectral.slicing", "gisif.spectral.spectrum"]]

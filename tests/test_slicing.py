@@ -30,7 +30,7 @@ def test_sliced_spectrum_equals_lapack(slice_small_meshes, name, k, workers):
     """Repeated eigenvalues (the sphere's 2l + 1, the star's and wheel's pairs) at and across the slice boundaries."""
     L, s, dense = problem_and_dense_eigenvalues(name)
     spec = eigenpairs(L, s, k, workers=workers)
-    assert spec.info["solver"] == "arpack-shift-invert-sliced" and len(spec.info["slices"]) == workers
+    assert spec.info["solver"] == "lanczos-shift-invert-sliced" and len(spec.info["slices"]) == workers
     assert_same_as_lapack(spec, L, s, dense, k)
 
 

@@ -119,14 +119,14 @@ def test_a_dropped_eigenvector_is_fetched_again(monkeypatch):
     import gisif.spectral.spectrum as spectrum
 
     L, s, dense = problem_and_dense_eigenvalues("sphere4")
-    solve_all = spectrum._shift_invert_eigenpairs
+    solve_all = spectrum.shift_invert_eigenpairs
 
-    def drop_one(solve, L, mass, k, sigma):
-        values, vectors = solve_all(solve, L, mass, k + 1, sigma)
+    def drop_one(solve, L, mass, k, sigma, method):
+        values, vectors, used = solve_all(solve, L, mass, k + 1, sigma, method)
         keep = np.delete(np.arange(k + 1), 6)  # one of the five l = 2 pairs
-        return values[keep], vectors[:, keep]
+        return values[keep], vectors[:, keep], used
 
-    monkeypatch.setattr(spectrum, "_shift_invert_eigenpairs", drop_one)
+    monkeypatch.setattr(spectrum, "shift_invert_eigenpairs", drop_one)
     spec = eigenpairs(L, s, 20)
     assert spec.info["complete"] is True and spec.info["filled"] >= 1
     np.testing.assert_allclose(spec.eigenvalues, dense[:20], rtol=0, atol=1e-8 * dense[19])
@@ -138,14 +138,14 @@ def test_a_spectrum_that_cannot_be_completed_is_an_error(monkeypatch):
     import gisif.spectral.spectrum as spectrum
 
     L, s, _ = problem_and_dense_eigenvalues("sphere4")
-    solve_all = spectrum._shift_invert_eigenpairs
+    solve_all = spectrum.shift_invert_eigenpairs
 
-    def drop_one(solve, L, mass, k, sigma):
-        values, vectors = solve_all(solve, L, mass, k + 1, sigma)
+    def drop_one(solve, L, mass, k, sigma, method):
+        values, vectors, used = solve_all(solve, L, mass, k + 1, sigma, method)
         keep = np.delete(np.arange(k + 1), 6)
-        return values[keep], vectors[:, keep]
+        return values[keep], vectors[:, keep], used
 
-    monkeypatch.setattr(spectrum, "_shift_invert_eigenpairs", drop_one)
+    monkeypatch.setattr(spectrum, "shift_invert_eigenpairs", drop_one)
     monkeypatch.setattr(spectrum, "deflated_eigenpairs", lambda *args: (np.empty(0), np.empty((len(s), 0))))
     with pytest.raises(SolverError, match="cannot be certified complete"):
         eigenpairs(L, s, 20)

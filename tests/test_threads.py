@@ -1,21 +1,22 @@
-"""gisif.threads: the per-process core budget."""
+"""gisif.threads and gisif.system: the per-process core budget and what the OS says about the machine."""
+
+import subprocess
+import sys
 
 import numpy as np
+import pytest
 
-from gisif import threads
+from gisif import system, threads
 
 
-def test_budget_reads_the_idle_cores_at_most_once_a_second(monkeypatch):
-    reads, clock = [], [100.0]
-    monkeypatch.setattr(threads, "idle_cores", lambda: reads.append(1) or 2)
-    monkeypatch.setattr(threads.time, "monotonic", lambda: clock[0])
-    monkeypatch.setattr(threads, "_idle_read", None)
+def test_the_budget_is_one_core_unless_set(monkeypatch):
     monkeypatch.setattr(threads, "_budget", None)
-    assert [threads.budget() for _ in range(50)] == [2] * 50 and len(reads) == 1
-    clock[0] += 2 * threads.IDLE_COUNT_SECONDS
-    assert threads.budget() == 2 and len(reads) == 2  # a stale count is read again
+    monkeypatch.setattr(system, "idle_cores", lambda: 8)  # the idle cores are not the library's business
+    assert threads.budget() == 1
     threads.set_budget(3)
-    assert threads.budget() == 3 and len(reads) == 2
+    assert threads.budget() == 3
+    threads.set_budget(None)
+    assert threads.budget() == 1
 
 
 def test_own_running_threads_are_counted():
@@ -23,7 +24,7 @@ def test_own_running_threads_are_counted():
     import threading
 
     if not os.path.isdir("/proc/self/task"):
-        return
+        pytest.skip("no /proc")
     done = threading.Event()
 
     def busy():  # a product in C (GIL released): this thread stays running or runnable
@@ -34,11 +35,46 @@ def test_own_running_threads_are_counted():
     worker = threading.Thread(target=busy)
     worker.start()
     try:
-        seen = max(threads._own_running() for _ in range(200))
+        seen = max(system.own_running() for _ in range(200))
     finally:
         done.set()
         worker.join()
     assert seen >= 2
+
+
+def test_idle_cores_leave_out_other_running_processes(monkeypatch):
+    monkeypatch.setattr(system, "machine_cores", lambda: 4)
+    monkeypatch.setattr(system, "others_running", lambda: 3.0)
+    assert system.idle_cores() == 1
+    monkeypatch.setattr(system, "others_running", lambda: 9.0)
+    assert system.idle_cores() == 1  # never below one
+    monkeypatch.setattr(system, "others_running", lambda: None)
+    monkeypatch.setattr(system.os, "getloadavg", lambda: (0.4, 0.0, 0.0))
+    assert system.idle_cores() == 4
+
+
+def _analysis_arrays():
+    from gisif.analysis.pipeline import analyze
+    from gisif.synthetic import star
+
+    a = analyze(star(1).shape, k=40)
+    return [a.spectrum.eigenvalues, a.spectrum.eigenvectors, a.groups, a.gisifs, a.sfe]
+
+
+def test_a_library_analysis_gives_the_same_bits_on_an_idle_and_a_busy_machine(monkeypatch):
+    """Results must not depend on the machine's load: the same analysis with the OS reporting every core idle,
+    then with a real competing process and the OS reporting every core busy, equal bit for bit."""
+    monkeypatch.setattr(threads, "_budget", None)
+    monkeypatch.setattr(system, "others_running", lambda: 0.0)
+    idle = _analysis_arrays()
+    competitor = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        monkeypatch.setattr(system, "others_running", lambda: float(system.machine_cores()))
+        busy = _analysis_arrays()
+    finally:
+        competitor.kill()
+        competitor.wait()
+    assert all(np.array_equal(a, b) for a, b in zip(idle, busy))
 
 
 def test_point_maps_do_not_depend_on_the_budget(monkeypatch):

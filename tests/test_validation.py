@@ -224,10 +224,10 @@ def test_memory_estimate_refuses_before_solving(monkeypatch, ball, capsys, tmp_p
 def test_solver_nan_is_reported(monkeypatch):
     import gisif.spectral.spectrum
 
-    def broken(solve, L, mass, k, sigma):
-        return np.full(k, np.nan), np.full((L.shape[0], k), np.nan)
+    def broken(solve, L, mass, k, sigma, method):
+        return np.full(k, np.nan), np.full((L.shape[0], k), np.nan), method
 
-    monkeypatch.setattr(gisif.spectral.spectrum, "_shift_invert_eigenpairs", broken)
+    monkeypatch.setattr(gisif.spectral.spectrum, "shift_invert_eigenpairs", broken)
     with pytest.raises(SolverError, match="NaN"):
         analyze(sphere(3).shape, k=10)
 

@@ -180,6 +180,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
         return {**row, **record["row"], "status": "skipped"}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
+    previous = threads.budget()
     try:
         threads.set_budget(params.threads)
         with threads.blas_threads(params.threads):
@@ -190,6 +191,8 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     except Exception as exc:  # a bug or a library failure on this shape must not stop the batch
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
                    traceback=traceback.format_exc(limit=5))
+    finally:
+        threads.set_budget(previous)  # an in-process batch (jobs=1) leaves its caller's budget as it was
     row["seconds"] = time.perf_counter() - start
     return row
 

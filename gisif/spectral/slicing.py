@@ -21,10 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
-from ..errors import SolverError
 from ..threads import blas_threads
+from .solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
 
 #: Eigenpairs per slice: k = 100 runs as two slices where two cores are idle (measured, docs/experiments/end_to_end.md).
 SLICE_PAIRS = 50
@@ -82,32 +81,6 @@ def slice_plan(k: int, area: float, slices: int) -> list[Slice]:
             for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
-def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
-    """``b ↦ (L − σS)⁻¹ b`` by a sparse LDLᵀ factor (QDLDL, AMD ordering) and the number of negative pivots,
-    which by Sylvester's law is the number of eigenvalues below ``σ`` (``gisif.spectral.spectrum.eigenvalue_count``).
-
-    Raises
-    ------
-    SolverError
-        If the factorization breaks down (``sigma`` is an eigenvalue to rounding).
-    """
-    import qdldl
-
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        factor = qdldl.Solver(A)
-        _, pivots, _ = factor.factors()
-    except (ValueError, RuntimeError) as exc:
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
-    if not np.isfinite(pivots).all() or np.any(pivots == 0):
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        return factor.solve(np.ascontiguousarray(np.ravel(b), dtype=np.float64))
-
-    return solve, int(np.count_nonzero(pivots < 0))
-
-
 def interior_request(piece: Slice, below: int, n: int) -> int:
     """Pairs nearest ``μ`` to ask for so that ``[lo, hi)`` is covered, given ``below`` eigenvalues under ``μ``.
 
@@ -122,10 +95,9 @@ def interior_request(piece: Slice, below: int, n: int) -> int:
     return int(min(n - 2, 2 * max(piece.hi - below, below - piece.lo, 1) + SLICE_MARGIN))
 
 
-def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice) -> tuple[np.ndarray, np.ndarray, dict]:
-    """The eigenpairs of one slice (one BLAS thread): the bottom ``hi + SLICE_MARGIN``, or those nearest ``center``."""
-    from .spectrum import _arpack, lanczos_shift, shifted_solver
-
+def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice, method: str) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The eigenpairs of one slice (one BLAS thread): the bottom ``hi + SLICE_MARGIN``, or those nearest ``center``,
+    by ``method`` (``gisif.spectral.solvers.shift_invert_eigenpairs``)."""
     start = time.perf_counter()
     n = L.shape[0]
     with blas_threads(1):
@@ -136,12 +108,11 @@ def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice) -> tuple[np.ndar
             sigma = piece.center
             solve, below = ldl_solver(L, mass, sigma)
             count = interior_request(piece, below, n)
-        OPinv = sla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
-        v0 = np.random.default_rng(piece.lo).standard_normal(n)
-        values, vectors = _arpack(L, mass, count, sigma, OPinv, v0)
+        values, vectors, used = shift_invert_eigenpairs(solve, L, mass, count, sigma, method,
+                                                        below=min(below, count), seed=piece.lo)
     order = np.argsort(values)
     info = {"lo": piece.lo, "hi": piece.hi, "shift": float(sigma), "below_shift": below, "pairs": count,
-            "seconds": time.perf_counter() - start}
+            "method": used, "seconds": time.perf_counter() - start}
     return values[order], vectors[:, order], info
 
 
@@ -189,22 +160,23 @@ def merged_slices(results: list[tuple[np.ndarray, np.ndarray, dict]], scale: flo
     return values[order], vectors[:, order]
 
 
-_problem: tuple | None = None  # (L, mass) for forked workers: inherited, never pickled
+_problem: tuple | None = None  # (L, mass, method) for forked workers: inherited, never pickled
 
 
 def _solve_inherited(piece: Slice):
-    return solve_slice(*_problem, piece)
+    L, mass, method = _problem
+    return solve_slice(L, mass, piece, method)
 
 
-def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int) -> list[tuple]:
+def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int, method: str) -> list[tuple]:
     """Every slice's pairs, in up to ``workers`` forked processes (in this process where forking is unavailable or
     this process is itself a daemon worker)."""
     global _problem
     parallel = (workers > 1 and len(plan) > 1 and "fork" in multiprocessing.get_all_start_methods()
                 and not multiprocessing.current_process().daemon)
     if not parallel:
-        return [solve_slice(L, mass, piece) for piece in plan]
-    _problem = (L, mass)
+        return [solve_slice(L, mass, piece, method) for piece in plan]
+    _problem = (L, mass, method)
     try:
         with ProcessPoolExecutor(max_workers=min(workers, len(plan)),
                                  mp_context=multiprocessing.get_context("fork")) as pool:
@@ -213,11 +185,12 @@ def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int
         _problem = None
 
 
-def sliced_eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int,
-                      workers: int) -> tuple[np.ndarray, np.ndarray, list[dict]]:
-    """About the ``k`` smallest eigenpairs from ``slices`` slices run on ``workers`` processes, ascending, and each
-    slice's record. Not certified: ``gisif.spectral.spectrum.eigenpairs`` counts and fills after it."""
+def sliced_eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int, workers: int,
+                      method: str = "lanczos") -> tuple[np.ndarray, np.ndarray, list[dict]]:
+    """About the ``k`` smallest eigenpairs from ``slices`` slices run on ``workers`` processes by ``method``,
+    ascending, and each slice's record. Not certified: ``gisif.spectral.spectrum.eigenpairs`` counts and fills
+    after it."""
     area = float(mass.sum())
-    results = run_slices(L, mass, slice_plan(k, area, slices), workers)
+    results = run_slices(L, mass, slice_plan(k, area, slices), workers, method)
     values, vectors = merged_slices(results, max(weyl_eigenvalue(k, area), 4 * np.pi / area))
     return values, vectors, [info for _, _, info in results]

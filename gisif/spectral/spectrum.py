@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass, field
 
@@ -11,8 +10,14 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, ResourceError, SolverError
+from ..system import available_memory_bytes
 from ..threads import blas_threads, budget
-from .slicing import SLICE_MARGIN, ldl_solver, slice_count, sliced_eigenpairs
+from . import slicing
+from .solvers import (ARPACK_TOL, METHODS, arpack, lanczos_shift, ldl_solver,
+                      shift_invert_eigenpairs, shifted_solver)
+
+__all__ = ["ARPACK_TOL", "METHODS", "Spectrum", "available_memory_bytes", "backward_errors", "certify_complete",
+           "eigenpairs", "eigenvalue_count", "lanczos_shift", "shifted_solver"]
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -72,7 +77,8 @@ def backward_errors(L: sp.spmatrix, mass: np.ndarray, eigenvalues: np.ndarray, e
 
 
 def estimate_solver_bytes(n: int, k: int) -> int:
-    """Rough peak memory of the eigensolve: the Lanczos basis (2k + 1 vectors), the result, and the factor.
+    """Rough peak memory of the eigensolve: the Lanczos basis (block Lanczos, measured: 2.7k–5k vectors; ARPACK's
+    2k + 1), the result and its Rayleigh–Ritz copy, and the factor.
 
     Examples
     --------
@@ -80,7 +86,7 @@ def estimate_solver_bytes(n: int, k: int) -> int:
     True
     """
     factor = 8 * 40 * n * max(np.log2(max(n, 2)), 1.0)  # fill-in of a sparse factor of a surface mesh
-    return int(8 * n * (3 * k + 10) + factor)
+    return int(8 * n * (6 * k + 30) + factor)
 
 
 def estimate_solver_seconds(n: int, k: int) -> float:
@@ -92,93 +98,6 @@ def estimate_solver_seconds(n: int, k: int) -> float:
     True
     """
     return 0.8 * (n / 1e4) ** 1.2 * (k / 100) ** 1.5
-
-
-def available_memory_bytes() -> int | None:
-    """Memory this process may still allocate, or None when unknown.
-
-    The least of the machine's ``MemAvailable``, the room left under the process's
-    ``RLIMIT_AS`` and ``RLIMIT_DATA`` (``ulimit -v``, ``ulimit -d``) and under its cgroup's
-    memory limit (v2 ``memory.max``, v1 ``memory.limit_in_bytes``).
-
-    Examples
-    --------
-    >>> available_memory_bytes() is None or available_memory_bytes() > 0
-    True
-    """
-    known = [room for room in (_machine_available(), _rlimit_room(), _cgroup_room()) if room is not None]
-    return max(min(known), 0) if known else None
-
-
-def _machine_available() -> int | None:
-    try:
-        return _proc_field("/proc/meminfo", "MemAvailable:")
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
-
-
-def _proc_field(path: str, name: str) -> int | None:
-    """A ``NAME: VALUE kB`` field of a /proc file, in bytes."""
-    with open(path) as fh:
-        for line in fh:
-            if line.startswith(name):
-                return int(line.split()[1]) * 1024
-    return None
-
-
-def _rlimit_room() -> int | None:
-    """Room left under RLIMIT_AS (against the address space used) and RLIMIT_DATA (against the data segment)."""
-    try:
-        import resource
-    except ImportError:
-        return None
-    rooms = []
-    for limit, used in ((resource.RLIMIT_AS, "VmSize:"), (resource.RLIMIT_DATA, "VmData:")):
-        soft = resource.getrlimit(limit)[0]
-        if soft == resource.RLIM_INFINITY:
-            continue
-        try:
-            rooms.append(soft - (_proc_field("/proc/self/status", used) or 0))
-        except OSError:
-            rooms.append(soft)
-    return min(rooms) if rooms else None
-
-
-def _cgroup_room() -> int | None:
-    """Room left under this process's cgroup memory limit (v2, else v1), or None without one."""
-    try:
-        with open("/proc/self/cgroup") as fh:
-            lines = fh.read().splitlines()
-    except OSError:
-        return None
-    for line in lines:
-        _, controllers, path = line.split(":", 2)
-        if controllers == "":
-            room = _limit_room(f"/sys/fs/cgroup{path}", "memory.max", "memory.current")
-        elif "memory" in controllers.split(","):
-            room = _limit_room(f"/sys/fs/cgroup/memory{path}", "memory.limit_in_bytes", "memory.usage_in_bytes")
-        else:
-            continue
-        if room is not None:
-            return room
-    return None
-
-
-def _limit_room(folder: str, limit_file: str, usage_file: str) -> int | None:
-    try:
-        with open(os.path.join(folder, limit_file)) as fh:
-            limit = fh.read().strip()
-        with open(os.path.join(folder, usage_file)) as fh:
-            usage = int(fh.read().strip())
-    except (OSError, ValueError):
-        return None
-    if limit == "max" or not limit.isdigit() or int(limit) >= 2**60:  # v1 writes "no limit" as a huge number
-        return None
-    return int(limit) - usage
 
 
 def check_memory(n: int, k: int) -> None:
@@ -206,13 +125,10 @@ def affordable_slices(n: int, k: int, slices: int) -> int:
     """
     have = available_memory_bytes()
     while slices > 1 and have is not None and \
-            slices * estimate_solver_bytes(n, k // slices + SLICE_MARGIN) + 8 * n * k > 0.8 * have:
+            slices * estimate_solver_bytes(n, k // slices + slicing.SLICE_MARGIN) + 8 * n * k > 0.8 * have:
         slices -= 1
     return slices
 
-
-#: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
-ARPACK_TOL = 1e-12
 
 #: The eigenvalue count is taken this far below the largest computed eigenvalue, relative to
 #: ``max(λ, 4π/area)``: exactly repeated eigenvalues agree to ~1e-12, far inside it (so a
@@ -263,18 +179,21 @@ def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
 
 
 def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None,
-               slices: int | None = None) -> Spectrum:
+               slices: int | None = None, method: str = "auto") -> Spectrum:
     """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
-    Shift-invert Lanczos (ARPACK) at a shift just below 0 computes the pairs; the
-    shifted system is solved with a sparse Cholesky factor (CHOLMOD through
-    cholespy), which makes each Lanczos step about 3× cheaper than SuperLU; meshes
-    of at most ``DENSE_LIMIT`` vertices are solved densely with LAPACK. Then
-    ``eigenvalue_count`` at ``σ`` just below the largest computed eigenvalue must
-    equal the number computed below ``σ``; where it is larger (single-vector Lanczos finds a
-    second copy of an exactly repeated eigenvalue only through rounding, so it can
-    miss one), the missing pairs are fetched by Lanczos on the operator with the
-    found eigenvectors projected out, and the count is taken again.
+    Shift-invert Krylov iterations at a shift just below 0 compute the pairs: by default
+    a block Lanczos method with partial reorthogonalization (``gisif.spectral.lanczos``:
+    four solves at a time, the basis orthogonalized against itself only where an estimate
+    says it has lost semi-orthogonality, then a Rayleigh–Ritz step on ``(L, S)``), else
+    ARPACK. The shifted system is factored once, by sparse Cholesky (CHOLMOD through
+    cholespy, about 3× cheaper a solve than SuperLU); meshes of at most ``DENSE_LIMIT``
+    vertices are solved densely with LAPACK. Then ``eigenvalue_count`` at ``σ`` just below
+    the largest computed eigenvalue must equal the number computed below ``σ``; where it is
+    larger (a Krylov method with fewer start vectors than a multiplicity finds the other
+    copies of an exactly repeated eigenvalue only through rounding, so it can miss one),
+    the missing pairs are fetched by Lanczos on the operator with the found eigenvectors
+    projected out, and the count is taken again.
 
     Parameters
     ----------
@@ -282,13 +201,17 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     mass : (n,) positive lumped mass
     k : number of eigenpairs, ``1 <= k < n``
     workers : int, optional
-        Processes the solve may use (``gisif.threads.budget()`` by default: the idle
-        cores). With two or more, meshes of ``SLICE_MIN_VERTICES`` or more are solved as
-        ``k / SLICE_PAIRS`` slices side by side (``gisif.spectral.slicing``); the result
-        is certified the same way.
+        Processes and BLAS threads the solve may use (``gisif.threads.budget()`` by default:
+        1 unless the caller raised it). With two or more, meshes of ``SLICE_MIN_VERTICES``
+        or more are solved as ``k / SLICE_PAIRS`` slices side by side
+        (``gisif.spectral.slicing``); the result is certified the same way.
     slices : int, optional
         Run exactly this many slices (on up to ``workers`` processes, in this one when
         ``workers`` is 1) instead of the choice above; for measurements.
+    method : {"auto", "lanczos", "arpack"}
+        The Krylov solver; ``"auto"`` is ``"lanczos"``, which measured faster at every size
+        tried (docs/experiments/end_to_end.md). ``"lanczos"`` falls back to ARPACK, from the
+        same factorization, where its basis would outgrow ``lanczos_basis_cap``.
 
     Returns
     -------
@@ -296,24 +219,22 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
         ``info`` says how completeness was certified: ``complete`` (True),
         ``certificate`` (``"inertia"``), ``count`` (eigenvalues below ``count_shift``,
         all of them computed), ``filled`` (pairs fetched after the count) and
-        ``certify_seconds``.
+        ``certify_seconds``; ``solver`` names the method that ran.
 
     Raises
     ------
     ParameterError
-        If ``k`` is out of range or the mass is not positive.
+        If ``k`` is out of range, the mass is not positive or ``method`` is unknown.
     SolverError
-        If ARPACK fails, an eigenpair is non-finite or inaccurate, or the count
+        If the solver fails, an eigenpair is non-finite or inaccurate, or the count
         cannot be matched (the spectrum is never returned uncertified).
 
     Notes
     -----
-    ARPACK runs with ``tol=1e-12`` (``ARPACK_TOL``): loose tolerances (1e-6 and above)
-    can drop members of a cluster of repeated eigenvalues, which breaks that cluster's
-    GISIF; machine precision (``tol=0``) costs one more restart cycle for the same
-    result (80k vertices, k = 100: 8.6 s against 6.9 s, residuals 3.1e-11 both, GISIFs
-    equal to 3e-13). The count costs one sparse LDLᵀ factorization (80k vertices:
-    0.23 s, about 4% of the solve; see ``docs/experiments/certified_spectra.md``).
+    Both solvers stop at a relative residual of ``1e-12`` on the shift-inverted Ritz values
+    (``ARPACK_TOL``): loose tolerances (1e-6 and above) can drop members of a cluster of
+    repeated eigenvalues, which breaks that cluster's GISIF. The count costs one sparse
+    LDLᵀ factorization (see ``docs/experiments/certified_spectra.md``).
 
     Examples
     --------
@@ -327,22 +248,24 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     """
     n = L.shape[0]
     _check_problem(L, mass, k)
+    method = _checked_method(method)
     check_memory(n, k)
     workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
-    slices = affordable_slices(n, k, slice_count(n, k, workers)) if slices is None else max(1, int(slices))
+    slices = affordable_slices(n, k, slicing.slice_count(n, k, workers)) if slices is None else max(1, int(slices))
     pieces = None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
         values, vectors = _dense_eigenpairs(L, mass, k)
     elif slices > 1:
-        solver, sigma = "arpack-shift-invert-sliced", lanczos_shift(mass)
-        values, vectors, pieces = sliced_eigenpairs(L, mass, k, slices, workers)
+        sigma = lanczos_shift(mass)
+        values, vectors, pieces = slicing.sliced_eigenpairs(L, mass, k, slices, workers, method)
+        solver = f"{'-'.join(sorted(set(piece['method'] for piece in pieces)))}-shift-invert-sliced"
     else:
-        solver = "arpack-shift-invert"
         sigma = lanczos_shift(mass)
         with blas_threads(workers):
-            values, vectors = _shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma)
+            values, vectors, used = shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma, method)
+        solver = f"{used}-shift-invert"
     seconds = time.perf_counter() - start
     values, vectors = _checked_pairs(L, mass, values, vectors)
     if len(values) < k:  # the slices fell short of k: the next pairs, as the count's fill fetches them
@@ -361,6 +284,15 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     return Spectrum(values, vectors, mass, info)
 
 
+def _checked_method(method: str) -> str:
+    """``method`` with ``"auto"`` resolved (``"lanczos"``); an unknown one is a ``ParameterError``."""
+    if method == "auto":
+        return "lanczos"
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r} is not one of auto, {', '.join(METHODS)}", arguments=("method",))
+    return method
+
+
 def extended_pairs(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray, vectors: np.ndarray,
                    k: int) -> tuple[np.ndarray, np.ndarray]:
     """``values``/``vectors`` and the next ``k − len(values)`` smallest pairs not among them (``deflated_eigenpairs``)."""
@@ -368,11 +300,6 @@ def extended_pairs(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray, vectors
         solve = shifted_solver(L, mass, lanczos_shift(mass))
         new_values, new_vectors = deflated_eigenpairs(solve, L, mass, vectors, k - len(values))
     return _checked_pairs(L, mass, np.append(values, new_values), np.hstack([vectors, new_vectors]))
-
-
-def lanczos_shift(mass: np.ndarray) -> float:
-    """The Lanczos shift: just below λ₀ = 0 (1% of the Weyl spacing), so ``L − σS`` is positive definite."""
-    return -1e-2 * 4 * np.pi / float(mass.sum())
 
 
 def count_shift(values: np.ndarray, area: float) -> float:
@@ -459,7 +386,7 @@ def deflated_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, found: np.ndarr
 
     OPinv = sla.LinearOperator((n, n), matvec=apply, dtype=np.float64)
     v0 = project(np.random.default_rng(found.shape[1]).standard_normal(n))
-    values, vectors = _arpack(L, mass, count, sigma, OPinv, v0)
+    values, vectors = arpack(L, mass, count, sigma, OPinv, v0)
     vectors = np.column_stack([project(v) for v in vectors.T])  # rounding outside the complement
     gram = vectors.T @ (mass[:, None] * vectors)
     vectors = vectors @ np.linalg.inv(np.linalg.cholesky(gram)).T
@@ -507,54 +434,3 @@ def _dense_eigenpairs(L, mass, k):
         return scipy.linalg.eigh(L.toarray(), np.diag(mass), subset_by_index=[0, k - 1])
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise SolverError(f"the dense eigensolver failed ({exc}); check the mesh for degenerate faces") from exc
-
-
-def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
-    """A solver for ``(L − σS) x = b`` as a function of b: sparse Cholesky (CHOLMOD via cholespy), else SuperLU.
-
-    ``σ < 0`` makes ``L − σS`` positive definite, so the Cholesky factor exists;
-    SuperLU is the fallback when it cannot be computed.
-
-    Examples
-    --------
-    >>> from gisif.synthetic import sphere
-    >>> from gisif.spectral.operators import laplace_beltrami
-    >>> L, s = laplace_beltrami(sphere(2).shape)
-    >>> solve = shifted_solver(L, s, -0.1)
-    >>> b = np.ones(len(s))
-    >>> bool(np.allclose((L + 0.1 * sp.diags(s)) @ solve(b), b))
-    True
-    """
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        from cholespy import CholeskySolverD, MatrixType
-
-        factor = CholeskySolverD(A.shape[0], A.indptr.astype(np.int32), A.indices.astype(np.int32),
-                                 A.data.astype(np.float64), MatrixType.CSC)
-    except (ImportError, ValueError, RuntimeError):
-        return sla.splu(A).solve
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        b = np.ascontiguousarray(b, dtype=np.float64)
-        x = np.zeros_like(b)
-        factor.solve(b, x)
-        return x
-
-    return solve
-
-
-def _shift_invert_eigenpairs(solve, L, mass, k, sigma):
-    n = L.shape[0]
-    OPinv = sla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=np.float64)
-    v0 = np.random.default_rng(0).standard_normal(n)
-    return _arpack(L, mass, k, sigma, OPinv, v0)
-
-
-def _arpack(L, mass, k, sigma, OPinv, v0):
-    n = L.shape[0]
-    try:
-        return sla.eigsh(sp.csc_matrix(L), k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM",
-                         tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
-    except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
-        raise SolverError(f"the eigensolver failed for k = {k} on {n} vertices ({exc}); "
-                          "pass a smaller k", arguments=("k",)) from exc

@@ -103,9 +103,9 @@ def _run(args) -> int:
 def _thread_budget(args):
     """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) for the
     solver's slices, as BLAS threads and for the k-d tree queries."""
-    from ... import threads
+    from ... import system, threads
 
-    threads.set_budget(getattr(args, "threads", None) or threads.idle_cores())
+    threads.set_budget(getattr(args, "threads", None) or system.idle_cores())
     try:
         with threads.blas_threads(threads.budget()):
             yield

@@ -1,0 +1,192 @@
+"""The shift-invert eigensolvers behind ``gisif.spectral.spectrum.eigenpairs``, and their factorizations.
+
+Two Krylov solvers share one factorization of ``L − σS``: the block Lanczos method with partial
+reorthogonalization (``gisif.spectral.lanczos``, followed by a Rayleigh–Ritz step on ``(L, S)``) and
+ARPACK's implicitly restarted Lanczos (``scipy.sparse.linalg.eigsh``). Neither certifies
+completeness: ``eigenpairs`` counts and fills after them. ``gisif.spectral.slicing`` uses the same
+functions for its slices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+from ..errors import SolverError
+from .lanczos import BLOCK_SIZE, NoConvergence, block_lanczos, orthonormal_block
+
+#: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
+ARPACK_TOL = 1e-12
+
+#: The methods of ``eigenpairs``: ``lanczos`` (block, partial reorthogonalization) and ``arpack``.
+METHODS = ("lanczos", "arpack")
+
+#: The block Lanczos basis may grow to ``BASIS_PER_PAIR · k + BASIS_EXTRA`` vectors (beyond: ARPACK, which restarts).
+#: Measured need without restart, k = 5…300: 2.3k + 60 (FAUST 000 subdivided, the star) to 2.6k + 100 (the
+#: exact sphere(4)); the cap is about 1.5× that (docs/experiments/end_to_end.md).
+BASIS_PER_PAIR = 4
+BASIS_EXTRA = 200
+
+
+def lanczos_shift(mass: np.ndarray) -> float:
+    """The shift below the spectrum: just below λ₀ = 0 (1% of the Weyl spacing), so ``L − σS`` is positive definite."""
+    return -1e-2 * 4 * np.pi / float(mass.sum())
+
+
+def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
+    """A solver for ``(L − σS) X = B`` as a function of B (one or several columns): sparse Cholesky (CHOLMOD via
+    cholespy), else SuperLU.
+
+    ``σ < 0`` makes ``L − σS`` positive definite, so the Cholesky factor exists;
+    SuperLU is the fallback when it cannot be computed.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> L, s = laplace_beltrami(sphere(2).shape)
+    >>> solve = shifted_solver(L, s, -0.1)
+    >>> B = np.ones((len(s), 2))
+    >>> bool(np.allclose((L + 0.1 * sp.diags(s)) @ solve(B), B))
+    True
+    """
+    A = sp.csc_matrix(L - sigma * sp.diags(mass))
+    try:
+        from cholespy import CholeskySolverD, MatrixType
+
+        factor = CholeskySolverD(A.shape[0], A.indptr.astype(np.int32), A.indices.astype(np.int32),
+                                 A.data.astype(np.float64), MatrixType.CSC)
+    except (ImportError, ValueError, RuntimeError):
+        return sla.splu(A).solve
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        x = np.zeros_like(b)
+        factor.solve(b, x)
+        return x
+
+    return solve
+
+
+def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
+    """``b ↦ (L − σS)⁻¹ b`` by a sparse LDLᵀ factor (QDLDL, AMD ordering) and the number of negative pivots,
+    which by Sylvester's law is the number of eigenvalues below ``σ`` (``gisif.spectral.spectrum.eigenvalue_count``).
+
+    Raises
+    ------
+    SolverError
+        If the factorization breaks down (``sigma`` is an eigenvalue to rounding).
+    """
+    import qdldl
+
+    A = sp.csc_matrix(L - sigma * sp.diags(mass))
+    try:
+        factor = qdldl.Solver(A)
+        _, pivots, _ = factor.factors()
+    except (ValueError, RuntimeError) as exc:
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
+    if not np.isfinite(pivots).all() or np.any(pivots == 0):
+        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        if np.ndim(b) == 2:  # QDLDL solves one right-hand side at a time
+            return np.column_stack([factor.solve(np.ascontiguousarray(column, dtype=np.float64)) for column in b.T])
+        return factor.solve(np.ascontiguousarray(np.ravel(b), dtype=np.float64))
+
+    return solve, int(np.count_nonzero(pivots < 0))
+
+
+def lanczos_basis_cap(n: int, k: int) -> int:
+    """The most basis vectors a block Lanczos run for ``k`` pairs may hold: ``BASIS_PER_PAIR · k + BASIS_EXTRA``,
+    at most ``n``.
+
+    Examples
+    --------
+    >>> lanczos_basis_cap(80_000, 101), lanczos_basis_cap(700, 120)
+    (604, 680)
+    """
+    return int(min(n, BASIS_PER_PAIR * k + BASIS_EXTRA))
+
+
+def lanczos_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, below: int = 0,
+                       seed: int = 0) -> tuple[np.ndarray, np.ndarray, dict] | None:
+    """The ``k`` eigenpairs of ``L φ = λ S φ`` nearest ``σ`` by block Lanczos on ``S^½ (L − σS)⁻¹ S^½``, or None
+    where it does not converge within ``lanczos_basis_cap``.
+
+    ``below`` eigenvalues lie under ``σ`` (0 for a shift below the spectrum; the inertia of an
+    interior shift's LDLᵀ otherwise): those and the ``k − below`` nearest above are wanted.
+    The Ritz vectors are made S-orthonormal to working precision by a Rayleigh–Ritz step on
+    ``(L, S)`` (``rayleigh_ritz``); the Lanczos basis itself is only semi-orthogonal.
+
+    Returns
+    -------
+    values : (k,) ascending, vectors : (n, k), info : the run's record (``gisif.spectral.lanczos.block_lanczos``)
+    """
+    n = L.shape[0]
+    root = np.sqrt(mass)[:, None]
+    if lanczos_basis_cap(n, k) < k + 2 * BLOCK_SIZE:  # no room for a Krylov space beyond the wanted pairs
+        return None
+
+    def apply(Z: np.ndarray) -> np.ndarray:
+        return root * solve(root * Z)
+
+    try:
+        _, Y, info = block_lanczos(apply, n, k, negatives=below, max_basis=lanczos_basis_cap(n, k), seed=seed)
+    except NoConvergence:
+        return None
+    values, vectors = rayleigh_ritz(L, mass, Y)
+    return values, vectors, info
+
+
+def rayleigh_ritz(L: sp.spmatrix, mass: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of ``(L, S)`` in the span of ``S^{-½} Y``: ascending values and S-orthonormal vectors.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> L, s = laplace_beltrami(sphere(2).shape)
+    >>> values, vectors = rayleigh_ritz(L, s, np.sqrt(s)[:, None] * np.ones((len(s), 1)))
+    >>> bool(abs(values[0]) < 1e-12), bool(np.isclose(vectors[:, 0] @ (s * vectors[:, 0]), 1.0))
+    (True, True)
+    """
+    root = np.sqrt(mass)[:, None]
+    Z, _ = orthonormal_block(Y, np.random.default_rng(0))
+    X = Z / root
+    del Z
+    H = X.T @ (L @ X)
+    values, rotation = np.linalg.eigh((H + H.T) / 2)
+    return values, X @ rotation
+
+
+def arpack_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float,
+                      seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` eigenpairs nearest ``σ`` by ARPACK's shift-invert mode with the given ``(L − σS)⁻¹``."""
+    n = L.shape[0]
+    OPinv = sla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=np.float64)
+    return arpack(L, mass, k, sigma, OPinv, np.random.default_rng(seed).standard_normal(n))
+
+
+def arpack(L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, OPinv, v0: np.ndarray):
+    """``scipy.sparse.linalg.eigsh`` in shift-invert mode at ``σ`` with ``OPinv`` and start ``v0``, ``ARPACK_TOL``;
+    a failure is a ``SolverError``."""
+    n = L.shape[0]
+    try:
+        return sla.eigsh(sp.csc_matrix(L), k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM",
+                         tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
+    except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
+        raise SolverError(f"the eigensolver failed for k = {k} on {n} vertices ({exc}); "
+                          "pass a smaller k", arguments=("k",)) from exc
+
+
+def shift_invert_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, method: str,
+                            below: int = 0, seed: int = 0) -> tuple[np.ndarray, np.ndarray, str]:
+    """The ``k`` eigenpairs nearest ``σ`` by ``method`` from one factorization ``solve``, and the method that gave
+    them (``lanczos`` falls back to ``arpack`` where its basis would pass its cap)."""
+    if method == "lanczos":
+        found = lanczos_eigenpairs(solve, L, mass, k, sigma, below, seed)
+        if found is not None:
+            return found[0], found[1], "lanczos"
+    values, vectors = arpack_eigenpairs(solve, L, mass, k, sigma, seed)
+    return values, vectors, "arpack"
