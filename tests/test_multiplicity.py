@@ -13,7 +13,8 @@ from gisif.app.cli import main
 from gisif.errors import ParameterError
 from gisif.experiments.evaluate import exact_groups, grouping_scores, transferred_groups
 from gisif.experiments.perturb import gaussian_noise, mean_edge_length
-from gisif.invariants.embedding import STABLE, informative_columns, select_sfe_columns, stable_columns
+from gisif.invariants.embedding import select_sfe_columns
+from gisif.invariants.selection import STABLE, informative_columns, stable_columns
 from gisif.invariants.groups import group_eigenvalues, parse_eps
 from gisif.invariants.multiplicity import auto_groups
 from gisif.spectral.operators import laplace_beltrami

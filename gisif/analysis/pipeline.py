@@ -16,9 +16,10 @@ import numpy as np
 
 from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError
 from ..invariants.descriptors import gisifs
-from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
+from ..invariants.embedding import select_sfe_columns, sfe
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
-from ..invariants.multiplicity import MAX_GAP, auto_groups
+from ..invariants.multiplicity import MAX_GAP, auto_groups, coarse_self_map
+from ..invariants.selection import stable_columns
 from ..shapes.shape import REPAIR, Shape, check_analyzable, mesh_components, scale_exponent, unit_scaled, validate
 from ..spectral.cache import SpectrumCache, cached_eigenpairs
 from ..spectral.operators import default_operator, laplace_beltrami
@@ -31,15 +32,22 @@ COMPONENT_POLICIES = ("largest", "all")
 UNREPAIRABLE = "the repair could not fix it; edit these faces in a mesh editor"
 
 
-def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -> tuple[np.ndarray, list]:
+def shared_self_map(extended: Spectrum, V: np.ndarray, params: Params) -> tuple[np.ndarray, np.ndarray] | None:
+    """The SFD self-map that ``eps="auto"`` and ``select="auto"`` both test invariance against, computed once
+    (``gisif.invariants.multiplicity.coarse_self_map``; None when neither is asked for, or no coarse GISIF varies)."""
+    return coarse_self_map(extended, V) if AUTO in (params.eps, params.select) else None
+
+
+def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int,
+                  self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, list]:
     """Groups of the first ``k`` eigenpairs, from a spectrum with at least one more, and their evidence.
 
-    ``eps="auto"`` decides from the eigenfunctions (``gisif.invariants.multiplicity.auto_groups``);
-    a number is the paper's fixed threshold in Weyl units. A group that the k-th
+    ``eps="auto"`` decides from the eigenfunctions (``gisif.invariants.multiplicity.auto_groups``, against
+    ``self_map`` where given); a number is the paper's fixed threshold in Weyl units. A group that the k-th
     eigenpair would cut is left out.
     """
     if eps == AUTO:
-        groups, evidence = auto_groups(extended, V)
+        groups, evidence = auto_groups(extended, V, self_map)
     else:
         groups, evidence = group_eigenvalues(extended.eigenvalues, eps, extended.area), []
     groups = complete_groups(groups, k)  # a prefix of the groups
@@ -50,14 +58,15 @@ def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int) -
 
 
 def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, select: str,
-                   evidence: list) -> tuple[np.ndarray, list]:
-    """The SFE's GISIF columns: ``"first"`` m non-constant (the paper) or ``"auto"`` (``stable_columns``).
+                   evidence: list, self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, list]:
+    """The SFE's GISIF columns: ``"first"`` m non-constant (the paper) or ``"auto"`` (``stable_columns``, against
+    ``self_map`` where given).
 
     With ``"auto"`` each group's evidence row gets its invariance error ``sfe_error``.
     """
     if select == "first":
         return select_sfe_columns(fields, mass, m), evidence
-    columns, errors = stable_columns(fields, mass, V, m)
+    columns, errors = stable_columns(fields, mass, V, m, self_map)
     rows = evidence or [{} for _ in range(fields.shape[1])]
     return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
 
@@ -162,12 +171,13 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         extended = Spectrum(extended.eigenvalues, extended.eigenvectors, extended.mass,
                             {**extended.info, "scale": 2.0**exponent})
     lap("spectrum")
-    groups, evidence = choose_groups(extended, shape.V, params.eps, params.k)
+    self_map = shared_self_map(extended, shape.V, params)
+    groups, evidence = choose_groups(extended, shape.V, params.eps, params.k, self_map)
     spectrum = extended.head(params.k)
     lap("groups")
     fields = gisifs(spectrum.eigenvectors, groups)
     lap("gisifs")
-    columns, evidence = choose_columns(fields, s, shape.V, params.m, params.select, evidence)
+    columns, evidence = choose_columns(fields, s, shape.V, params.m, params.select, evidence, self_map)
     embedding = sfe(fields, s, columns)
     lap("embedding")
     if not (np.isfinite(fields).all() and np.isfinite(embedding).all()):
@@ -210,15 +220,17 @@ def regroup(analysis: Analysis, params: Params | None = None, **changes) -> Anal
                              f"for another {changed[0]}", arguments=tuple(changed))
     spectrum = analysis.spectrum
     following = analysis.next_eigenvalue
+    self_map = shared_self_map(spectrum, analysis.shape.V, params)
     if params.eps == AUTO:
-        groups, evidence = auto_groups(spectrum, analysis.shape.V)
+        groups, evidence = auto_groups(spectrum, analysis.shape.V, self_map)
         if (following - spectrum.eigenvalues[-1]) / weyl_spacing(spectrum.area) <= MAX_GAP:
             groups, evidence = groups[:-1], evidence[:-1]
     else:
         values = np.append(spectrum.eigenvalues, following)
         groups, evidence = complete_groups(group_eigenvalues(values, params.eps, spectrum.area), spectrum.k), []
     fields = gisifs(spectrum.eigenvectors, groups)
-    columns, evidence = choose_columns(fields, spectrum.mass, analysis.shape.V, params.m, params.select, evidence)
+    columns, evidence = choose_columns(fields, spectrum.mass, analysis.shape.V, params.m, params.select, evidence,
+                                       self_map)
     return replace(analysis, groups=groups, gisifs=fields, sfe_columns=columns,
                    sfe=sfe(fields, spectrum.mass, columns), params=params, evidence=evidence)
 

@@ -8,14 +8,11 @@ from ..errors import ParameterError
 
 DEFAULT_M = 15
 
-#: Ways to choose the SFE's GISIFs: the paper's first m, or the informative, measurably invariant ones.
+#: Ways to choose the SFE's GISIFs: the paper's first m, or the informative, measurably invariant ones
+#: (``gisif.invariants.selection``).
 SELECTIONS = ("first", "auto")
 #: Coefficient of variation below which a GISIF counts as nearly constant.
 MIN_VARIATION = 0.05
-#: Least area fraction where a GISIF exceeds 5% of its maximum (less: concentrated on a few vertices).
-MIN_SUPPORT = 0.05
-#: Largest relative invariance error under the shape's SFD self-map of a GISIF that ``--select auto`` keeps.
-STABLE = 0.5
 
 
 def l2_norms(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -58,61 +55,6 @@ def support_fractions(fields: np.ndarray, mass: np.ndarray, level: float = 0.05)
     """Area fraction where each column's magnitude exceeds ``level`` × its maximum magnitude."""
     magnitude = np.abs(fields)
     return (mass @ (magnitude > level * magnitude.max(axis=0))) / mass.sum()
-
-
-def informative_columns(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Non-constant GISIFs that vary (CoV > ``MIN_VARIATION``) and are not concentrated (support ≥ ``MIN_SUPPORT``)."""
-    columns = nonconstant_columns(fields, mass)
-    keep = (coefficient_of_variation(fields[:, columns], mass) > MIN_VARIATION) & (
-        support_fractions(fields[:, columns], mass) >= MIN_SUPPORT)
-    return columns[keep]
-
-
-def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int = DEFAULT_M
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """``--select auto``: the informative GISIFs that are measurably invariant on this shape.
-
-    The first ``m`` informative GISIFs define an SFD self-map (each vertex to its
-    best match farther than ``gisif.invariants.selfmap.EXCLUDE``·√area, its likely symmetric
-    partner), on an area-weighted sample of at most ``gisif.invariants.selfmap.SAMPLE``
-    vertices; every informative GISIF whose relative error under that map
-    ``‖f − f∘M‖/‖f‖`` is below ``STABLE`` is kept, so the number of GISIFs follows
-    from the shape: high-frequency GISIFs that noise or asymmetry have broken drop
-    out, invariant ones are used however far down the spectrum they are.
-
-    Returns
-    -------
-    columns : int array
-        Chosen GISIF indices, ascending (the ``m`` informative ones with the smallest
-        errors when fewer pass, so the SFE never becomes empty or shorter than the paper's; the
-        first ``m`` non-constant ones, as ``select_sfe_columns``, when no GISIF is informative,
-        as on a sphere, whose eigenspace sums are all constant).
-    errors : float array
-        The invariance error of every GISIF (NaN for the uninformative ones).
-
-    Examples
-    --------
-    >>> from gisif.analysis.pipeline import analyze
-    >>> from gisif.synthetic import creature
-    >>> a = analyze(creature(2).shape, k=40)
-    >>> columns, errors = stable_columns(a.gisifs, a.spectrum.mass, a.shape.V)
-    >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
-    True
-    """
-    from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
-
-    errors = np.full(fields.shape[1], np.nan)
-    candidates = informative_columns(fields, mass)
-    if len(candidates) == 0:  # nothing varies enough to define a self-map (a sphere): the paper's choice
-        return select_sfe_columns(fields, mass, m), errors
-    ids = sample_vertices(mass)
-    M = sfd_self_map(sfe(fields, mass, candidates[:m])[ids], V[ids], EXCLUDE * np.sqrt(mass.sum()))
-    chosen = fields[np.ix_(ids, candidates)]
-    errors[candidates] = l2_norms(chosen - chosen[M], mass[ids]) / l2_norms(chosen, mass[ids])
-    stable = candidates[errors[candidates] < STABLE]
-    if len(stable) < m:
-        stable = np.sort(candidates[np.argsort(errors[candidates], kind="stable")[:m]])
-    return stable, errors
 
 
 def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 It is the shape's likely symmetric partner map. Automatic multiplicities
 (``gisif.invariants.multiplicity``) and automatic GISIF selection
-(``gisif.invariants.embedding.stable_columns``) test invariance against it, and
+(``gisif.invariants.selection.stable_columns``) test invariance against it, and
 the raw mirror map (``gisif.symmetry.mirror``) is this map on the SFE.
 """
 
@@ -11,13 +11,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .embedding import sfd_between
 
 #: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
 SAMPLE = 6000
 
 #: Neighbourhood the self-map excludes around each vertex, as a fraction of √area (``gisif mirror``, ``--select auto``).
 EXCLUDE = 0.1
+
+#: Vertices probed to decide between a k-d tree search and a blocked exhaustive one (``sfd_self_map``).
+PROBE = 64
 
 
 def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
@@ -45,7 +47,10 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
 
     SFD is zero at the vertex and small around it; the best match outside that
     neighbourhood is the symmetric partner (or a nearby point, for vertices on
-    the symmetry plane).
+    the symmetry plane). The ``candidates`` nearest SFE neighbours come from a k-d
+    tree; a vertex all of whose candidates are near it is searched exhaustively, and
+    where most are (a dense sample, whose exclusion disc holds more than ``candidates``
+    vertices: 2 of 3 FAUST vertices at 6,000 samples) every vertex is.
 
     Examples
     --------
@@ -56,14 +61,34 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
     """
     n = len(V)
     candidates = min(candidates, n)
-    _, nearest = cKDTree(embedding).query(embedding, candidates)
-    far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
-    has = far.any(axis=1)
-    result = nearest[np.arange(n), far.argmax(axis=1)]
-    missing = np.flatnonzero(~has)  # all candidates nearby (dense meshes): search every vertex, in blocks
+    tree = cKDTree(embedding)
+    probe = np.unique(np.linspace(0, n - 1, min(n, PROBE)).round().astype(int))
+    if _all_candidates_near(tree, embedding, V, probe, candidates, exclude_radius).mean() > 0.5:
+        missing, result = np.arange(n), np.zeros(n, dtype=np.int64)  # dense sample: the k-d tree would not help
+    else:
+        _, nearest = tree.query(embedding, candidates)
+        far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
+        result = nearest[np.arange(n), far.argmax(axis=1)]
+        missing = np.flatnonzero(~far.any(axis=1))  # all candidates nearby: search every vertex, in blocks
     everything = np.arange(n)
+    embedding_norms, V_norms = (embedding**2).sum(axis=1), (V**2).sum(axis=1)
     for block in np.array_split(missing, max(1, len(missing) // 256)):
-        distance = sfd_between(embedding, block, everything)
-        distance[sfd_between(V, block, everything) <= exclude_radius] = np.inf
+        distance = _squared_distances(embedding, embedding_norms, block)
+        distance[_squared_distances(V, V_norms, block) <= exclude_radius**2] = np.inf
         result[block] = np.argmin(distance, axis=1)
     return result
+
+
+def _squared_distances(X: np.ndarray, norms: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``‖X[rows] − X[j]‖²`` for every ``j``, (len(rows), n), by one product (as ``sfd_between`` without the root)."""
+    D = X[rows] @ X.T
+    D *= -2.0
+    D += norms[rows, None]
+    D += norms[None, :]
+    return np.maximum(D, 0.0, out=D)
+
+
+def _all_candidates_near(tree, embedding, V, probe, candidates, exclude_radius) -> np.ndarray:
+    """For each probe vertex, whether all its ``candidates`` nearest SFE neighbours lie within ``exclude_radius``."""
+    _, nearest = tree.query(embedding[probe], candidates)
+    return ~(np.linalg.norm(V[nearest] - V[probe, None, :], axis=2) > exclude_radius).any(axis=1)
