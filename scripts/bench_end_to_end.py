@@ -158,6 +158,7 @@ def measure(size: str, path: Path, mode: str, out: Path) -> list[dict]:
     fastest_peer = min(r["seconds"] for r in rows if r["method"] in PEERS and r["status"] == 0)
     for row in rows:
         row.update(size=size, mode=mode, speedup_vs_fastest_peer=fastest_peer / row["seconds"])
+        row["loadavg"] = Path("/proc/loadavg").read_text().strip() if Path("/proc/loadavg").exists() else ""
     return rows
 
 
@@ -204,7 +205,8 @@ def main() -> None:
                     for row in measure(size, path, mode, args.work):
                         rows.append({**row, "repeat": repeat})
                         print(f"{mode:4} {size:>5} {row['method']:>13} {row['seconds']:7.2f} s "
-                              f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f}", flush=True)
+                              f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f} "
+                              f"(load {row['loadavg'][:14]})", flush=True)
                     write_rows(rows, args.out, "end_to_end")
             if args.symmetry and MESH.exists():
                 rows += symmetry_rows(mode, args.work)

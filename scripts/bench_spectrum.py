@@ -2,11 +2,13 @@
 
 For every mesh size each method runs in its own fresh process (so peak memory is its own):
 
-- ``gisif``: ``gisif.spectral.spectrum.eigenpairs`` (ARPACK shift-invert, CHOLMOD factor via cholespy;
-  on the idle cores as spectrum slices side by side, ``gisif.spectral.slicing``), certified complete by an
-  eigenvalue count (one sparse LDLᵀ); its rows also give the uncertified solve's seconds, the
-  certification's seconds and their ratio (``certify_fraction``) and the number of slices;
-- ``gisif-single``: the same as one Lanczos run (``workers=1``);
+- ``gisif``: ``gisif.spectral.spectrum.eigenpairs(workers=2)`` (block shift-invert Lanczos with partial
+  reorthogonalization, CHOLMOD factor via cholespy; on two cores as spectrum slices side by side,
+  ``gisif.spectral.slicing``), certified complete by an eigenvalue count (one sparse LDLᵀ); its rows also
+  give the uncertified solve's seconds, the certification's seconds and their ratio (``certify_fraction``)
+  and the number of slices;
+- ``gisif-single``: the same as one run on one core (``workers=1``, the library's default);
+- ``gisif-arpack``: ``eigenpairs(workers=1, method="arpack")``, gisif's ARPACK path on the same factor;
 - ``scipy``: plain ``scipy.sparse.linalg.eigsh(L, k, M=S, sigma=σ, tol=0)`` (SuperLU) on gisif's matrices;
 - ``pyfm``: ``pyFM.mesh.TriMesh(V, F).process(k)`` (its own cotangent matrices, eigsh σ = −0.01);
 - ``lapy``: ``lapy.Solver(TriaMesh(V, F), lump=True).eigs(k)`` (its own FEM matrices).
@@ -39,7 +41,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data" / "meshes"
 SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
-METHODS = ("gisif", "gisif-single", "scipy", "pyfm", "lapy")
+METHODS = ("gisif", "gisif-single", "gisif-arpack", "scipy", "pyfm", "lapy")
+#: ``eigenpairs`` arguments of the gisif rows.
+GISIF_ROWS = {"gisif": {"workers": 2}, "gisif-single": {"workers": 1}, "gisif-arpack": {"workers": 1, "method": "arpack"}}
 
 
 def load_mesh(name: str):
@@ -77,7 +81,7 @@ def run_method(method: str, name: str, k: int) -> dict:
     start = time.perf_counter()
     certificate = {}
     if method.startswith("gisif"):
-        spec = eigenpairs(L, mass, k, workers=1 if method == "gisif-single" else None)
+        spec = eigenpairs(L, mass, k, **GISIF_ROWS[method])
         values, vectors, own = spec.eigenvalues, spec.eigenvectors, (L, mass)
         certificate = {"solve_seconds": spec.info["seconds"], "certify_seconds": spec.info["certify_seconds"],
                        "certify_fraction": spec.info["certify_seconds"] / spec.info["seconds"],
@@ -111,6 +115,14 @@ def run_method(method: str, name: str, k: int) -> dict:
     }
 
 
+def load_average() -> str:
+    """/proc/loadavg as it reads now (the load a timing ran under), or '' where it is missing."""
+    try:
+        return Path("/proc/loadavg").read_text().strip()
+    except OSError:
+        return ""
+
+
 def threads_report() -> list[str]:
     from threadpoolctl import threadpool_info
 
@@ -142,6 +154,7 @@ def main() -> None:
                 rows.append({"mesh": name, "k": k, "method": method, "error": done.stderr.strip().splitlines()[-1]})
             else:
                 rows.append(json.loads(done.stdout.strip().splitlines()[-1]))
+            rows[-1]["loadavg"] = load_average()
             print(json.dumps(rows[-1]), flush=True)
         add_comparisons([r for r in rows if r["mesh"] == name and r["k"] == k])
     write_tables(rows, args.out, args.stem, scaling_exponents(rows, args.k))
@@ -163,6 +176,7 @@ def add_comparisons(rows: list[dict]) -> None:
     peers = [r["seconds"] for r in ok if not r["method"].startswith("gisif")]
     ours = next((r for r in ok if r["method"] == "gisif"), None)
     scipy_seconds = [r["seconds"] for r in ok if r["method"] == "scipy"]
+    arpack_seconds = [r["seconds"] for r in ok if r["method"] == "gisif-arpack"]
     reference = None
     if ours:
         reference = np.load(f"/tmp/gisif-bench-gisif-{ours['mesh']}-{ours['k']}.npy")
@@ -174,22 +188,26 @@ def add_comparisons(rows: list[dict]) -> None:
             r["speedup_vs_fastest_peer"] = min(peers) / r["seconds"]
         if scipy_seconds:
             r["speedup_vs_scipy"] = scipy_seconds[0] / r["seconds"]
+        if arpack_seconds:
+            r["speedup_vs_gisif_arpack"] = arpack_seconds[0] / r["seconds"]
 
 
 def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, float]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     columns = ["mesh", "vertices", "k", "method", "seconds", "peak_rss_mib", "max_relative_residual",
-               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "speedup_vs_scipy", "solver", "slices",
-               "solve_seconds", "certify_seconds", "certify_fraction", "filled", "error"]
+               "max_eigenvalue_difference", "speedup_vs_fastest_peer", "speedup_vs_scipy", "speedup_vs_gisif_arpack",
+               "solver", "slices",
+               "solve_seconds", "certify_seconds", "certify_fraction", "filled", "error", "loadavg"]
     with open(out / f"{stem}.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)
-    machine = {"cpus": os.cpu_count(), "threads": threads_report(), "date": time.strftime("%Y-%m-%d %H:%M")}
+    machine = {"cpus": os.cpu_count(), "threads": threads_report(), "date": time.strftime("%Y-%m-%d %H:%M"),
+               "loadavg": load_average()}
     (out / f"{stem}.json").write_text(json.dumps({"machine": machine, "runs": rows,
                                                   "scaling_exponent": exponents}, indent=2) + "\n")
     print(f"\n{'mesh':>6} {'n':>8} {'k':>4} {'method':>12} {'seconds':>8} {'MiB':>7} {'residual':>9} "
-          f"{'Δλ/λmax':>9} {'×fastest peer':>13} {'certify/solve':>13}")
+          f"{'Δλ/λmax':>9} {'×fastest peer':>13} {'×scipy':>7} {'×arpack':>8} {'certify/solve':>13}")
     for r in rows:
         if "seconds" not in r:
             print(f"{r['mesh']:>6} {'':>8} {r['k']:>4} {r['method']:>12} error: {r['error']}")
@@ -197,6 +215,7 @@ def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, fl
         print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>12} {r['seconds']:8.2f} "
               f"{r['peak_rss_mib']:7.0f} {r['max_relative_residual']:9.1e} "
               f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f} "
+              f"{r.get('speedup_vs_scipy', float('nan')):7.2f} {r.get('speedup_vs_gisif_arpack', float('nan')):8.2f} "
               f"{r.get('certify_fraction', float('nan')):13.3f}")
     for method, exponent in exponents.items():
         print(f"{method}: time ~ n^{exponent:.2f} over the subdivided sizes")

@@ -1,8 +1,9 @@
 """Check: how many spectrum slices, on how many processes, for the smallest k = 100 eigenpairs (issue 22).
 
 For FAUST 000 Loop-subdivided to 20k, 80k and 320k vertices (``bench_end_to_end.mesh_file``), the certified
-spectrum (``gisif.spectral.spectrum.eigenpairs(..., workers=, slices=)``) as one Lanczos run, and as 2, 3 and 4 slices on 2 processes and 2 slices in one process,
-each from a fresh factorization. Reported: seconds, pairs filled by the certificate, the largest
+spectrum (``gisif.spectral.spectrum.eigenpairs(..., workers=, slices=)``, the default block Lanczos solver) as one
+run on one and on two BLAS threads, as 2 and 3 slices on 2 processes and 2 slices in one process, each from a
+fresh factorization. Reported: seconds, pairs filled by the certificate, the largest
 eigenvalue difference to the single run relative to λ_max. Results: ``benchmarks/slicing.{csv,json}``.
 The defaults ``SLICE_PAIRS`` and ``SLICE_MIN_VERTICES`` were chosen from this table.
 
@@ -12,6 +13,7 @@ Run: ``python scripts/check_slicing.py [--sizes 20k,80k,320k] [--work DIR]``.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 from bench_end_to_end import mesh_arguments, subdivided_operators
@@ -20,8 +22,8 @@ from common import ROOT, experiment_parser, write_rows
 from gisif.spectral.spectrum import eigenpairs
 
 K = 100
-CONFIGURATIONS = [("single", 1, 1), ("2 slices, 2 processes", 2, 2), ("3 slices, 2 processes", 3, 2),
-                  ("4 slices, 2 processes", 4, 2), ("2 slices, 1 process", 2, 1)]
+CONFIGURATIONS = [("single", 1, 1), ("single, 2 BLAS threads", 1, 2), ("2 slices, 2 processes", 2, 2),
+                  ("3 slices, 2 processes", 3, 2), ("2 slices, 1 process", 2, 1)]
 
 
 def main() -> None:
@@ -39,6 +41,7 @@ def main() -> None:
             rows.append({"size": size, "vertices": L.shape[0], "configuration": name, "slices": slices,
                          "processes": workers, "seconds": seconds, "solver": spec.info["solver"],
                          "filled": spec.info["filled"], "complete": spec.info["complete"],
+                         "loadavg": Path("/proc/loadavg").read_text().strip(),
                          "max_eigenvalue_difference": float(np.abs(spec.eigenvalues - reference).max()
                                                             / reference.max())})
             print(rows[-1], flush=True)
