@@ -180,3 +180,58 @@ def test_unit_sphere_multiplicities_at_every_k_that_cuts_no_group(level, degrees
         k = (top + 1) ** 2
         a = analyze(sphere(level).shape, k=k, eps=eps, m=min(4, top), select="first")
         assert a.multiplicities.tolist() == [2 * l + 1 for l in range(top + 1)], f"level {level}, k = {k}"
+
+
+# --- the block Lanczos solver against ARPACK and LAPACK ------------------------------------------------
+
+@pytest.mark.parametrize("name, k", [("sphere4", 49), ("star", 60), ("wheel", 80)])
+def test_block_lanczos_equals_arpack_and_lapack(name, k):
+    L, s, dense = problem_and_dense_eigenvalues(name)
+    ours, theirs = eigenpairs(L, s, k, method="lanczos"), eigenpairs(L, s, k, method="arpack")
+    assert ours.info["solver"] == "lanczos-shift-invert" and theirs.info["solver"] == "arpack-shift-invert"
+    for spec in (ours, theirs):
+        assert spec.info["complete"] is True
+        np.testing.assert_allclose(spec.eigenvalues, dense[:k], rtol=0, atol=1e-10 * dense[k - 1])
+        gram = spec.eigenvectors.T @ (s[:, None] * spec.eigenvectors)
+        assert np.abs(gram - np.eye(k)).max() < 1e-10
+    np.testing.assert_allclose(ours.eigenvalues, theirs.eigenvalues, rtol=0, atol=1e-10 * dense[k - 1])
+
+
+@pytest.mark.parametrize("level", [3, 4])
+def test_block_lanczos_keeps_every_multiplicity_of_the_unit_sphere(level):
+    """A count, not residuals: 2l + 1 eigenvalues in the cluster of every degree l ≤ 9 at k = 100."""
+    L, s, dense = problem_and_dense_eigenvalues(f"sphere{level}")
+    values = eigenpairs(L, s, 100, method="lanczos").eigenvalues
+    degree = np.floor(np.sqrt(np.arange(100))).astype(int)
+    for l in range(10):  # each cluster lies within ±0.25 Weyl spacings of its dense mean, far from the next
+        centre = dense[:100][degree == l].mean()
+        assert np.count_nonzero(np.abs(values - centre) < 0.25 * abs(centre - dense[l * l - 1 if l else 1])) == 2 * l + 1
+
+
+def test_the_basis_stays_semi_orthogonal_with_partial_reorthogonalization():
+    """The Ritz vectors of the semi-orthogonal basis are orthonormal to about √ε (Simon), from fewer full
+    reorthogonalizations than steps."""
+    from gisif.spectral.lanczos import block_lanczos
+    from gisif.spectral.solvers import lanczos_shift, shifted_solver
+
+    L, s, _ = problem_and_dense_eigenvalues("sphere4")
+    sigma, root = lanczos_shift(s), np.sqrt(s)[:, None]
+    solve = shifted_solver(L, s, sigma)
+    theta, Y, info = block_lanczos(lambda Z: root * solve(root * Z), len(s), 100)
+    assert np.abs(Y.T @ Y - np.eye(100)).max() < 1e-6
+    assert 0 < info["reorthogonalizations"] < info["steps"]
+
+
+def test_block_lanczos_falls_back_to_arpack_beyond_its_basis_cap(monkeypatch):
+    import gisif.spectral.solvers as solvers
+
+    L, s, dense = problem_and_dense_eigenvalues("star")
+    monkeypatch.setattr(solvers, "lanczos_basis_cap", lambda n, k: k + 8)  # too small to converge
+    spec = eigenpairs(L, s, 30, method="lanczos")
+    assert spec.info["solver"] == "arpack-shift-invert"
+    np.testing.assert_allclose(spec.eigenvalues, dense[:30], rtol=0, atol=1e-10 * dense[29])
+
+
+def test_an_unknown_method_is_refused():
+    with pytest.raises(ParameterError, match="method"):
+        eigenpairs(*laplace_beltrami(sphere(3).shape), k=10, method="lobpcg")
