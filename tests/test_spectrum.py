@@ -235,3 +235,15 @@ def test_block_lanczos_falls_back_to_arpack_beyond_its_basis_cap(monkeypatch):
 def test_an_unknown_method_is_refused():
     with pytest.raises(ParameterError, match="method"):
         eigenpairs(*laplace_beltrami(sphere(3).shape), k=10, method="lobpcg")
+
+
+def test_an_exhausted_krylov_space_goes_on_from_fresh_directions():
+    """Ten distinct eigenvalues, 30 copies each: the block Krylov space of a 4-vector start is 40-dimensional;
+    its deflated blocks are replaced by random directions, and every Ritz pair returned is an exact one."""
+    from gisif.spectral.lanczos import block_lanczos
+
+    A = np.diag(np.repeat(1 / np.arange(1.0, 11.0), 30))
+    theta, Y, _ = block_lanczos(lambda Z: A @ Z, 300, 40)
+    assert np.abs(Y.T @ Y - np.eye(40)).max() < 1e-10
+    assert np.abs(A @ Y - Y * theta).max() < 1e-10
+    assert set(np.round(1 / theta, 8)) <= {1.0, 2.0, 3.0}

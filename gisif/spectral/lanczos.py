@@ -164,7 +164,7 @@ class _State:
         U, Bj = orthonormal_block(U, self.rng, self.blocks(0, j + 1))
         self.norms.append(np.linalg.norm(Aj, 2) + np.linalg.norm(Bj, 2) + (np.linalg.norm(self.B[-1], 2) if j else 0))
         estimate = self._omega_next(j, Bj)
-        if self.forced or (len(estimate) > 2 and np.abs(estimate[:-2]).max() > np.sqrt(EPS)):
+        if self.forced or not np.abs(estimate[:-2]).max(initial=0.0) <= np.sqrt(EPS):  # NaN too
             U, Bj = self._reorthogonalized(U @ Bj, j)
             estimate = np.full_like(estimate, self.noise)
             self.forced = not self.forced  # Simon: the next block too, then the estimates start again at ε
@@ -187,7 +187,10 @@ class _State:
         X[1:] += B[i[1:] - 1] @ W[i[1:] - 1]
         norms = np.array(self.norms)
         X += np.where(X >= 0, 1.0, -1.0) * (self.noise * (norms[i] + norms[j]))[:, None, None]
-        estimate[:j - 1] = X @ scipy.linalg.solve_triangular(Bj, np.eye(self.block))
+        try:
+            estimate[:j - 1] = X @ scipy.linalg.solve_triangular(Bj, np.eye(self.block))
+        except np.linalg.LinAlgError:  # a deflated block (zero row of B_j): orthogonality is not known
+            estimate[:j - 1] = np.inf
         return estimate
 
     def _reorthogonalized(self, R, j):
