@@ -30,8 +30,19 @@ BASIS_EXTRA = 200
 
 
 def lanczos_shift(mass: np.ndarray) -> float:
-    """The shift below the spectrum: just below λ₀ = 0 (1% of the Weyl spacing), so ``L − σS`` is positive definite."""
-    return -1e-2 * 4 * np.pi / float(mass.sum())
+    """The shift below the spectrum: one Weyl spacing ``4π/area`` below λ₀ = 0, so ``L − σS`` is positive definite.
+
+    A shift closer to 0 makes λ₀'s shift-inverted value dominate the others (100× at 1% of a
+    spacing), and the loss of orthogonality of a Lanczos basis grows with that ratio: at one
+    spacing the block solver reorthogonalized at 42 of 81 steps instead of 52 (80k vertices,
+    k = 101), with the same basis size and the same pairs (docs/experiments/end_to_end.md).
+
+    Examples
+    --------
+    >>> round(lanczos_shift(np.full(4, np.pi)), 6)  # area 4π: the unit sphere, λ₁ = 2
+    -1.0
+    """
+    return -4 * np.pi / float(mass.sum())
 
 
 def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
