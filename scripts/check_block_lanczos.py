@@ -27,7 +27,7 @@ import scipy.sparse.linalg as sla
 from bench_end_to_end import mesh_arguments, subdivided_operators
 from common import ROOT, experiment_parser, write_rows
 
-from gisif.spectral.lanczos import block_lanczos
+from gisif.spectral.lanczos import block_lanczos, lanczos_basis_cap
 from gisif.spectral.solvers import arpack_eigenpairs, lanczos_shift, ldl_solver, rayleigh_ritz, shifted_solver
 from gisif.spectral.spectrum import backward_errors
 from gisif.spectral.slicing import weyl_eigenvalue
@@ -40,7 +40,8 @@ BLOCKS = (2, 4, 6, 8)
 def lanczos_row(L, mass, solve, sigma, below, block):
     """One block Lanczos run from the factor ``solve`` at ``sigma``: its pairs and its record."""
     root = np.sqrt(mass)[:, None]
-    _, Y, info = block_lanczos(lambda Z: root * solve(root * Z), L.shape[0], K, negatives=below, block=block)
+    _, Y, info = block_lanczos(lambda Z: root * solve(root * Z), L.shape[0], K, negatives=below, block=block,
+                               max_basis=lanczos_basis_cap(L.shape[0], K))
     values, vectors = rayleigh_ritz(L, mass, Y)
     return values, vectors, {"solves": info["steps"] * block, "basis": info["basis"],
                              "reorthogonalized_steps": f"{info['reorthogonalizations']}/{info['steps']}",

@@ -28,6 +28,25 @@ BLOCK_SIZE = 4
 TOLERANCE = 1e-12
 
 
+#: The block Lanczos basis may grow to ``BASIS_PER_PAIR · k + BASIS_EXTRA`` vectors (beyond it
+#: ``gisif.spectral.solvers`` falls back to ARPACK, which restarts). Measured need without restart, k = 5…300: 2.3k + 60 (FAUST 000 subdivided, the star) to 2.6k + 100 (the
+#: exact sphere(4)); the cap is about 1.5× that (docs/experiments/end_to_end.md).
+BASIS_PER_PAIR = 4
+BASIS_EXTRA = 200
+
+
+def lanczos_basis_cap(n: int, k: int) -> int:
+    """The most basis vectors a block Lanczos run for ``k`` pairs may hold: ``BASIS_PER_PAIR · k + BASIS_EXTRA``,
+    at most ``n``.
+
+    Examples
+    --------
+    >>> lanczos_basis_cap(80_000, 101), lanczos_basis_cap(700, 120)
+    (604, 680)
+    """
+    return int(min(n, BASIS_PER_PAIR * k + BASIS_EXTRA))
+
+
 class NoConvergence(RuntimeError):
     """The wanted Ritz pairs did not converge within the basis cap (the caller falls back to a restarted solver)."""
 
@@ -99,7 +118,7 @@ def block_lanczos(apply, n: int, k: int, negatives: int = 0, block: int = BLOCK_
         operator at an interior shift has the eigenvalues below the shift there).
     block : int, vectors per block
     max_basis : int, optional
-        At most this many basis vectors (default ``n``); beyond, ``NoConvergence``.
+        At most this many basis vectors (default ``lanczos_basis_cap(n, k)``); beyond, ``NoConvergence``.
     seed : int, of the random starting block
     tol : float, relative residual of a converged Ritz pair
 
@@ -116,7 +135,7 @@ def block_lanczos(apply, n: int, k: int, negatives: int = 0, block: int = BLOCK_
     [1.0, 2.0, 3.0, 4.0, 5.0]
     """
     rng = np.random.default_rng(seed)
-    max_basis = max(min(n, max_basis or n), k + block)
+    max_basis = max(min(n, max_basis or lanczos_basis_cap(n, k)), k + block)
     state = _State(n, k, block, max_basis // block, rng)
     state.Q[:, :block], _ = orthonormal_block(rng.standard_normal((n, block)), rng)
     next_check = -(-(k + block) // block) - 1

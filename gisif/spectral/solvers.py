@@ -14,20 +14,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import SolverError
-from .lanczos import BLOCK_SIZE, NoConvergence, block_lanczos, orthonormal_block
+from .lanczos import BLOCK_SIZE, NoConvergence, block_lanczos, lanczos_basis_cap, orthonormal_block
 
 #: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
 ARPACK_TOL = 1e-12
 
 #: The methods of ``eigenpairs``: ``lanczos`` (block, partial reorthogonalization) and ``arpack``.
 METHODS = ("lanczos", "arpack")
-
-#: The block Lanczos basis may grow to ``BASIS_PER_PAIR · k + BASIS_EXTRA`` vectors (beyond: ARPACK, which restarts).
-#: Measured need without restart, k = 5…300: 2.3k + 60 (FAUST 000 subdivided, the star) to 2.6k + 100 (the
-#: exact sphere(4)); the cap is about 1.5× that (docs/experiments/end_to_end.md).
-BASIS_PER_PAIR = 4
-BASIS_EXTRA = 200
-
 
 def lanczos_shift(mass: np.ndarray) -> float:
     """The shift below the spectrum: one Weyl spacing ``4π/area`` below λ₀ = 0, so ``L − σS`` is positive definite.
@@ -106,18 +99,6 @@ def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
         return factor.solve(np.ascontiguousarray(np.ravel(b), dtype=np.float64))
 
     return solve, int(np.count_nonzero(pivots < 0))
-
-
-def lanczos_basis_cap(n: int, k: int) -> int:
-    """The most basis vectors a block Lanczos run for ``k`` pairs may hold: ``BASIS_PER_PAIR · k + BASIS_EXTRA``,
-    at most ``n``.
-
-    Examples
-    --------
-    >>> lanczos_basis_cap(80_000, 101), lanczos_basis_cap(700, 120)
-    (604, 680)
-    """
-    return int(min(n, BASIS_PER_PAIR * k + BASIS_EXTRA))
 
 
 def lanczos_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, below: int = 0,
