@@ -4,11 +4,9 @@ A library call computes with what it is given, so it gives the same bits on an i
 machine: the budget is 1 until ``set_budget`` raises it. The command line sets it to ``--threads``
 or to the cores idle when the command starts (``gisif.system.idle_cores``), a batch worker to its
 ``--threads``; ``gisif.spectral.spectrum.eigenpairs`` and the k-d tree queries take their default
-from it. Measured on the 2-core development machine (docs/experiments/end_to_end.md): on idle cores
-two spectrum slices side by side are 1.5–1.65× faster than one (``gisif.spectral.slicing``), and with
-another process competing for the cores BLAS threads beyond the idle cores cost 2–3×; so large
-spectra run as slices of one BLAS thread each, everything else with the budget's BLAS threads and
-k-d tree queries (k-means always with one).
+from it. Measured on the 2-core development machine (docs/experiments/end_to_end.md): with another
+process competing for the cores, BLAS threads beyond the idle cores cost 2–3×; so the numerical stages
+run with the budget's BLAS threads and k-d tree queries (k-means always with one).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Spectrum slicing (issue 22): slices side by side give the same certified spectrum as one run and as LAPACK."""
+"""Spectrum slicing (issue 22; only when asked since issue 31): slices side by side give the same certified spectrum
+as one run and as LAPACK."""
 
 import numpy as np
 import pytest
@@ -7,12 +8,6 @@ import gisif.spectral.slicing as slicing
 from gisif.spectral.spectrum import eigenpairs
 
 from .test_spectrum import problem_and_dense_eigenvalues
-
-
-@pytest.fixture
-def slice_small_meshes(monkeypatch):
-    monkeypatch.setattr(slicing, "SLICE_MIN_VERTICES", 0)
-    monkeypatch.setattr(slicing, "SLICE_PAIRS", 20)
 
 
 def assert_same_as_lapack(spec, L, s, dense, k):
@@ -26,30 +21,30 @@ def assert_same_as_lapack(spec, L, s, dense, k):
 
 @pytest.mark.parametrize("name, k, workers", [("sphere3", 49, 2), ("sphere3", 60, 3), ("star", 100, 2),
                                               ("wheel", 90, 2)])
-def test_sliced_spectrum_equals_lapack(slice_small_meshes, name, k, workers):
+def test_sliced_spectrum_equals_lapack(name, k, workers):
     """Repeated eigenvalues (the sphere's 2l + 1, the star's and wheel's pairs) at and across the slice boundaries."""
     L, s, dense = problem_and_dense_eigenvalues(name)
-    spec = eigenpairs(L, s, k, workers=workers)
+    spec = eigenpairs(L, s, k, workers=workers, slices=workers)
     assert spec.info["solver"] == "lanczos-shift-invert-sliced" and len(spec.info["slices"]) == workers
     assert_same_as_lapack(spec, L, s, dense, k)
 
 
-def test_in_process_slices_equal_forked_ones(slice_small_meshes, monkeypatch):
+def test_in_process_slices_equal_forked_ones(monkeypatch):
     L, s, dense = problem_and_dense_eigenvalues("sphere4")
-    forked = eigenpairs(L, s, 40, workers=2)
+    forked = eigenpairs(L, s, 40, workers=2, slices=2)
     monkeypatch.setattr(slicing.multiprocessing, "get_all_start_methods", lambda: ["spawn"])
-    inline = eigenpairs(L, s, 40, workers=2)
+    inline = eigenpairs(L, s, 40, workers=2, slices=2)
     np.testing.assert_allclose(inline.eigenvalues, forked.eigenvalues, rtol=0, atol=1e-10 * dense[39])
 
 
 @pytest.mark.parametrize("factor", [0.3, 3.0])
-def test_a_slice_centred_badly_still_gives_the_complete_spectrum(slice_small_meshes, monkeypatch, factor):
+def test_a_slice_centred_badly_still_gives_the_complete_spectrum(monkeypatch, factor):
     """Weyl's estimate far off (a gap between the slices, or a slice beyond k): the count and fill complete it."""
     L, s, dense = problem_and_dense_eigenvalues("sphere3")
     weyl = slicing.weyl_eigenvalue
     monkeypatch.setattr(slicing, "weyl_eigenvalue", lambda j, area: factor * weyl(j, area))
     monkeypatch.setattr(slicing, "SLICE_MARGIN", 0)
-    spec = eigenpairs(L, s, 49, workers=2)
+    spec = eigenpairs(L, s, 49, workers=2, slices=2)
     assert_same_as_lapack(spec, L, s, dense, 49)
 
 
@@ -62,6 +57,11 @@ def test_merged_slices_take_each_eigenvalue_once():
     merged_values, merged_vectors = slicing.merged_slices([lower, upper], 8.0)
     np.testing.assert_array_equal(merged_values, values)
     assert np.allclose(merged_vectors.T @ merged_vectors, np.eye(12))
+
+
+def test_one_run_unless_slices_are_asked_for():
+    L, s, _ = problem_and_dense_eigenvalues("star")
+    assert "slices" not in eigenpairs(L, s, 40, workers=2).info
 
 
 def test_slices_in_this_process_when_asked_for():

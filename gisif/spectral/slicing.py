@@ -1,16 +1,19 @@
-"""Spectrum slicing: the smallest eigenpairs as several shift-invert Lanczos runs on slices of the spectrum,
+"""Spectrum slicing: the smallest eigenpairs as several shift-invert runs on slices of the spectrum,
 run side by side in processes of their own.
 
-A Lanczos run for ``k`` pairs orthogonalizes every new vector against a basis of about
-``2k``, one vector at a time: its cost grows like ``k²·n`` and that part cannot use a
-second core (BLAS-2, memory bound). Two runs for ``k/2`` pairs each, one at the bottom
-(Cholesky factor at a shift below 0) and one around an interior shift (an LDLᵀ factor of
-the indefinite ``L − μS``, QDLDL), cost about half as much together and run on two cores
-at once. The union is cut between the slices at a gap inside their overlap, and the
-result is certified exactly as a single run (``gisif.spectral.spectrum.certify_complete``:
-the inertia count below the largest eigenvalue), so a slice that fell short costs time,
-never completeness.
-"""
+One slice at the bottom (Cholesky factor at a shift below 0) and the others around interior
+shifts (an LDLᵀ factor of the indefinite ``L − μS``, QDLDL, whose inertia also says how many
+eigenvalues lie below μ). The union is cut between the slices at a gap inside their overlap,
+and the result is certified exactly as a single run (``gisif.spectral.spectrum.certify_complete``:
+the inertia count below the largest eigenvalue), so a slice that fell short costs time, never
+completeness.
+
+``eigenpairs`` runs slices only when asked (``slices=``): with ARPACK, two slices on two cores
+were 1.5–1.65× faster than one run, but the block Lanczos solver (``gisif.spectral.lanczos``) made
+the single run faster than both slices together — the interior slice's factor solves one
+right-hand side at a time, four times slower a column than CHOLMOD's block solves (80k vertices,
+k = 100: one run 5.6 s, the two slices one after the other 13.0 s, side by side 12.1 s;
+docs/experiments/end_to_end.md)."""
 
 from __future__ import annotations
 
@@ -25,14 +28,8 @@ import scipy.sparse as sp
 from ..threads import blas_threads
 from .solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
 
-#: Eigenpairs per slice: k = 100 runs as two slices where two cores are idle (measured, docs/experiments/end_to_end.md).
-SLICE_PAIRS = 50
-
 #: Pairs each slice computes beyond its share, so that neighbouring slices overlap and can be cut at a gap.
 SLICE_MARGIN = 6
-
-#: Below this many vertices a single run: a second factorization and process do not pay (measured).
-SLICE_MIN_VERTICES = 15000
 
 
 @dataclass(frozen=True)
@@ -53,19 +50,6 @@ def weyl_eigenvalue(j: float, area: float) -> float:
     100.0
     """
     return 4 * np.pi * j / area
-
-
-def slice_count(n: int, k: int, workers: int) -> int:
-    """How many slices: one per ``SLICE_PAIRS`` pairs, at most ``workers``, 1 below ``SLICE_MIN_VERTICES``.
-
-    Examples
-    --------
-    >>> slice_count(80000, 100, 2), slice_count(80000, 100, 1), slice_count(5000, 100, 2)
-    (2, 1, 1)
-    """
-    if n < SLICE_MIN_VERTICES:
-        return 1
-    return max(1, min(workers, int(np.ceil(k / SLICE_PAIRS))))
 
 
 def slice_plan(k: int, area: float, slices: int) -> list[Slice]:

@@ -114,22 +114,6 @@ def check_memory(n: int, k: int) -> None:
         )
 
 
-def affordable_slices(n: int, k: int, slices: int) -> int:
-    """At most ``slices`` slices, as many as fit side by side in the memory available (each holds a factor and a
-    Lanczos basis of its own; ``estimate_solver_bytes``).
-
-    Examples
-    --------
-    >>> affordable_slices(80_000, 100, 2) in (1, 2)
-    True
-    """
-    have = available_memory_bytes()
-    while slices > 1 and have is not None and \
-            slices * estimate_solver_bytes(n, k // slices + slicing.SLICE_MARGIN) + 8 * n * k > 0.8 * have:
-        slices -= 1
-    return slices
-
-
 #: The eigenvalue count is taken this far below the largest computed eigenvalue, relative to
 #: ``max(λ, 4π/area)``: exactly repeated eigenvalues agree to ~1e-12, far inside it (so a
 #: repeated eigenvalue that k cuts is not counted), and the count's own rounding (~1e-11
@@ -201,13 +185,12 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     mass : (n,) positive lumped mass
     k : number of eigenpairs, ``1 <= k < n``
     workers : int, optional
-        Processes and BLAS threads the solve may use (``gisif.threads.budget()`` by default:
-        1 unless the caller raised it). With two or more, meshes of ``SLICE_MIN_VERTICES``
-        or more are solved as ``k / SLICE_PAIRS`` slices side by side
-        (``gisif.spectral.slicing``); the result is certified the same way.
+        BLAS threads (and slice processes) the solve may use (``gisif.threads.budget()`` by
+        default: 1 unless the caller raised it).
     slices : int, optional
-        Run exactly this many slices (on up to ``workers`` processes, in this one when
-        ``workers`` is 1) instead of the choice above; for measurements.
+        Run this many spectrum slices (``gisif.spectral.slicing``, on up to ``workers``
+        processes, in this one when ``workers`` is 1) instead of one run; for measurements
+        (one block Lanczos run measured faster), certified the same way.
     method : {"auto", "lanczos", "arpack"}
         The Krylov solver; ``"auto"`` is ``"lanczos"``, which measured faster at every size
         tried (docs/experiments/end_to_end.md). ``"lanczos"`` falls back to ARPACK, from the
@@ -252,7 +235,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     check_memory(n, k)
     workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
-    slices = affordable_slices(n, k, slicing.slice_count(n, k, workers)) if slices is None else max(1, int(slices))
+    slices = 1 if slices is None else max(1, int(slices))
     pieces = None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None

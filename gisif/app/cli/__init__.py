@@ -105,8 +105,8 @@ def _run(args) -> int:
 
 @contextlib.contextmanager
 def _thread_budget(args):
-    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) for the
-    solver's slices, as BLAS threads and for the k-d tree queries."""
+    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) as BLAS
+    threads and for the k-d tree queries."""
     from ... import system, threads
 
     threads.set_budget(getattr(args, "threads", None) or system.idle_cores())

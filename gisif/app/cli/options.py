@@ -117,8 +117,7 @@ def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
                         help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
     parser.add_argument("--threads", type=integer(1), default=None,
                         help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores less "
-                             "the processes running when it starts; two or more let a large spectrum run as slices "
-                             "side by side; batch: per worker, default 1)")
+                             "the processes running when it starts; batch: per worker, default 1)")
     parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                         help="print a machine-readable JSON summary on stdout instead of the text (with FILE: "
                              "write it to FILE and keep the text; use --json=FILE before the shape argument)")
