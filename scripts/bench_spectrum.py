@@ -43,7 +43,8 @@ SHARED = ROOT.parent / "shared" / "data" / "meshes"
 SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
 METHODS = ("gisif", "gisif-single", "gisif-arpack", "scipy", "pyfm", "lapy")
 #: ``eigenpairs`` arguments of the gisif rows.
-GISIF_ROWS = {"gisif": {"workers": 2}, "gisif-single": {"workers": 1}, "gisif-arpack": {"workers": 1, "method": "arpack"}}
+GISIF_ROWS = {"gisif": {"workers": 2}, "gisif-single": {"workers": 1},
+              "gisif-arpack": {"workers": 1, "method": "arpack"}}
 
 
 def load_mesh(name: str):
@@ -214,7 +215,8 @@ def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, fl
             continue
         print(f"{r['mesh']:>6} {r['vertices']:>8} {r['k']:>4} {r['method']:>12} {r['seconds']:8.2f} "
               f"{r['peak_rss_mib']:7.0f} {r['max_relative_residual']:9.1e} "
-              f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} {r.get('speedup_vs_fastest_peer', float('nan')):13.2f} "
+              f"{r.get('max_eigenvalue_difference', float('nan')):9.1e} "
+              f"{r.get('speedup_vs_fastest_peer', float('nan')):13.2f} "
               f"{r.get('speedup_vs_scipy', float('nan')):7.2f} {r.get('speedup_vs_gisif_arpack', float('nan')):8.2f} "
               f"{r.get('certify_fraction', float('nan')):13.3f}")
     for method, exponent in exponents.items():

@@ -136,6 +136,7 @@ def test_no_import_circle_inside_a_folder():
 
 
 def test_the_circle_check_finds_a_circle():
-    graph = {"gisif.spectral.spectrum": {"gisif.spectral.slicing"}, "gisif.spectral.slicing": {"gisif.spectral.spectrum"},
+    graph = {"gisif.spectral.spectrum": {"gisif.spectral.slicing"},
+             "gisif.spectral.slicing": {"gisif.spectral.spectrum"},
              "gisif.spectral.cache": {"gisif.spectral.spectrum", "gisif.shapes.io"}}
     assert circles(graph) == [["gisif.spectral.spectrum", "gisif.spectral.slicing", "gisif.spectral.spectrum"]]

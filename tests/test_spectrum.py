@@ -205,7 +205,8 @@ def test_block_lanczos_keeps_every_multiplicity_of_the_unit_sphere(level):
     degree = np.floor(np.sqrt(np.arange(100))).astype(int)
     for l in range(10):  # each cluster lies within ±0.25 Weyl spacings of its dense mean, far from the next
         centre = dense[:100][degree == l].mean()
-        assert np.count_nonzero(np.abs(values - centre) < 0.25 * abs(centre - dense[l * l - 1 if l else 1])) == 2 * l + 1
+        window = 0.25 * abs(centre - dense[l * l - 1 if l else 1])
+        assert np.count_nonzero(np.abs(values - centre) < window) == 2 * l + 1
 
 
 def test_the_basis_stays_semi_orthogonal_with_partial_reorthogonalization():

@@ -29,7 +29,8 @@ TOLERANCE = 1e-12
 
 
 #: The block Lanczos basis may grow to ``BASIS_PER_PAIR · k + BASIS_EXTRA`` vectors (beyond it
-#: ``gisif.spectral.solvers`` falls back to ARPACK, which restarts). Measured need without restart, k = 5…300: 2.3k + 60 (FAUST 000 subdivided, the star) to 2.6k + 100 (the
+#: ``gisif.spectral.solvers`` falls back to ARPACK, which restarts). Measured need without restart, k = 5…300:
+#: 2.3k + 60 (FAUST 000 subdivided, the star) to 2.6k + 100 (the
 #: exact sphere(4)); the cap is about 1.5× that (docs/experiments/end_to_end.md).
 BASIS_PER_PAIR = 4
 BASIS_EXTRA = 200
