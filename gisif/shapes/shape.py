@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InvalidShapeError
+from ..errors import InvalidShapeError, ParameterError
 
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
@@ -16,6 +16,23 @@ MAX_COORDINATE = 1e50
 def _first_ids(mask: np.ndarray, count: int = 5) -> str:
     ids = np.flatnonzero(mask)[:count]
     return ", ".join(str(int(i)) for i in ids)
+
+
+def compact_repr(kind: str, **parts) -> str:
+    """``<gisif.KIND(part=..., ...)>`` on one line: arrays by their shape, floats to 4 digits, the rest by repr.
+
+    The repr of gisif's values (``Shape``, ``Spectrum``, ``Symmetries``), in the manner of trimesh's
+    ``<trimesh.Trimesh(vertices.shape=(4999, 3), faces.shape=(9994, 3))>``.
+
+    Examples
+    --------
+    >>> compact_repr("Thing", name="x", V=np.zeros((4, 3)), F=None, area=0.123456)
+    "<gisif.Thing(name='x', V.shape=(4, 3), F=None, area=0.1235)>"
+    """
+    shown = [f"{key}.shape={value.shape}" if isinstance(value, np.ndarray)
+             else f"{key}={value:.4g}" if isinstance(value, float) else f"{key}={value!r}"
+             for key, value in parts.items()]
+    return f"<gisif.{kind}({', '.join(shown)})>"
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,6 +67,8 @@ class Shape:
     >>> F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     >>> Shape(V, F, "tetra").n_vertices
     4
+    >>> Shape(V, F, "tetra")
+    <gisif.Shape(name='tetra', V.shape=(4, 3), F.shape=(4, 3))>
     """
 
     V: np.ndarray
@@ -93,6 +112,9 @@ class Shape:
             ids.setflags(write=False)
             object.__setattr__(self, "source_ids", ids)
 
+    def __repr__(self) -> str:
+        return compact_repr("Shape", name=self.name, V=self.V, F=self.F)
+
     @property
     def n_vertices(self) -> int:
         """Number of vertices (or points)."""
@@ -132,6 +154,60 @@ class Shape:
         return Shape(self.V[keep], F, name or self.name, normals, origin)
 
 
+def as_shape(shape, F=None, name: str | None = None) -> Shape:
+    """A ``Shape`` as given (renamed with ``name``), or one made of vertex (and face) arrays.
+
+    Parameters
+    ----------
+    shape : Shape or (n, 3) array_like
+        The shape, or its vertex positions.
+    F : (m, 3) array_like of int, optional
+        Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
+    name : str, optional
+        The name of the result (``"shape"`` for arrays when not given).
+
+    Examples
+    --------
+    >>> V = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> as_shape(V, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], name="tetra")
+    <gisif.Shape(name='tetra', V.shape=(4, 3), F.shape=(4, 3))>
+    >>> as_shape(V).is_point_cloud
+    True
+    """
+    if name is not None and not isinstance(name, str):
+        raise ParameterError(f"name = {name!r} must be a string", arguments=("name",))
+    if isinstance(shape, Shape):
+        if F is not None:
+            raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
+                                 arguments=("F",))
+        return shape if name in (None, shape.name) else Shape(shape.V, shape.F, name, shape.normals, shape.source_ids)
+    if shape is None or isinstance(shape, (str, bytes)):
+        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
+                             "read a file with gisif.read_shape", arguments=("shape",))
+    return Shape(shape, F, name or "shape")
+
+
+def vertex_id(value, n: int, argument: str = "source") -> int:
+    """``value`` as a vertex id of a shape with ``n`` vertices; refused with a ``ParameterError`` naming ``argument``.
+
+    A negative id, one beyond the last vertex, a float, a bool or a string is refused (numpy integers are ids).
+
+    Examples
+    --------
+    >>> vertex_id(np.int64(3), 10)
+    3
+    >>> vertex_id(-1, 10)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: source = -1 is not a vertex id; pass an integer in 0..9
+    """
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not integral or not 0 <= value < n:
+        raise ParameterError(f"{argument} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}",
+                             arguments=(argument,))
+    return int(value)
+
+
 def _real_array(values, what: str, name: str) -> np.ndarray:
     """``values`` as a contiguous float64 array; complex, non-numeric or ragged input is an ``InvalidShapeError``."""
     try:
@@ -145,7 +221,13 @@ def _real_array(values, what: str, name: str) -> np.ndarray:
 
 
 def _checked_faces(F, n_vertices: int, name: str) -> np.ndarray:
-    F = np.asarray(F)
+    try:
+        F = np.asarray(F)
+    except (ValueError, TypeError):
+        raise InvalidShapeError(f"{name}: faces must be an (m, 3) array of triangles; got rows of different "
+                                "lengths") from None
+    if F.dtype.kind not in "biuf":
+        raise InvalidShapeError(f"{name}: face indices must be integers, got {F.dtype}")
     if F.size == 0:
         raise InvalidShapeError(f"{name}: the mesh has no faces; to analyze its vertices use it as a point cloud")
     if F.ndim != 2 or F.shape[1] != 3:
@@ -155,14 +237,13 @@ def _checked_faces(F, n_vertices: int, name: str) -> np.ndarray:
     if not np.issubdtype(F.dtype, np.integer):
         if not np.all(np.isfinite(F)) or np.any(F != np.round(F)):
             raise InvalidShapeError(f"{name}: face indices must be integers")
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    out = (F < 0) | (F >= n_vertices)
-    if out.any():
-        rows = out.any(axis=1)
+    if F.size and (F.min() < 0 or F.max() >= n_vertices):  # before the cast: a huge id must not wrap around
+        rows = ((F < 0) | (F >= n_vertices)).any(axis=1)
         raise InvalidShapeError(
             f"{name}: {int(rows.sum())} faces reference vertex ids outside 0..{n_vertices - 1} "
             f"(first faces: {_first_ids(rows)}); the file is corrupt or truncated"
         )
+    F = np.ascontiguousarray(F, dtype=np.int64)
     F.setflags(write=False)
     return F
 
@@ -353,8 +434,34 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
                           "vertices repeat the position of another vertex", advice, name))
     if shape.F is not None:
         found += _mesh_findings(shape)
+    else:
+        found.append(_flat_cloud(shape))
     found = [f for f in found if f is not None]
     return sorted(found, key=lambda f: f.severity != "error")
+
+
+#: A point cloud whose second principal extent is below this fraction of its first lies on a line (to rounding).
+COLLINEAR = 1e-9
+
+
+def _flat_cloud(shape: Shape) -> Finding | None:
+    """An error when the points lie on a line: they sample no surface, and no Laplace–Beltrami operator exists.
+
+    Examples
+    --------
+    >>> line = Shape(np.column_stack([np.linspace(0, 1, 9), np.zeros(9), np.zeros(9)]), None, "line")
+    >>> _flat_cloud(line).message
+    'line: the 9 points lie on a line (second principal extent 0 of the first); a point cloud must sample a surface'
+    """
+    if shape.n_vertices < 3:
+        return None
+    extents = np.linalg.svd(shape.V - shape.V.mean(axis=0), compute_uv=False)
+    ratio = float(extents[1] / extents[0]) if extents[0] > 0 else 0.0
+    if ratio > COLLINEAR:
+        return None
+    return Finding("collinear_points", "error", shape.n_vertices, (),
+                   f"{shape.name}: the {shape.n_vertices} points lie on a line (second principal extent {ratio:.2g} "
+                   "of the first); a point cloud must sample a surface")
 
 
 def _mesh_findings(shape: Shape) -> list[Finding | None]:

@@ -18,6 +18,7 @@ docs/experiments/end_to_end.md)."""
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..system import die_with_parent, stop_pool
 from ..threads import blas_threads
 from .solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
 
@@ -162,9 +164,15 @@ def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int
         return [solve_slice(L, mass, piece, method) for piece in plan]
     _problem = (L, mass, method)
     try:
-        with ProcessPoolExecutor(max_workers=min(workers, len(plan)),
-                                 mp_context=multiprocessing.get_context("fork")) as pool:
-            return list(pool.map(_solve_inherited, plan))
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(plan)), mp_context=multiprocessing.get_context("fork"),
+                                   initializer=die_with_parent, initargs=(os.getpid(),))
+        try:
+            results = list(pool.map(_solve_inherited, plan))
+        except BaseException:  # a signal or a failed slice: the other slices are not waited for
+            stop_pool(pool)
+            raise
+        pool.shutdown()
+        return results
     finally:
         _problem = None
 
