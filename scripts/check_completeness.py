@@ -20,6 +20,9 @@ from gisif.spectral.operators import laplace_beltrami
 from gisif.spectral.spectrum import eigenpairs
 from gisif.synthetic import BUNDLED, sphere
 
+#: The solver swept (``--method``): these shapes are small, where ``"auto"`` would be ARPACK.
+METHOD = "lanczos"
+
 SHAPES = {"sphere2": lambda: sphere(2), "sphere3": lambda: sphere(3), "sphere4": lambda: sphere(4),
           **{name: BUNDLED[f"{name}.off"] for name in ("star", "wheel", "octopus", "cup", "torus", "rounded_box")}}
 
@@ -30,7 +33,7 @@ def sweep(name: str, ks: range) -> dict:
     dense = scipy.linalg.eigh(L.toarray(), np.diag(s), eigvals_only=True, subset_by_index=[0, ks.stop])
     filled, deviation, certify, solve = [], 0.0, 0.0, 0.0
     for k in ks:
-        spec = eigenpairs(L, s, k)
+        spec = eigenpairs(L, s, k, method=METHOD)
         filled.append(spec.info["filled"])
         deviation = max(deviation, float(np.abs(spec.eigenvalues - dense[:k]).max() / dense[k - 1]))
         certify, solve = certify + spec.info["certify_seconds"], solve + spec.info["seconds"]

@@ -24,7 +24,7 @@ def assert_same_as_lapack(spec, L, s, dense, k):
 def test_sliced_spectrum_equals_lapack(name, k, workers):
     """Repeated eigenvalues (the sphere's 2l + 1, the star's and wheel's pairs) at and across the slice boundaries."""
     L, s, dense = problem_and_dense_eigenvalues(name)
-    spec = eigenpairs(L, s, k, workers=workers, slices=workers)
+    spec = eigenpairs(L, s, k, workers=workers, slices=workers, method="lanczos")
     assert spec.info["solver"] == "lanczos-shift-invert-sliced" and len(spec.info["slices"]) == workers
     assert_same_as_lapack(spec, L, s, dense, k)
 

@@ -93,7 +93,7 @@ def problem_and_dense_eigenvalues(name):
 def test_no_k_from_2_to_120_loses_an_eigenvalue(name):
     L, s, dense = problem_and_dense_eigenvalues(name)
     for k in range(2, 121):
-        spec = eigenpairs(L, s, k)
+        spec = eigenpairs(L, s, k, method="lanczos")  # the block solver, which "auto" picks on large meshes
         assert spec.info["complete"] is True
         np.testing.assert_allclose(spec.eigenvalues, dense[:k], rtol=0, atol=1e-8 * dense[k - 1],
                                    err_msg=f"{name}, k = {k}")

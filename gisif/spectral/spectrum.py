@@ -26,6 +26,11 @@ MAX_BACKWARD_ERROR = 1e-8
 #: Below this many vertices the problem is solved densely (LAPACK), which is exact and faster.
 DENSE_LIMIT = 600
 
+#: From this many vertices ``method="auto"`` is the block Lanczos solver, below it ARPACK: measured (one thread,
+#: k = 101, loaded machine) ARPACK 1.3–1.4× faster at 2k and 5k vertices, the two within ±30% either way at 20k,
+#: block Lanczos 1.7–1.8× faster at 80k (docs/experiments/end_to_end.md).
+LANCZOS_MIN_VERTICES = 30_000
+
 
 @dataclass(frozen=True, eq=False)
 class Spectrum:
@@ -176,7 +181,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
                slices: int | None = None, method: str = "auto") -> Spectrum:
     """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
-    Shift-invert Krylov iterations at a shift just below 0 compute the pairs: by default
+    Shift-invert Krylov iterations at a shift below 0 compute the pairs: on large meshes
     a block Lanczos method with partial reorthogonalization (``gisif.spectral.lanczos``:
     four solves at a time, the basis orthogonalized against itself only where an estimate
     says it has lost semi-orthogonality, then a Rayleigh–Ritz step on ``(L, S)``), else
@@ -202,9 +207,10 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
         processes, in this one when ``workers`` is 1) instead of one run; for measurements
         (one block Lanczos run measured faster), certified the same way.
     method : {"auto", "lanczos", "arpack"}
-        The Krylov solver; ``"auto"`` is ``"lanczos"``, which measured faster at every size
-        tried (docs/experiments/end_to_end.md). ``"lanczos"`` falls back to ARPACK, from the
-        same factorization, where its basis would outgrow ``lanczos_basis_cap``.
+        The Krylov solver; ``"auto"`` is ``"lanczos"`` from ``LANCZOS_MIN_VERTICES`` vertices,
+        where it measured faster, ``"arpack"`` below (docs/experiments/end_to_end.md).
+        ``"lanczos"`` falls back to ARPACK, from the same factorization, where its basis would
+        outgrow ``gisif.spectral.lanczos.lanczos_basis_cap``.
 
     Returns
     -------
@@ -241,7 +247,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     """
     n = L.shape[0]
     _check_problem(L, mass, k)
-    method = _checked_method(method)
+    method = _checked_method(method, n)
     check_memory(n, k)
     workers = budget() if workers is None else max(1, int(workers))
     start = time.perf_counter()
@@ -277,10 +283,11 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     return Spectrum(values, vectors, mass, info)
 
 
-def _checked_method(method: str) -> str:
-    """``method`` with ``"auto"`` resolved (``"lanczos"``); an unknown one is a ``ParameterError``."""
+def _checked_method(method: str, n: int) -> str:
+    """``method`` with ``"auto"`` resolved for ``n`` vertices (``LANCZOS_MIN_VERTICES``); an unknown one is a
+    ``ParameterError``."""
     if method == "auto":
-        return "lanczos"
+        return "lanczos" if n >= LANCZOS_MIN_VERTICES else "arpack"
     if method not in METHODS:
         raise ParameterError(f"method = {method!r} is not one of auto, {', '.join(METHODS)}", arguments=("method",))
     return method
