@@ -391,13 +391,14 @@ def test_evaluate_refuses_pair_files_that_are_not_ids(tmp_path, body):
 # -- hangs and orphans ---------------------------------------------------------------------------
 
 def _sliced_analysis(tmp_path):
-    """``gisif analyze --threads 2`` of a 40,962-vertex sphere (spectrum slices in two forked processes), once
-    both slices run; and their process ids."""
-    write_mesh(tmp_path / "big.off", sphere(6).shape)
+    """The spectrum of a 40,962-vertex sphere as two slices in two forked processes (``eigenpairs(slices=2)``: the
+    command line runs one solve since issue 31), once both slices run; and their process ids."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    run_ = subprocess.Popen([sys.executable, "-m", "gisif", "analyze", str(tmp_path / "big.off"), "--k", "100",
-                             "--threads", "2", "--no-cache", "--out", str(tmp_path / "o")], stderr=subprocess.PIPE,
-                            text=True, env=env, preexec_fn=default_sigint)
+    code = ("from gisif.synthetic import sphere; from gisif.spectral.operators import laplace_beltrami; "
+            "from gisif.spectral.spectrum import eigenpairs; "
+            "eigenpairs(*laplace_beltrami(sphere(6).shape), 100, workers=2, slices=2)")
+    run_ = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=default_sigint)
     deadline, slices = time.time() + 120, set()
     while time.time() < deadline and len(slices) < 2 and run_.poll() is None:
         slices = descendants(run_.pid)
@@ -417,8 +418,7 @@ def test_a_stopped_sliced_solve_stops_its_slices_at_once(tmp_path, signum):
     while alive(slices) and time.time() < deadline:
         time.sleep(0.05)
     assert alive(slices) == [] and time.time() - start < 5
-    if signum == signal.SIGTERM:
-        assert run_.returncode == 143 and "Traceback" not in stderr
+    assert run_.returncode == -signum
 
 
 @pytest.mark.slow
