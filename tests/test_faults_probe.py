@@ -366,7 +366,8 @@ def test_a_zip_bomb_result_is_refused_before_it_is_inflated(saved):
     assert peak < 8 * 2**20
 
 
-@pytest.mark.parametrize("perms", [np.vstack([np.arange(42), np.r_[np.arange(41), 42]]), np.zeros(42, dtype=int), np.zeros((0, 42), dtype=int),
+@pytest.mark.parametrize("perms", [np.vstack([np.arange(42), np.r_[np.arange(41), 42]]), np.zeros(42, dtype=int),
+                                   np.zeros((0, 42), dtype=int),
                                    np.zeros((1, 42, 2), dtype=int), np.full((2, 42), -1), np.zeros((2, 42)) + 0.5,
                                    np.zeros((2, 42), dtype=int)])
 def test_evaluate_refuses_symmetry_files_that_are_not_maps_of_the_shape(tmp_path, perms):
@@ -458,7 +459,9 @@ def test_a_stopped_dask_batch_keeps_what_finished_and_writes_only_inside_out(tmp
         time.sleep(0.05)
     batch.send_signal(signal.SIGTERM)
     _, stderr = batch.communicate(timeout=60)
-    assert batch.returncode == 143 and stderr.strip().splitlines() and len(stderr.strip().splitlines()) <= 2, stderr
+    lines = stderr.strip().splitlines()
+    assert batch.returncode == 143 and lines[-1].startswith("gisif: stopped by SIGTERM"), stderr
+    assert all(line.startswith("gisif batch:") for line in lines[:-1]), stderr  # progress only, no worker notes
     kept = len(list(out.glob("*.manifest.json")))
     assert f"{kept} of 8 shapes finished and kept" in stderr or kept > 2
     rows = json.loads((out / "summary.json").read_text())["shapes"]
