@@ -92,8 +92,9 @@ def backward_errors(L: sp.spmatrix, mass: np.ndarray, eigenvalues: np.ndarray, e
 
 
 def estimate_solver_bytes(n: int, k: int) -> int:
-    """Rough peak memory of the eigensolve: the Lanczos basis (block Lanczos, measured: 2.7k–5k vectors; ARPACK's
-    2k + 1), the result and its Rayleigh–Ritz copy, and the factor.
+    """Rough peak memory of the eigensolve: the Lanczos basis (block Lanczos, measured 2.3k + 60 to 2.6k + 100
+    vectors; ARPACK's 2k + 1), the result and its Rayleigh–Ritz copy, and the factor (1.3M vertices, k = 101:
+    5.5 GiB measured for the whole analysis, docs/experiments/end_to_end.md).
 
     Examples
     --------
@@ -101,7 +102,7 @@ def estimate_solver_bytes(n: int, k: int) -> int:
     True
     """
     factor = 8 * 40 * n * max(np.log2(max(n, 2)), 1.0)  # fill-in of a sparse factor of a surface mesh
-    return int(8 * n * (6 * k + 30) + factor)
+    return int(8 * n * (5 * k + 100) + factor)
 
 
 def estimate_solver_seconds(n: int, k: int) -> float:
