@@ -1,16 +1,19 @@
-"""Spectrum slicing: the smallest eigenpairs as several shift-invert Lanczos runs on slices of the spectrum,
+"""Spectrum slicing: the smallest eigenpairs as several shift-invert runs on slices of the spectrum,
 run side by side in processes of their own.
 
-A Lanczos run for ``k`` pairs orthogonalizes every new vector against a basis of about
-``2k``, one vector at a time: its cost grows like ``k²·n`` and that part cannot use a
-second core (BLAS-2, memory bound). Two runs for ``k/2`` pairs each, one at the bottom
-(Cholesky factor at a shift below 0) and one around an interior shift (an LDLᵀ factor of
-the indefinite ``L − μS``, QDLDL), cost about half as much together and run on two cores
-at once. The union is cut between the slices at a gap inside their overlap, and the
-result is certified exactly as a single run (``gisif.spectral.spectrum.certify_complete``:
-the inertia count below the largest eigenvalue), so a slice that fell short costs time,
-never completeness.
-"""
+One slice at the bottom (Cholesky factor at a shift below 0) and the others around interior
+shifts (an LDLᵀ factor of the indefinite ``L − μS``, QDLDL, whose inertia also says how many
+eigenvalues lie below μ). The union is cut between the slices at a gap inside their overlap,
+and the result is certified exactly as a single run (``gisif.spectral.spectrum.certify_complete``:
+the inertia count below the largest eigenvalue), so a slice that fell short costs time, never
+completeness.
+
+``eigenpairs`` runs slices only when asked (``slices=``): with ARPACK, two slices on two cores
+were 1.5–1.65× faster than one run, but the block Lanczos solver (``gisif.spectral.lanczos``) made
+the single run faster than both slices together — the interior slice's factor solves one
+right-hand side at a time, four times slower a column than CHOLMOD's block solves (80k vertices,
+k = 100: one run 5.6 s, the two slices one after the other 13.0 s, side by side 12.1 s;
+docs/experiments/end_to_end.md)."""
 
 from __future__ import annotations
 
@@ -22,20 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
-from ..errors import SolverError
 from ..system import die_with_parent, stop_pool
 from ..threads import blas_threads
-
-#: Eigenpairs per slice: k = 100 runs as two slices where two cores are idle (measured, docs/experiments/end_to_end.md).
-SLICE_PAIRS = 50
+from .solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
 
 #: Pairs each slice computes beyond its share, so that neighbouring slices overlap and can be cut at a gap.
 SLICE_MARGIN = 6
-
-#: Below this many vertices a single run: a second factorization and process do not pay (measured).
-SLICE_MIN_VERTICES = 15000
 
 
 @dataclass(frozen=True)
@@ -58,19 +54,6 @@ def weyl_eigenvalue(j: float, area: float) -> float:
     return 4 * np.pi * j / area
 
 
-def slice_count(n: int, k: int, workers: int) -> int:
-    """How many slices: one per ``SLICE_PAIRS`` pairs, at most ``workers``, 1 below ``SLICE_MIN_VERTICES``.
-
-    Examples
-    --------
-    >>> slice_count(80000, 100, 2), slice_count(80000, 100, 1), slice_count(5000, 100, 2)
-    (2, 1, 1)
-    """
-    if n < SLICE_MIN_VERTICES:
-        return 1
-    return max(1, min(workers, int(np.ceil(k / SLICE_PAIRS))))
-
-
 def slice_plan(k: int, area: float, slices: int) -> list[Slice]:
     """Equal shares of the ``k`` indices; every slice but the bottom one centred at Weyl's estimate of its middle.
 
@@ -82,32 +65,6 @@ def slice_plan(k: int, area: float, slices: int) -> list[Slice]:
     bounds = np.linspace(0, k, slices + 1).round().astype(int)
     return [Slice(int(lo), int(hi), None if i == 0 else weyl_eigenvalue((lo + hi) / 2, area))
             for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:]))]
-
-
-def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
-    """``b ↦ (L − σS)⁻¹ b`` by a sparse LDLᵀ factor (QDLDL, AMD ordering) and the number of negative pivots,
-    which by Sylvester's law is the number of eigenvalues below ``σ`` (``gisif.spectral.spectrum.eigenvalue_count``).
-
-    Raises
-    ------
-    SolverError
-        If the factorization breaks down (``sigma`` is an eigenvalue to rounding).
-    """
-    import qdldl
-
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        factor = qdldl.Solver(A)
-        _, pivots, _ = factor.factors()
-    except (ValueError, RuntimeError) as exc:
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} failed ({exc})") from exc
-    if not np.isfinite(pivots).all() or np.any(pivots == 0):
-        raise SolverError(f"the LDLᵀ factorization of L − σS at σ = {sigma:.6g} has a zero or non-finite pivot")
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        return factor.solve(np.ascontiguousarray(np.ravel(b), dtype=np.float64))
-
-    return solve, int(np.count_nonzero(pivots < 0))
 
 
 def interior_request(piece: Slice, below: int, n: int) -> int:
@@ -124,10 +81,9 @@ def interior_request(piece: Slice, below: int, n: int) -> int:
     return int(min(n - 2, 2 * max(piece.hi - below, below - piece.lo, 1) + SLICE_MARGIN))
 
 
-def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice) -> tuple[np.ndarray, np.ndarray, dict]:
-    """The eigenpairs of one slice (one BLAS thread): the bottom ``hi + SLICE_MARGIN``, or those nearest ``center``."""
-    from .spectrum import _arpack, lanczos_shift, shifted_solver
-
+def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice, method: str) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The eigenpairs of one slice (one BLAS thread): the bottom ``hi + SLICE_MARGIN``, or those nearest ``center``,
+    by ``method`` (``gisif.spectral.solvers.shift_invert_eigenpairs``)."""
     start = time.perf_counter()
     n = L.shape[0]
     with blas_threads(1):
@@ -138,12 +94,11 @@ def solve_slice(L: sp.spmatrix, mass: np.ndarray, piece: Slice) -> tuple[np.ndar
             sigma = piece.center
             solve, below = ldl_solver(L, mass, sigma)
             count = interior_request(piece, below, n)
-        OPinv = sla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
-        v0 = np.random.default_rng(piece.lo).standard_normal(n)
-        values, vectors = _arpack(L, mass, count, sigma, OPinv, v0)
+        values, vectors, used = shift_invert_eigenpairs(solve, L, mass, count, sigma, method,
+                                                        below=min(below, count), seed=piece.lo)
     order = np.argsort(values)
     info = {"lo": piece.lo, "hi": piece.hi, "shift": float(sigma), "below_shift": below, "pairs": count,
-            "seconds": time.perf_counter() - start}
+            "method": used, "seconds": time.perf_counter() - start}
     return values[order], vectors[:, order], info
 
 
@@ -191,22 +146,23 @@ def merged_slices(results: list[tuple[np.ndarray, np.ndarray, dict]], scale: flo
     return values[order], vectors[:, order]
 
 
-_problem: tuple | None = None  # (L, mass) for forked workers: inherited, never pickled
+_problem: tuple | None = None  # (L, mass, method) for forked workers: inherited, never pickled
 
 
 def _solve_inherited(piece: Slice):
-    return solve_slice(*_problem, piece)
+    L, mass, method = _problem
+    return solve_slice(L, mass, piece, method)
 
 
-def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int) -> list[tuple]:
+def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int, method: str) -> list[tuple]:
     """Every slice's pairs, in up to ``workers`` forked processes (in this process where forking is unavailable or
     this process is itself a daemon worker)."""
     global _problem
     parallel = (workers > 1 and len(plan) > 1 and "fork" in multiprocessing.get_all_start_methods()
                 and not multiprocessing.current_process().daemon)
     if not parallel:
-        return [solve_slice(L, mass, piece) for piece in plan]
-    _problem = (L, mass)
+        return [solve_slice(L, mass, piece, method) for piece in plan]
+    _problem = (L, mass, method)
     try:
         pool = ProcessPoolExecutor(max_workers=min(workers, len(plan)), mp_context=multiprocessing.get_context("fork"),
                                    initializer=die_with_parent, initargs=(os.getpid(),))
@@ -221,11 +177,12 @@ def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int
         _problem = None
 
 
-def sliced_eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int,
-                      workers: int) -> tuple[np.ndarray, np.ndarray, list[dict]]:
-    """About the ``k`` smallest eigenpairs from ``slices`` slices run on ``workers`` processes, ascending, and each
-    slice's record. Not certified: ``gisif.spectral.spectrum.eigenpairs`` counts and fills after it."""
+def sliced_eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int, workers: int,
+                      method: str = "lanczos") -> tuple[np.ndarray, np.ndarray, list[dict]]:
+    """About the ``k`` smallest eigenpairs from ``slices`` slices run on ``workers`` processes by ``method``,
+    ascending, and each slice's record. Not certified: ``gisif.spectral.spectrum.eigenpairs`` counts and fills
+    after it."""
     area = float(mass.sum())
-    results = run_slices(L, mass, slice_plan(k, area, slices), workers)
+    results = run_slices(L, mass, slice_plan(k, area, slices), workers, method)
     values, vectors = merged_slices(results, max(weyl_eigenvalue(k, area), 4 * np.pi / area))
     return values, vectors, [info for _, _, info in results]

@@ -194,15 +194,15 @@ def _flush_stdout() -> None:
 
 @contextlib.contextmanager
 def _thread_budget(args):
-    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) for the
-    solver's slices, as BLAS threads and for the k-d tree queries."""
-    from ... import threads
+    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) as BLAS
+    threads and for the k-d tree queries."""
+    from ... import system, threads
 
-    asked, cores = getattr(args, "threads", None), threads.machine_cores()
+    asked, cores = getattr(args, "threads", None), system.machine_cores()
     if asked is not None and asked > cores and args.command != "batch":
         print(f"note: --threads {asked} is more than the {cores} cores this process may use; using {cores}",
               file=sys.stderr)
-    threads.set_budget(min(asked, cores) if asked else threads.idle_cores())
+    threads.set_budget(min(asked, cores) if asked else system.idle_cores())
     try:
         with threads.blas_threads(threads.budget()):
             yield

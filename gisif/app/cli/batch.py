@@ -42,7 +42,7 @@ def run_batch(args) -> int:
     from tqdm import tqdm
 
     from ...spectral.cache import default_cache_dir
-    from ...threads import machine_cores
+    from ...system import machine_cores
     from ..batch import BatchParams, run
 
     if args.scheduler or args.dask_workers:

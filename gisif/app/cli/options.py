@@ -119,8 +119,7 @@ def command(commands, run, extra: str | None = None, threads: bool = True) -> ar
     if threads:
         parser.add_argument("--threads", type=integer(1), default=None,
                             help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores "
-                                 "less the processes running when it starts; two or more let a large spectrum run as "
-                                 "slices side by side; batch: per worker, default 1)")
+                                 "less the processes running when it starts; batch: per worker, default 1)")
     parser.add_argument("--json", action="store_true",
                         help="print the machine-readable JSON summary on stdout instead of the text (keys: command, "
                              "shape, files, then the command's own)")
