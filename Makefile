@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-core test-portable package bench synthetic clean
+.PHONY: demo test test-core test-portable package bench synthetic lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,15 @@ PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_grou
 	tests/test_descriptors.py tests/test_applications.py
 test-portable: $(STAMP)
 	env $$($(BIN)/python scripts/other_dispatch.py) $(BIN)/python -m pytest -q $(PORTABLE_TESTS)
+
+# ruff (pyflakes, pycodestyle, 120 columns; pyproject.toml [tool.ruff]) on the package, tests, scripts and examples.
+LINT_STAMP := $(VENV)/.lint-installed
+$(LINT_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[lint]'
+	touch $(LINT_STAMP)
+
+lint: $(LINT_STAMP)
+	$(BIN)/ruff check gisif tests scripts examples
 
 synthetic: $(STAMP)
 	$(BIN)/python scripts/make_synthetic.py

@@ -1,7 +1,8 @@
 """Benchmark: what a user waits for — whole processes, `gisif analyze` against peer scripts (issue 22).
 
 Every row is one fresh process, timed from its start to its exit (wall seconds; peak resident
-memory of the process and its children together, sampled every 0.1 s from /proc), on FAUST shape 000 Loop-subdivided to 20k, 80k and 320k vertices
+memory of the process and its children together, sampled every 0.1 s from /proc), on FAUST shape 000
+Loop-subdivided to 20k, 80k and 320k vertices
 (written once to ``--work`` as OFF), k = 100:
 
 - ``gisif``: ``gisif analyze MESH --k 100 --no-cache --out DIR`` (default outputs: npz, PLY, JSON),

@@ -39,7 +39,8 @@ def main() -> None:
             rows.append((path.stem, variant, new.n_vertices, corr))
             print(f"{path.stem:16s} {variant:13s} {new.n_vertices:5d} vertices: first 10 min {corr[:10].min():.3f}, "
                   f"20 mean {corr.mean():.3f}", flush=True)
-    write_rows([{"shape": name, "variant": variant, "vertices": n, **per_gisif(corr)} for name, variant, n, corr in rows],
+    write_rows([{"shape": name, "variant": variant, "vertices": n, **per_gisif(corr)}
+                for name, variant, n, corr in rows],
                args.out, "robustness_remesh")
     lines = ["| shape | " + " | ".join(VARIANTS) + " |", "|---|" + "---|" * len(VARIANTS)]
     for name in dict.fromkeys(r[0] for r in rows):

@@ -19,7 +19,7 @@ from gisif.invariants.groups import group_eigenvalues, parse_eps
 from gisif.invariants.multiplicity import auto_groups
 from gisif.spectral.operators import laplace_beltrami
 from gisif.spectral.spectrum import eigenpairs
-from gisif.synthetic import rounded_box, sphere, star
+from gisif.synthetic import rounded_box, sphere
 from gisif.synthetic.variants import remeshed
 
 from .conftest import SYNTHETIC, needs_perturb, shared_file

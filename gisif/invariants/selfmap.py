@@ -70,7 +70,6 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
         far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
         result = nearest[np.arange(n), far.argmax(axis=1)]
         missing = np.flatnonzero(~far.any(axis=1))  # all candidates nearby: search every vertex, in blocks
-    everything = np.arange(n)
     embedding_norms, V_norms = (embedding**2).sum(axis=1), (V**2).sum(axis=1)
     for block in np.array_split(missing, max(1, len(missing) // 256)):
         distance = _squared_distances(embedding, embedding_norms, block)

@@ -296,7 +296,8 @@ def _checked_method(method: str, n: int) -> str:
 
 def extended_pairs(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray, vectors: np.ndarray,
                    k: int) -> tuple[np.ndarray, np.ndarray]:
-    """``values``/``vectors`` and the next ``k − len(values)`` smallest pairs not among them (``deflated_eigenpairs``)."""
+    """``values``/``vectors`` and the next ``k − len(values)`` smallest pairs not among them
+    (``deflated_eigenpairs``)."""
     with blas_threads(1):
         solve = shifted_solver(L, mass, lanczos_shift(mass))
         new_values, new_vectors = deflated_eigenpairs(solve, L, mass, vectors, k - len(values))
