@@ -34,7 +34,7 @@ def names(requirements: list[str]) -> set[str]:
 def test_the_extras_table_lists_what_each_extra_brings():
     table = extras_table()
     optional = {extra: names(reqs) for extra, reqs in PROJECT["optional-dependencies"].items()
-                if extra not in ("all", "bench", "test")}
+                if extra not in ("all", "bench", "test", "lint")}
     assert {extra: brings for extra, (brings, _) in table.items()} == {"core": names(PROJECT["dependencies"]),
                                                                       **optional}
 
