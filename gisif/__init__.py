@@ -32,7 +32,7 @@ from .spectral.operators import laplace_beltrami
 from .spectral.spectrum import Spectrum, eigenpairs
 from .symmetry.mirror import mirror_maps
 from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
-from .symmetry.group import Symmetries, symmetries
+from .symmetry.symmetries import Symmetries, symmetries
 from .symmetry.segmentation import segment, segment_analysis
 from .version import __version__
 

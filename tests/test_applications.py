@@ -14,8 +14,9 @@ from gisif.invariants.selfmap import sfd_self_map
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.operators import laplace_beltrami
-from gisif.symmetry.mirror import (mirror_maps, nearest_involution, nearest_rows, refine_mirror_map,
-                          refinement_spectrum)
+from gisif.symmetry.fmaps import nearest_involution
+from gisif.symmetry.inputs import SymmetryContext, SymmetryParams
+from gisif.symmetry.mirror import mirror_maps, refine_mirror
 from gisif.symmetry.orbits import local_minima, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.symmetry.segmentation import segment, segment_analysis, smooth_embedding
 from gisif.synthetic import creature, octopus, wheel
@@ -106,7 +107,7 @@ def test_refined_mirror_map_of_the_exact_creature():
     c = creature(2)
     a = analyze(c.shape)
     raw = sfd_self_map(a.sfe, c.shape.V, 0.1 * np.sqrt(a.spectrum.area))
-    refined = refine_mirror_map(a.spectrum, a.groups, raw)
+    refined = refine_mirror(a.symmetry_input(100), raw, SymmetryParams(refine_k=100))
     geodesics = GeodesicDistances(c.shape)
     far = np.flatnonzero(np.linalg.norm(c.shape.V - c.shape.V[c.perms[1]], axis=1) > 0.3)[::5]
     rates = mirror_hit_rates({"raw": raw, "refined": refined}, far, c.perms[1][far], geodesics, a.spectrum.area)
@@ -173,32 +174,21 @@ def test_shared_tosca_scores(name):
     assert scores["segmentation_symmetry"] >= 0.95
 
 
-def test_refinement_spectrum_reuses_or_extends_the_analysis():
+def test_mirror_maps_use_the_eigenpairs_solved_with_the_analysis():
     c = creature(2)
-    a = analyze(c.shape, k=40)
-    assert refinement_spectrum(a, 30).eigenvectors.shape == (c.shape.n_vertices, 30)
-    extended = refinement_spectrum(a, 60)
-    assert extended.k == 60
-    assert np.allclose(extended.eigenvalues[:40], a.spectrum.eigenvalues, rtol=1e-8, atol=1e-10)
+    a = analyze(c.shape, k=40, solve_k=60)
+    assert a.symmetry_input(30).spectrum.k == 60 and a.symmetry_input(60).spectrum is a.extended
     stages = []
-    raw, refined = mirror_maps(a, refine_k=60, progress=stages.append)
-    assert np.mean(refined == c.perms[1]) > 0.95 and raw.shape == refined.shape
-    assert stages == ["raw mirror map", "spectrum for the refinement (k = 60)", "refinement"]
-
-
-def test_nearest_rows_agrees_with_a_kd_tree():
-    from scipy.spatial import cKDTree
-
-    rng = np.random.default_rng(1)
-    points, queries = rng.standard_normal((3000, 12)), rng.standard_normal((700, 12))
-    assert np.array_equal(nearest_rows(queries, points, block=256), cKDTree(points).query(queries)[1])
+    found = mirror_maps(a.symmetry_input(60), SymmetryParams(refine_k=60), SymmetryContext(stages.append))
+    assert np.mean(found.refined == c.perms[1]) > 0.95 and found.raw.shape == found.refined.shape
+    assert stages == ["raw mirror map", "candidates", "refinement (k = 60)"]  # no solve among them
 
 
 def test_refinement_of_a_mesh_larger_than_the_sample():
     c = creature(2)
-    a = analyze(c.shape, k=40)
-    full = mirror_maps(a, refine_k=60)[1]
-    sampled = mirror_maps(a, refine_k=60, sample=600)[1]  # iterate on 600 of 1442 vertices, map all at the end
+    x = analyze(c.shape, k=40, solve_k=60).symmetry_input(60)
+    full = mirror_maps(x, SymmetryParams(refine_k=60, sample=2000, fine_sample=2000)).refined
+    sampled = mirror_maps(x, SymmetryParams(refine_k=60, sample=600, fine_sample=600)).refined  # 600 of 1442 vertices
     assert np.mean(sampled == c.perms[1]) > 0.95 and np.mean(full == c.perms[1]) > 0.99
 
 
@@ -211,7 +201,7 @@ def test_faust_refined_mirror_map():
     a = read_vts(shared_file("symmetry/faust_044.vts"))[::10]
     b = read_vts(shared_file("symmetry/faust_044.sym.vts"))[::10]
     auto = regroup(analyze(shape, eps=0.1, select="first"), eps="auto", select="auto")
-    raw, refined = mirror_maps(auto)
+    raw, refined = auto.mirror()
     rates = mirror_hit_rates({"raw": raw, "refined": refined}, a, b, GeodesicDistances(shape), auto.spectrum.area)
     assert rates["refined"] >= 0.95 > rates["raw"]
 

@@ -59,7 +59,7 @@ def test_analysis_answers_the_common_questions(small_star):
 
 def test_mirror_checks_refine_k():
     a = gisif.analyze(creature(2).shape, k=40)
-    with pytest.raises(gisif.ParameterError, match="refine_k = 4 must be at least 6"):
+    with pytest.raises(gisif.ParameterError, match="refine_k = 4 must be at least 8"):
         a.mirror(refine_k=4)
     raw, refined = a.mirror(refine_k=60)
     assert np.mean(refined == creature(2).perms[1]) > 0.95
@@ -88,7 +88,7 @@ def test_paper_preset_on_the_command_line(tmp_path, capsys):
     assert main(["groups", str(star_file), "--k", "30", "--paper", "--eps", "auto"]) == 0
     assert "eps = auto" in capsys.readouterr().out
     assert main(["mirror", str(star_file), "--k", "30", "--refine-k", "4", "--out", str(tmp_path / "m.npz")]) == 2
-    assert "--refine-k 4 must be at least 6" in capsys.readouterr().err
+    assert "--refine-k 4 must be at least 8" in capsys.readouterr().err
 
 
 def test_the_readme_library_tour_runs_with_top_level_names_only(tmp_path):

@@ -8,7 +8,8 @@ from gisif.errors import ParameterError
 from gisif.experiments.evaluate import symmetry_scores
 from gisif.analysis.pipeline import analyze
 from gisif.symmetry.group_names import element_orders, is_group_table, point_group_name
-from gisif.synthetic import cone, creature, octopus, rounded_box, star, torus, wheel
+from gisif.synthetic import cone, creature, octopus, ribbed_cone, rounded_box, star, torus, wheel
+from gisif.symmetry.inputs import SymmetryContext, SymmetryParams
 from gisif.synthetic.point_groups import close_group, reflection as mirror, rotation_z
 
 
@@ -46,12 +47,13 @@ def test_non_group_table_is_unknown():
 @pytest.mark.parametrize("make, name", [
     (lambda: star(2), "D5h"), (lambda: wheel(1, spokes=4), "D4h"), (lambda: octopus(1), "C8v"),
     (lambda: creature(1), "Cs"), (lambda: torus(2), "D16h"), (lambda: rounded_box(2), "D2h"), (lambda: cone(1), "C16v"),
+    (lambda: ribbed_cone(2), "C3v"),
 ])
 def test_exact_shapes_give_their_whole_group(make, name):
     s = make()
     a = analyze(s.shape, k=60)
     stages = []
-    found = gisif.symmetries(a, progress=stages.append)
+    found = gisif.symmetries(a, context=SymmetryContext(progress=stages.append))
     assert not any("mirror" in stage for stage in stages)  # exact: the anchors' maps suffice, no mirror step
     scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
     assert found.order == s.order and scores["recovered"] == s.order
@@ -84,18 +86,18 @@ def test_fixed_points_and_identity_first():
 def test_max_order_and_errors():
     s = star(2)
     a = analyze(s.shape, k=40)
-    assert gisif.symmetries(a, max_order=4).order == 4
+    assert gisif.symmetries(a, SymmetryParams(max_order=4)).order == 4
     with pytest.raises(ParameterError, match="max_order"):
-        gisif.symmetries(a, max_order=0)
+        SymmetryParams(max_order=0)
     cloud = analyze(gisif.Shape(s.shape.V, None, "cloud"), k=20)
-    with pytest.raises(ParameterError, match="analysis"):
+    with pytest.raises(ParameterError, match="point cloud"):
         gisif.symmetries(cloud)
 
 
 def test_seed_makes_it_reproducible():
     s = octopus(1)
     a = analyze(s.shape, k=40)
-    one, two = gisif.symmetries(a, seed=3), gisif.symmetries(a, seed=3)
+    one, two = gisif.symmetries(a, SymmetryParams(seed=3)), gisif.symmetries(a, SymmetryParams(seed=3))
     assert np.array_equal(one.maps, two.maps) and np.array_equal(one.table, two.table)
 
 
@@ -165,40 +167,36 @@ def _corrupted(shape, T, fraction, seed):
     return out
 
 
-def test_polished_mirrors_repairs_a_degraded_mirror_and_keeps_an_exact_one():
-    from gisif.symmetry.group import DiffusionProbe, eigenspace_residual, polished_mirrors
+def test_polish_repairs_a_degraded_mirror_and_keeps_an_exact_one():
+    from gisif.symmetry.search import Element, GroupSearch
+    from gisif.symmetry.symmetries import polish
 
     s = creature(2)
-    a = analyze(s.shape, k=60)
-    probe = DiffusionProbe(a.spectrum)
+    x = analyze(s.shape, k=60).symmetry_input(60)
+    params = SymmetryParams(refine_k=60)
     bad = _corrupted(s.shape, s.perms[1], 0.1, seed=1)
-    residual = eigenspace_residual(a.spectrum, a.groups, bad)
-    maps = np.array([s.perms[0], bad])
-    out, residuals, polished = polished_mirrors(a, maps, np.array([0.0, residual]), np.array([False, True]), probe,
-                                                0.3, refine_k=60)
-    assert polished.tolist() == [False, True]
-    assert np.mean(out[1] == s.perms[1]) > np.mean(bad == s.perms[1]) + 0.05
-    assert residuals[1] < residual and np.array_equal(out[0], maps[0])
-    # an exact element (residual at rounding error) is not touched, nor one that keeps the orientation
-    exact = np.array([s.perms[0], s.perms[1]])
-    assert not polished_mirrors(a, exact, np.array([0.0, 1e-14]), np.array([False, True]), probe, 1e-6,
-                                refine_k=60)[2].any()
-    assert not polished_mirrors(a, maps, np.array([0.0, residual]), np.array([False, False]), probe, 0.3,
-                                refine_k=60)[2].any()
+    search = GroupSearch(x, params)
+    residual = search.residual(bad)
+    search.elements.append(Element(bad, np.eye(x.basis), residual, "anchor"))
+    polish(search, lambda: x, SymmetryContext())
+    polished = search.elements[1]
+    assert polished.origin == "polished" and polished.residual < residual
+    assert np.mean(polished.map == s.perms[1]) > np.mean(bad == s.perms[1]) + 0.05
+    exact = GroupSearch(x, params)  # an exact element (residual at rounding error) is not touched
+    exact.elements.append(Element(s.perms[1], np.eye(x.basis), 1e-14, "anchor"))
+    polish(exact, lambda: x, SymmetryContext())
+    assert exact.elements[1].origin == "anchor"
 
 
 def test_refine_k_is_checked():
-    a = analyze(creature(1).shape, k=20)
     with pytest.raises(ParameterError, match="refine_k"):
-        gisif.symmetries(a, refine_k=4)
+        SymmetryParams(refine_k=4)
 
 
 def test_faust_mirror_element_is_as_good_as_gisif_mirror():
     from gisif.experiments.evaluate import mirror_hit_rates
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
-    from gisif.symmetry.mirror import mirror_maps
-
     from .conftest import shared_file
 
     path = shared_file("meshes/faust_000.off")
@@ -206,33 +204,9 @@ def test_faust_mirror_element_is_as_good_as_gisif_mirror():
     a = analyze(read_shape(path), k=100, eps="auto", select="auto")
     found = gisif.symmetries(a)
     assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
-    rates = mirror_hit_rates({"group": found.maps[1], "mirror": mirror_maps(a)[1]}, *pairs,
+    rates = mirror_hit_rates({"group": found.maps[1], "mirror": a.mirror()[1]}, *pairs,
                              GeodesicDistances(a.shape), a.spectrum.area)
     assert rates["group"] >= rates["mirror"] - 0.01 and rates["group"] > 0.9
-
-
-def test_a_map_no_group_table_holds_is_dropped_and_a_partial_group_shrinks_to_a_subgroup():
-    from gisif.symmetry.group import DiffusionProbe, composition_distances, consistent_elements
-
-    s = star(2)
-    a = analyze(s.shape, k=40)
-    probe = DiffusionProbe(a.spectrum)
-    perms = np.array(s.perms)
-    reverses = np.linalg.det(s.matrices) < 0
-    assert np.array_equal(perms[0], np.arange(s.shape.n_vertices))
-    wrong = np.random.default_rng(1).permutation(s.shape.n_vertices)  # a map that is no symmetry
-    with_wrong = np.vstack([perms, wrong])
-    distances = composition_distances(probe, with_wrong)
-    for confidence in (0.2, 1.0):  # also when the wrong map looks more confident than the true ones (0.9)
-        keep = consistent_elements(distances, np.append(reverses, False),
-                                   np.append(np.r_[1.0, np.full(len(perms) - 1, 0.9)], confidence))
-        assert keep.tolist() == list(range(len(perms)))
-    missing = np.delete(perms, 1, axis=0)  # one rotation lost: 19 maps are no group
-    kept = consistent_elements(composition_distances(probe, missing), np.delete(reverses, 1), np.ones(len(missing)))
-    subgroup = missing[kept]
-    products = {tuple(A[B]) for A in subgroup for B in subgroup}
-    # D5h's largest subgroups without a 5-fold rotation have order 4 (C2v)
-    assert products == {tuple(T) for T in subgroup} and len(kept) == 4
 
 
 @pytest.mark.slow

@@ -43,14 +43,14 @@ def test_own_running_threads_are_counted():
 
 def test_point_maps_do_not_depend_on_the_budget(monkeypatch):
     from gisif.analysis.pipeline import analyze
-    from gisif.symmetry.mirror import point_map
+    from gisif.symmetry.pointmaps import point_map
     from gisif.synthetic import creature
 
     c = creature(1)
     spectrum = analyze(c.shape, k=30).spectrum
-    C = np.linalg.qr(np.random.default_rng(0).standard_normal((30, 30)))[0]
+    C = np.linalg.qr(np.random.default_rng(0).standard_normal((8, 8)))[0]
     maps = []
     for count in (1, 2):
         monkeypatch.setattr(threads, "_budget", count)
-        maps.append(point_map(spectrum, C))  # the k-d tree's queries on 1 and 2 threads
+        maps.append(point_map(spectrum, C, workers=threads.budget()))  # the k-d tree's queries on 1 and 2 threads
     assert np.array_equal(*maps)

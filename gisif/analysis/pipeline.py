@@ -8,6 +8,7 @@ grouping and selection parameters; ``prepare`` makes a shape analyzable
 
 from __future__ import annotations
 
+import numbers
 import time
 import warnings
 from collections.abc import Callable
@@ -86,7 +87,7 @@ def as_shape(shape, F=None) -> Shape:
 
 
 def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache | None = None,
-            progress: Callable[[str], None] | None = None, **changes) -> Analysis:
+            progress: Callable[[str], None] | None = None, solve_k: int | None = None, **changes) -> Analysis:
     """Run the GISIF pipeline on a mesh or a point cloud.
 
     Parameters
@@ -102,6 +103,11 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         Reuse a spectrum computed before for the same vertices, faces and settings.
     progress : callable, optional
         Called with the name of each stage as it starts (the CLI prints them for large meshes).
+    solve_k : int, optional
+        Solve this many eigenpairs (capped at the vertex count − 1; never fewer than ``k`` + 1) and
+        keep them as ``Analysis.extended``: a symmetry map refined on more eigenpairs than the analysis
+        uses (``refine_k``) then needs no second solve. The analysis itself uses the first ``k`` + 1
+        exactly as without it.
     **changes
         Fields of ``Params`` to change (``k``, ``eps``, ``m``, ``select``, ``mass``, ``operator``).
 
@@ -138,6 +144,8 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         raise ParameterError(f"params = {params!r} must be a Params or None", arguments=("params",))
     params = (params or Params()).replace(**changes)
     params = params.replace(operator=params.operator or default_operator(shape))
+    if solve_k is not None and (isinstance(solve_k, bool) or not isinstance(solve_k, numbers.Integral) or solve_k < 1):
+        raise ParameterError(f"solve_k = {solve_k!r} must be an integer >= 1 or None", arguments=("solve_k",))
     found = [f.message for f in check_analyzable(shape, params.k)]
     for message in found:
         warnings.warn(message, GisifWarning, stacklevel=2)
@@ -157,10 +165,12 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     L, s = laplace_beltrami(shape, mass=params.mass, operator=params.operator)
     lap("operators")
     report("spectrum")
-    extended = cached_eigenpairs(shape, L, s, params.k + 1, params.operator, params.mass, cache)
+    solved = max(params.k + 1, min(solve_k or 0, shape.n_vertices - 1))
+    extended = cached_eigenpairs(shape, L, s, solved, params.operator, params.mass, cache)
     if exponent:
         extended = Spectrum(extended.eigenvalues, extended.eigenvectors, extended.mass,
                             {**extended.info, "scale": 2.0**exponent})
+    solution, extended = extended, extended.head(params.k + 1) if solved > params.k + 1 else extended
     lap("spectrum")
     groups, evidence = choose_groups(extended, shape.V, params.eps, params.k)
     spectrum = extended.head(params.k)
@@ -173,7 +183,7 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     if not (np.isfinite(fields).all() and np.isfinite(embedding).all()):
         raise SolverError(f"{shape.name}: non-finite GISIFs; the spectrum is not usable")
     return Analysis(shape, spectrum, groups, fields, columns, embedding, params,
-                    float(extended.eigenvalues[params.k]), timings, evidence, tuple(found))
+                    float(extended.eigenvalues[params.k]), timings, evidence, tuple(found), extended=solution)
 
 
 def regroup(analysis: Analysis, params: Params | None = None, **changes) -> Analysis:

@@ -13,14 +13,45 @@ from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
-from ..symmetry.mirror import REFINE_K, mirror_maps
-from ..symmetry.orbits import SOURCE_BASIN, Orbit, neighbourhood_graph, symmetry_orbit
+from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams
+from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
+from ..symmetry.orbits import Orbit, orbit_of
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
 from ..version import __version__
 from .params import Params
 
 #: Unit of ``eps``, written beside it in the JSON summary.
 EPS_UNITS = "4*pi/area (Weyl mean spacing)"
+
+
+#: Largest overlap ``|φᵀ S ψ|`` between an eigenvector of a new solve beyond an analysis's groups and the
+#: analysis's own group eigenvectors for the two to be joined (``with_head``): rounding error of both solves.
+HEAD_OVERLAP = 1e-6
+
+
+def with_head(solved: Spectrum, own: Spectrum, basis: int) -> Spectrum:
+    """``solved`` with its first ``basis`` eigenpairs replaced by ``own``'s (the analysis's, which its groups,
+    GISIFs and functional maps refer to) where both solves split the spectrum there alike: every later
+    eigenvector of ``solved`` S-orthogonal to ``own``'s first ``basis`` (``HEAD_OVERLAP``); else ``solved``.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import creature
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> from gisif.spectral.spectrum import eigenpairs
+    >>> L, s = laplace_beltrami(creature(1).shape)
+    >>> own, more = eigenpairs(L, s, 10), eigenpairs(L, s, 30)
+    >>> joined = with_head(more, own, 8)
+    >>> bool(np.array_equal(joined.eigenvectors[:, :8], own.eigenvectors[:, :8])), joined.k
+    (True, 30)
+    """
+    head = own.eigenvectors[:, :basis]
+    overlap = np.abs(head.T @ (solved.mass[:, None] * solved.eigenvectors[:, basis:]))
+    if overlap.size and overlap.max() > HEAD_OVERLAP:
+        return solved
+    vectors = np.hstack([head, solved.eigenvectors[:, basis:]])
+    values = np.concatenate([own.eigenvalues[:basis], solved.eigenvalues[basis:]])
+    return Spectrum(values, vectors, solved.mass, {**solved.info, "head_from_analysis": basis})
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -54,6 +85,9 @@ class Analysis:
         What validation reported but allowed (e.g. boundaries); also issued with ``warnings.warn``.
     version : str
         The gisif version that computed it.
+    extended : Spectrum or None
+        Every eigenpair solved (``analyze(..., solve_k=...)``: at least ``k`` + 1; more where a symmetry
+        map is refined on more, ``refine_k``); not saved (None for a result read back).
 
     Examples
     --------
@@ -78,6 +112,7 @@ class Analysis:
     evidence: list = field(default_factory=list)
     warnings: tuple = ()
     version: str = __version__
+    extended: Spectrum | None = field(default=None, compare=False)
 
     def __repr__(self) -> str:
         counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(self.multiplicities.tolist()).items()))
@@ -130,22 +165,66 @@ class Analysis:
         """Wave kernel signature (n, e) at log-energies ``energies`` (Aubry et al.'s 100 by default)."""
         return wks(self.spectrum, energies, sigma)
 
-    @cached_property
+    @property
     def graph(self):
         """Vertex adjacency (mesh edges or a k-NN graph), built once for the orbit searches."""
-        return neighbourhood_graph(self.shape)
+        return self._base_input.graph
 
-    def orbit(self, source: int, maps: np.ndarray | None = None) -> Orbit:
-        """The detected symmetry orbit of vertex ``source`` (``gisif.symmetry_orbit``; minima within
-        ``SOURCE_BASIN``·√area of the source count as its own basin, as in ``gisif orbits``). ``maps``:
-        verified symmetry maps (e.g. ``gisif.symmetry.mirror.accepted_mirror``) for near symmetries."""
-        basin = SOURCE_BASIN * np.sqrt(self.spectrum.area)
-        return symmetry_orbit(self.sfe, self.graph, source, V=self.shape.V, basin=basin, maps=maps)
+    @cached_property
+    def _base_input(self) -> SymmetryInput:
+        return SymmetryInput(self.shape, self.extended or self.spectrum, self.groups, self.sfe, self.params.operator,
+                             self.params.mass)
+
+    def symmetry_input(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> SymmetryInput:
+        """This analysis as the symmetry tools take it (``gisif.symmetry.inputs.SymmetryInput``), with at least
+        ``refine_k`` eigenpairs (capped at the vertex count − 1): those already solved (``analyze(...,
+        solve_k=refine_k)`` solves them with the analysis), else one more solve, through ``cache`` when given."""
+        need = min(refine_k, self.shape.n_vertices - 1)
+        known = [self._base_input, *self.__dict__.get("_inputs", [])]
+        found = next((x for x in known if x.spectrum.k >= need), None)
+        if found is not None:
+            return found
+        from ..spectral.cache import cached_eigenpairs
+        from ..spectral.operators import laplace_beltrami
+
+        L, s = laplace_beltrami(self.shape, mass=self.params.mass, operator=self.params.operator)
+        solved = with_head(cached_eigenpairs(self.shape, L, s, need, self.params.operator, self.params.mass, cache),
+                           self.spectrum, int(self.groups[-1, 1]))
+        made = SymmetryInput(self.shape, solved, self.groups, self.sfe, self.params.operator, self.params.mass)
+        self.__dict__.setdefault("_inputs", []).append(made)  # solved once
+        return made
+
+    def mirror_maps(self, params: SymmetryParams | None = None, cache=None,
+                    context: SymmetryContext | None = None) -> MirrorMaps:
+        """The mirror maps and their reports (``gisif.mirror_maps``), computed once per ``params``."""
+        params = params or SymmetryParams()
+        memo = self.__dict__.setdefault("_mirrors", {})
+        if params not in memo:
+            memo[params] = mirror_maps(self.symmetry_input(params.refine_k, cache), params, context)
+        return memo[params]
+
+    def orbit(self, source: int, maps: np.ndarray | None = None, mirror: bool = True,
+              params: SymmetryParams | None = None, cache=None) -> Orbit:
+        """The detected symmetry orbit of vertex ``source``, as ``gisif orbits`` finds it (``gisif.symmetry.orbits.orbit_of``):
+        the SFD minima below an exact symmetry's gap, otherwise the source and its images under ``maps``
+        (by default the refined mirror map where its report accepts it; ``mirror=False``: the SFD rule alone,
+        ``gisif orbits --no-mirror``)."""
+        if maps is None and mirror:
+            maps = accepted_mirror(self.mirror_maps(params, cache))
+        return orbit_of(self._base_input, source, maps)
 
     def segment(self, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""
         return segment_analysis(self, clusters, seed, smoothing)
 
-    def mirror(self, refine_k: int = REFINE_K, cache=None) -> tuple[np.ndarray, np.ndarray]:
+    def mirror(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> tuple[np.ndarray, np.ndarray]:
         """The raw and refined mirror maps, each vertex to its partner (``gisif.mirror_maps``)."""
-        return mirror_maps(self, refine_k, cache)
+        found = self.mirror_maps(SymmetryParams(refine_k=refine_k), cache)
+        return found.raw, found.refined
+
+    def symmetries(self, params: SymmetryParams | None = None, cache=None, context: SymmetryContext | None = None):
+        """Every intrinsic symmetry as a map, and their group (``gisif.symmetries``)."""
+        from ..symmetry.symmetries import symmetries
+
+        params = params or SymmetryParams()
+        return symmetries(self, params, context, mirror=lambda: self.mirror_maps(params, cache, context))

@@ -290,9 +290,7 @@ class ViewerState:
     def symmetries(self):
         """The shape's symmetries (``gisif.symmetries``), computed when first asked for."""
         if "symmetries" not in self.computed:
-            from ..symmetry.group import symmetries
-
-            self.computed["symmetries"] = symmetries(self.analysis)
+            self.computed["symmetries"] = self.analysis.symmetries()
         return self.computed["symmetries"]
 
     def symmetry_list(self) -> list[str]:
@@ -315,10 +313,10 @@ class ViewerState:
 
     def fixed_points(self) -> np.ndarray:
         """Vertices the selected symmetry maps within half a mean edge length of themselves."""
-        V, F = self.analysis.shape.V, self.analysis.shape.F
+        from ..symmetry.metrics import fixed_vertices, half_edge
+
         T = self.symmetries().maps[self.symmetry or 0]
-        edge = np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1).mean()
-        return np.flatnonzero(np.linalg.norm(V[T] - V, axis=1) <= 0.5 * edge)
+        return fixed_vertices(T, self.analysis.shape.V, half_edge(self.analysis.shape))
 
     def group_table(self) -> list[str]:
         return [gisif_label(self.analysis, g) for g in range(len(self.analysis.groups))]

@@ -8,7 +8,10 @@ import numpy as np
 
 from ..invariants.groups import ranges
 from ..shapes.geodesics import GeodesicDistances
-from ..symmetry.mirror import REFINE_K, accepted_mirror, map_report, mirror_maps
+from ..symmetry.inputs import SymmetryContext, SymmetryParams
+from ..symmetry.metrics import GeodesicDistortion
+from ..symmetry.mirror import accepted_mirror
+from ..symmetry.orbits import orbit_of
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
@@ -92,24 +95,30 @@ def invariance_scores(fields: np.ndarray, mass: np.ndarray, maps: np.ndarray) ->
 CURVE_RADII = np.linspace(0.0, 0.25, 26)
 
 
-def mirror_errors(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
-                  area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Which pairs count (``b[i]`` farther than ``PAIR_SEPARATION``·√area from ``a[i]``) and, per named vertex
-    map, the geodesic distance from its image of each counted ``a[i]`` to ``b[i]``, in units of √area. One heat
-    solve per pair serves all maps.
+def pair_errors(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """For every pair ``a[i] ↔ b[i]``: whether it counts (``b[i]`` farther than ``PAIR_SEPARATION``·√area from
+    ``a[i]``) and, per named vertex map, the geodesic distance from its image of ``a[i]`` to ``b[i]``, in units
+    of √area. One heat solve per pair serves all maps.
 
-    Returns ``(counted, errors)``: a (len(a),) bool mask and, per map, a float array over the counted pairs.
+    Returns ``(counted, errors)``: a (len(a),) bool mask and, per map, a (len(a),) float array.
     """
     scale = np.sqrt(area)
     counted = np.zeros(len(a), dtype=bool)
-    errors = {name: [] for name in mappings}
+    errors = {name: np.empty(len(a)) for name in mappings}
     for i, (source, partner) in enumerate(zip(a, b)):
         d = geodesics.from_vertex(partner)
-        if d[source] > PAIR_SEPARATION * scale:
-            counted[i] = True
-            for name, mapping in mappings.items():
-                errors[name].append(d[mapping[source]] / scale)
-    return counted, {name: np.array(e, dtype=float) for name, e in errors.items()}
+        counted[i] = d[source] > PAIR_SEPARATION * scale
+        for name, mapping in mappings.items():
+            errors[name][i] = d[mapping[source]] / scale
+    return counted, errors
+
+
+def mirror_errors(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                  area: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``pair_errors`` over the counted pairs only: ``(counted, errors)`` with the errors of the counted pairs."""
+    counted, errors = pair_errors(mappings, a, b, geodesics, area)
+    return counted, {name: e[counted] for name, e in errors.items()}
 
 
 def mirror_hits(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
@@ -147,8 +156,7 @@ def mirror_hit_rates(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarr
 def isometric_distortions(mappings: dict[str, np.ndarray], sources: np.ndarray, targets: np.ndarray,
                           geodesics: GeodesicDistances, area: float) -> dict[str, float]:
     """For each named vertex map ``T``: the mean of ``|d(x, y) − d(T(x), T(y))| / √area`` over ``x`` in
-    ``sources`` and ``y`` in ``targets`` (geodesic d): 0 for an isometry, the usual measure of how far a
-    correspondence is from preserving distances. One heat solve per source and per image.
+    ``sources`` and ``y`` in ``targets`` (``gisif.symmetry.metrics.GeodesicDistortion``).
 
     Examples
     --------
@@ -159,13 +167,9 @@ def isometric_distortions(mappings: dict[str, np.ndarray], sources: np.ndarray, 
     >>> d["mirror"] < 1e-3
     True
     """
-    scale = np.sqrt(area)
-    distances = {int(x): geodesics.from_vertex(x)[targets] for x in sources}
-    result = {}
-    for name, T in mappings.items():
-        errors = [np.abs(distances[int(x)] - geodesics.from_vertex(T[x])[T[targets]]).mean() for x in sources]
-        result[name] = float(np.mean(errors) / scale)
-    return result
+    n = len(next(iter(mappings.values())))
+    measure = GeodesicDistortion(geodesics, np.sqrt(area), sources, targets, n)
+    return {name: measure(T) for name, T in mappings.items()}
 
 
 def mirror_distortions(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
@@ -222,9 +226,49 @@ def segmentation_symmetry(labels: np.ndarray, maps: np.ndarray, known: np.ndarra
     return float(np.mean([(labels == labels[T])[known] for T in maps]))
 
 
+def mirror_scores(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, geodesics: GeodesicDistances,
+                  area: float) -> dict:
+    """The mirror maps against the ground-truth pairs ``a[i] ↔ b[i]``, both ways the field reports them.
+
+    ``mirror_hit_rate`` and ``mirror_error_curve``: over the pairs whose partners lie farther apart than
+    ``PAIR_SEPARATION``·√area (the counted pairs, ``mirror_errors``). ``mirror_all_pairs``: over every pair,
+    as Kim et al. 2011 and BCICP's ``eval_pMap`` count them: per map the ``hit_rate`` (geodesic error within
+    ``HIT_RADIUS``·√area), the ``mean_error`` (geodesic error / √area) and the ``error_curve`` at
+    ``CURVE_RADII``. ``mirror_protocol`` states the radii, their unit and which pairs count.
+    """
+    counted, every = pair_errors(mappings, a, b, geodesics, area)
+    radii = CURVE_RADII.round(4).tolist()
+    return {
+        "mirror_hit_rate": {name: float(np.mean(e[counted] <= HIT_RADIUS)) if counted.any() else float("nan")
+                            for name, e in every.items()},
+        "mirror_error_curve": {"radii": radii, **{name: error_curve(e[counted]).tolist() for name, e in every.items()}},
+        "mirror_all_pairs": {name: {"hit_rate": float(np.mean(e <= HIT_RADIUS)), "mean_error": float(e.mean()),
+                                    "error_curve": error_curve(e).tolist()} for name, e in every.items()},
+        "mirror_protocol": {"hit_radius": HIT_RADIUS, "unit": "sqrt(area)", "distance": "geodesic (heat method)",
+                            "curve_radii_unit": "sqrt(area)", "counted_pairs": int(counted.sum()), "pairs": len(a),
+                            "counted": f"mirror_hit_rate and mirror_error_curve: the pairs whose partners lie farther "
+                                       f"apart than {PAIR_SEPARATION}*sqrt(area); mirror_all_pairs: every pair"},
+    }
+
+
+def orbit_scores(x, maps: np.ndarray, verified: np.ndarray | None, candidates: np.ndarray, sources: int,
+                 rng: np.random.Generator) -> dict:
+    """Orbit precision and recall (``orbit_precision_recall``) over ``sources`` seeded sources among
+    ``candidates``, each orbit as ``gisif orbits`` finds it (``gisif.symmetry.orbits.orbit_of`` with the
+    ``verified`` maps); the truth is the source and its images under ``maps``."""
+    precision, recall = [], []
+    for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
+        orbit = orbit_of(x, int(source), verified)
+        p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), x.geodesics, x.area)
+        precision.append(p)
+        recall.append(r)
+    return {"orbit_precision": float(np.mean(precision)), "orbit_recall": float(np.mean(recall))}
+
+
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
-             sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = REFINE_K,
-             cache=None, smoothing: float = SMOOTHING, progress: Callable[[str], None] | None = None) -> dict:
+             sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = SymmetryParams.refine_k,
+             cache=None, smoothing: float = SMOOTHING, progress: Callable[[str], None] | None = None,
+             params: SymmetryParams | None = None) -> dict:
     """All scores of one analysis against ground truth.
 
     Parameters
@@ -232,70 +276,52 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     analysis : gisif.analysis.pipeline.Analysis
     maps : (|G|, n) symmetry maps (from a ``.symmetry.npz`` or ``pair_maps``)
     pairs : (a, b), optional
-        ``.vts`` pairs; enables ``mirror_hit_rate`` and ``mirror_distortion``. The other scores
-        then use only the vertices the pairs list (``maps`` sends the others to themselves,
+        ``.vts`` pairs; enables the mirror scores (``mirror_scores``) and ``mirror_distortion``. The other
+        scores then use only the vertices the pairs list (``maps`` sends the others to themselves,
         which would count as symmetric).
     sources : int
         Random source vertices (seeded) for the orbit scores (orbits as ``gisif orbits`` finds them: with
-        the refined mirror map as a verified map when ``map_report`` accepts it).
+        the refined mirror map as a verified map when its report accepts it).
     clusters : int
         K of the segmentation scored by ``segmentation_symmetry``.
     refine_k : int
-        Eigenpairs the mirror-map refinement grows to (``gisif.symmetry.mirror.mirror_maps``).
+        Eigenpairs the mirror-map refinement grows to (``params.refine_k`` when ``params`` is given).
     cache : gisif.spectral.cache.SpectrumCache, optional
-        Where the refinement's spectrum is looked up and stored.
+        Where a spectrum the analysis does not hold is looked up and stored.
     smoothing : float
         Diffusion of the SFE before the segmentation (``gisif.symmetry.segmentation.segment_analysis``).
     progress : callable, optional
         Called with the name of each stage as it starts (the mirror maps' stages included).
+    params : SymmetryParams, optional
+        The mirror maps' parameters (``SymmetryParams(refine_k=refine_k)`` by default).
 
     Returns
     -------
-    dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``
-    and, with pairs, ``mirror_hit_rate`` (``raw`` and ``refined``), ``mirror_error_curve``
-    (``radii`` ``CURVE_RADII`` and, per map, ``error_curve`` over the same pairs as the hit rate),
+    dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``, ``mirror_maps``
+    (per map its ``gisif.symmetry.metrics.MapReport``) and, with pairs, the ``mirror_scores``
+    (``mirror_hit_rate``, ``mirror_error_curve``, ``mirror_all_pairs``, ``mirror_protocol``) and
     ``mirror_distortion`` (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map
-    ``ground_truth``, from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex) and
-    ``mirror_maps`` (per map its ``gisif.symmetry.mirror.map_report``: fixed fraction, orientation, accepted).
+    ``ground_truth``, from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
-    from ..symmetry.orbits import SOURCE_BASIN, neighbourhood_graph, symmetry_orbit
-
-    report = progress or (lambda stage: None)
-    shape, spectrum = analysis.shape, analysis.spectrum
-    raw, refined = mirror_maps(analysis, refine_k, cache, progress)
-    verified = accepted_mirror(refined, shape, spectrum.mass)
-    report("orbits")
-    geodesics = GeodesicDistances(shape)
-    area = spectrum.area
+    params = params or SymmetryParams(refine_k=refine_k)
+    context = SymmetryContext(progress)
+    x = analysis.symmetry_input(params.refine_k, cache)
+    found = analysis.mirror_maps(params, cache, context)
+    context.report("orbits")
     rng = np.random.default_rng(seed)
-    graph = neighbourhood_graph(shape)
-    n = shape.n_vertices
+    n = x.n
     known = np.ones(n, dtype=bool) if pairs is None else listed_vertices(*pairs, n)
-    scores = {"invariance": invariance_scores(analysis.gisifs, spectrum.mass * known, maps)}
-    precision, recall = [], []
-    candidates = np.flatnonzero(known)
-    for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
-        orbit = symmetry_orbit(analysis.sfe, graph, int(source), V=shape.V, basin=SOURCE_BASIN * np.sqrt(area),
-                               maps=verified)
-        p, r = orbit_precision_recall(orbit.ids, np.append(maps[:, source], source), geodesics, area)  # with itself
-        precision.append(p)
-        recall.append(r)
-    scores["orbit_precision"] = float(np.mean(precision))
-    scores["orbit_recall"] = float(np.mean(recall))
-    report("segmentation")
-    labels = segment_analysis(analysis, clusters, seed, smoothing)
-    scores["segmentation_symmetry"] = segmentation_symmetry(labels, maps, known)
+    scores = {"invariance": invariance_scores(analysis.gisifs, x.spectrum.mass * known, maps),
+              **orbit_scores(x, maps, accepted_mirror(found), np.flatnonzero(known), sources, rng)}
+    context.report("segmentation")
+    scores["segmentation_symmetry"] = segmentation_symmetry(segment_analysis(x, clusters, seed, smoothing), maps, known)
+    scores["mirror_maps"] = {name: report.as_dict() for name, report in found.reports.items()}
     if pairs is not None:
-        a, b = pairs
-        mappings = {"raw": raw, "refined": refined}
-        _, errors = mirror_errors(mappings, a, b, geodesics, area)
-        scores["mirror_hit_rate"] = {name: float(np.mean(e <= HIT_RADIUS)) if len(e) else float("nan")
-                                     for name, e in errors.items()}
-        scores["mirror_error_curve"] = {"radii": CURVE_RADII.round(4).tolist(),
-                                        **{name: error_curve(e).tolist() for name, e in errors.items()}}
-        report("distortion")
-        scores["mirror_distortion"] = mirror_distortions(mappings, a, b, geodesics, area, rng)
-        scores["mirror_maps"] = {name: map_report(T, shape, spectrum.mass) for name, T in mappings.items()}
+        mappings = {"raw": found.raw, "refined": found.refined}
+        context.report("mirror scores")
+        scores.update(mirror_scores(mappings, *pairs, x.geodesics, x.area))
+        context.report("distortion")
+        scores["mirror_distortion"] = mirror_distortions(mappings, *pairs, x.geodesics, x.area, rng)
     return scores
 
 
@@ -386,7 +412,7 @@ def symmetry_scores(found, truth: np.ndarray, V: np.ndarray, area: float) -> dic
     --------
     >>> from gisif.synthetic import cup
     >>> from gisif.analysis.pipeline import analyze
-    >>> from gisif.symmetry.group import symmetries
+    >>> from gisif.symmetry.symmetries import symmetries
     >>> c = cup(1)
     >>> a = analyze(c.shape, k=30)
     >>> s = symmetry_scores(symmetries(a), c.perms, c.shape.V, a.spectrum.area)

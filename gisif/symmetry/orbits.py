@@ -79,14 +79,19 @@ def floored_ratios(minima_values: np.ndarray, noise: float) -> tuple[np.ndarray,
 
 
 def is_exact(minima_values: np.ndarray, noise: float) -> bool:
-    """Whether the SFDs of the minima other than the source show an exact symmetry's gap (``EXACT_RATIO``).
+    """Whether the SFDs of the minima other than the source show an exact symmetry: a gap of ``EXACT_RATIO``
+    or more, or minima at the noise level with none above them (every minimum an exact copy of the source).
 
     Examples
     --------
     >>> is_exact(np.array([1e-13, 2e-13, 0.3, 0.4]), 1e-9), is_exact(np.array([0.002, 0.008, 0.05]), 1e-9)
     (True, False)
+    >>> is_exact(np.array([1e-13, 2e-13]), 1e-9)  # a coarse star's tip: its four copies are the only minima
+    True
     """
-    _, ratios = floored_ratios(minima_values, noise)
+    floored, ratios = floored_ratios(minima_values, noise)
+    if len(floored) and floored[-1] <= noise:
+        return True
     return bool(len(ratios)) and bool(ratios.max() >= EXACT_RATIO)
 
 
@@ -205,3 +210,21 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     nearest_out = distance[left_out].min() if len(left_out) else np.inf
     confidence = np.clip(1.0 - distance[ids] / nearest_out, 0.0, 1.0)
     return Orbit(int(source), ids, distance[ids], threshold, confidence, by)
+
+
+def orbit_of(x, source: int, maps: np.ndarray | None = None) -> Orbit:
+    """The orbit of ``source`` in ``x`` (a ``gisif.symmetry.inputs.SymmetryInput``) as ``gisif orbits``,
+    ``gisif evaluate`` and ``gisif.Analysis.orbit`` find it: ``symmetry_orbit`` with the minima within
+    ``SOURCE_BASIN``·√area of the source as its own basin, and ``maps`` the verified symmetry maps (such as
+    an accepted mirror map, ``gisif.symmetry.mirror.accepted_mirror``).
+
+    Examples
+    --------
+    >>> import gisif
+    >>> from gisif.synthetic import star
+    >>> s = star(2)
+    >>> x = gisif.analyze(s.shape, k=60).symmetry_input(60)
+    >>> len(orbit_of(x, int(np.argmax(s.shape.V[:, 0]))).ids)  # the five arm tips
+    5
+    """
+    return symmetry_orbit(x.sfe, x.graph, source, V=x.shape.V, basin=SOURCE_BASIN * x.scale, maps=maps)

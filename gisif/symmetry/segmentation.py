@@ -7,6 +7,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..threads import blas_threads
 from ..spectral.operators import laplace_beltrami
+from .inputs import as_input
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
 SMOOTHING = 0.05
@@ -109,27 +110,28 @@ def smooth_embedding(embedding: np.ndarray, L, mass: np.ndarray, length: float) 
     return splu(system).solve(mass[:, None] * embedding)
 
 
-def segment_analysis(analysis, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
-    """Symmetry-aware segmentation of an analysis: k-means (``segment``) on its SFE diffused over
-    ``smoothing``·√area (``smooth_embedding``; 0 gives the paper's k-means on the plain SFE).
+def segment_analysis(x, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
+    """Symmetry-aware segmentation of ``x`` (a ``SymmetryInput`` or a ``gisif.Analysis``): k-means (``segment``)
+    on its SFE diffused over ``smoothing``·√area (``smooth_embedding``; 0 gives the paper's k-means on the plain SFE).
 
     On the shared FAUST/TOSCA shapes with ``--eps auto --select auto`` and K = 6 the diffusion raises
     the fraction of vertices labelled like their ground-truth mirror from 0.944–0.996 to 0.955–0.996.
 
     Examples
     --------
+    >>> import gisif
     >>> from gisif.synthetic import star
-    >>> from gisif.analysis.pipeline import analyze
     >>> s = star()
-    >>> labels = segment_analysis(analyze(s.shape), 4)
+    >>> labels = segment_analysis(gisif.analyze(s.shape), 4)
     >>> bool(all(np.array_equal(labels, labels[p]) for p in s.perms))
     True
     """
     if smoothing < 0:
         raise ParameterError(f"smoothing = {smoothing} must be at least 0 (a fraction of the square root of the area)",
                              arguments=("smoothing",))
-    embedding = analysis.sfe
+    x = as_input(x, 1)
+    embedding = x.sfe
     if smoothing > 0:
-        L, s = laplace_beltrami(analysis.shape, mass=analysis.params.mass, operator=analysis.params.operator)
-        embedding = smooth_embedding(embedding, L, s, smoothing * np.sqrt(analysis.spectrum.area))
+        L, s = laplace_beltrami(x.shape, mass=x.mass, operator=x.operator)
+        embedding = smooth_embedding(embedding, L, s, smoothing * x.scale)
     return segment(embedding, clusters, seed)

@@ -10,11 +10,12 @@ from pathlib import Path
 
 from ..shapes.io import write_mesh, write_symmetry
 from .point_groups import SymmetricShape
-from .shapes import bird, cone, creature, cup, octopus, rounded_box, sphere, star, torus, wheel
+from .shapes import bird, cone, creature, cup, octopus, ribbed_cone, rounded_box, sphere, star, torus, wheel
 from .variants import as_point_cloud, remeshed, sampled_point_cloud
 
 #: Every synthetic shape by name, as ``gisif synth NAME`` knows them.
-SHAPES = {f.__name__: f for f in (star, wheel, sphere, torus, rounded_box, cup, octopus, creature, bird, cone)}
+SHAPES = {f.__name__: f for f in (star, wheel, sphere, torus, rounded_box, cup, octopus, creature, bird, cone,
+                                  ribbed_cone)}
 
 #: Files in the repository's data_synthetic/ and the calls that make them.
 BUNDLED = {
@@ -41,5 +42,5 @@ def write_symmetric_shape(path: Path, symmetric: SymmetricShape) -> Path:
 
 
 __all__ = ["BUNDLED", "SHAPES", "SymmetricShape", "as_point_cloud", "bird", "cone", "creature", "cup", "octopus",
-           "remeshed", "rounded_box", "sampled_point_cloud", "sphere", "star", "torus", "wheel",
+           "remeshed", "ribbed_cone", "rounded_box", "sampled_point_cloud", "sphere", "star", "torus", "wheel",
            "write_symmetric_shape"]

@@ -218,6 +218,26 @@ def cone(resolution: int = 2, sides: int = 16) -> SymmetricShape:
     return with_symmetry(Shape(V, F, name="cone"), generators)
 
 
+def ribbed_cone(resolution: int = 2, ribs: int = 3, depth: float = 0.35) -> SymmetricShape:
+    """A closed cone with ``ribs`` ribs along its slanted side (its radius grows by up to ``depth`` on each),
+    C_{ribs,v}: ``ribs`` rotations about the axis and ``ribs`` mirrors through it, |G| = 2·ribs.
+
+    The tessellation (``uv_grid`` on ``4·ribs·resolution`` longitudes) has exactly these symmetries.
+
+    Examples
+    --------
+    >>> ribbed_cone(1).order
+    6
+    """
+    theta, phi, F = uv_grid(4 * ribs * resolution, 12 * resolution)
+    t = phi / np.pi  # 0 at the apex, 1 at the centre of the base
+    slant = 0.7
+    r = np.where(t < slant, t / slant, (1 - t) / (1 - slant)) * (1 + depth * ((1 + np.cos(ribs * theta)) / 2) ** 4)
+    z = np.where(t < slant, 1.5 * (1 - t / slant), 0.0)
+    V = np.column_stack([_snap(r * np.cos(theta)), _snap(r * np.sin(theta)), z])
+    return with_symmetry(Shape(V, F, name="ribbed_cone"), [rotation_z(2 * np.pi / ribs), reflection([0, 1, 0])])
+
+
 def _unit_directions(theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
     s = _snap(np.sin(phi))
     return np.column_stack([s * np.cos(theta), s * np.sin(theta), _snap(np.cos(phi))])

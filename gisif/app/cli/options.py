@@ -21,7 +21,7 @@ from ...shapes.io import read_shape, to_json, write_json
 from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
-from ...symmetry.mirror import REFINE_K, check_refine_k
+from ...symmetry.inputs import SymmetryContext, SymmetryParams
 from ...symmetry.segmentation import SMOOTHING
 from .messages import for_cli
 
@@ -216,9 +216,10 @@ def output_formats(args) -> dict:
 
 
 def add_refine_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--refine-k", type=integer(1), default=REFINE_K,
-                        help=f"eigenpairs the mirror-map refinement grows to (default {REFINE_K}; more than --k "
-                             "costs one more solve, cached)")
+    default = SymmetryParams.refine_k
+    parser.add_argument("--refine-k", type=integer(1), default=default,
+                        help=f"eigenpairs the mirror-map refinement grows to (default {default}; solved together "
+                             "with the analysis's, in one solve)")
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
@@ -233,10 +234,16 @@ def params_from(args) -> Params:
     return base.replace(**{name: getattr(args, name) for name in ANALYSIS_FIELDS if getattr(args, name) is not None})
 
 
-def refine_k(args) -> int:
-    """``--refine-k``, checked before any work is done."""
-    check_refine_k(args.refine_k)
-    return args.refine_k
+def symmetry_params(args) -> SymmetryParams:
+    """The ``SymmetryParams`` of ``--refine-k`` (and ``--seed``, ``--max-order`` where the command has them),
+    checked before any work is done."""
+    given = {name: getattr(args, name) for name in ("refine_k", "seed", "max_order") if getattr(args, name, None) is not None}
+    return SymmetryParams(**given)
+
+
+def symmetry_context(args, progress) -> SymmetryContext:
+    """The symmetry tools' context: the command's progress callback and its thread budget."""
+    return SymmetryContext(progress=progress)  # threads: the command's budget (--threads), counted when it starts
 
 
 def spectrum_cache(args) -> SpectrumCache | None:
@@ -271,24 +278,25 @@ def print_estimate(n: int, k: int) -> None:
               f"{seconds / 60:.0f} min (estimates); Ctrl-C stops", file=sys.stderr, flush=True)
 
 
-def analyzed(shape, args) -> Analysis:
-    """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr."""
+def analyzed(shape, args, solve_k: int | None = None) -> Analysis:
+    """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr; ``solve_k``:
+    eigenpairs to solve with the analysis's (a symmetry command's ``--refine-k``: one solve for both)."""
     params = params_from(args)
-    print_estimate(shape.n_vertices, params.k + 1)
+    print_estimate(shape.n_vertices, max(params.k + 1, solve_k or 0))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
         warnings.simplefilter("always", CacheWarning)  # one line each (``gisif.app.cli`` shows them)
         with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
-            analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=progress)
+            analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=progress, solve_k=solve_k)
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis
 
 
-def analysis_of(args) -> Analysis:
-    """Read ``args.shape``, keep its largest component, and analyze it with the options."""
+def analysis_of(args, solve_k: int | None = None) -> Analysis:
+    """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyzed``)."""
     shape = read_shape(args.shape, as_points=args.as_points)
     shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    return analyzed(shapes[0], args)
+    return analyzed(shapes[0], args, solve_k)

@@ -10,7 +10,7 @@ from ...errors import ParameterError
 from ...shapes.io import atomic_paths, claim_outputs, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
     write_npz, write_ply
 from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
-                     finish, integer, refine_k, say, spectrum_cache, stages)
+                     finish, integer, say, spectrum_cache, stages, symmetry_context, symmetry_params)
 
 
 def register(commands) -> None:
@@ -74,19 +74,19 @@ def run_orbits(args) -> None:
     among the first minima). Writes JSON with the orbit ids, their SFD, the threshold, a confidence per orbit
     point and which rule made it ('by': sfd or maps).
     """
-    from ...symmetry.mirror import accepted_mirror, mirror_maps
+    from ...symmetry.mirror import accepted_mirror
 
-    refine = refine_k(args)
-    analysis = analysis_of(args)
+    params = symmetry_params(args)
+    analysis = analysis_of(args, None if args.no_mirror else params.refine_k)
     out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
     check_sources(args.source, analysis.shape.n_vertices)
     with claim_outputs([out], args.force):  # before the mirror map's refinement
         maps = None
         if not args.no_mirror:
             with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-                _, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
-            maps = accepted_mirror(refined, analysis.shape, analysis.spectrum.mass)
-        orbits = [analysis.orbit(s, maps) for s in args.source]
+                found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
+            maps = accepted_mirror(found)
+        orbits = [analysis.orbit(s, maps, mirror=False) for s in args.source]
         result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
                   "orbits": [o.as_dict() for o in orbits]}
         write_json(out, result)
@@ -119,32 +119,40 @@ def run_segment(args) -> None:
 def run_mirror(args) -> None:
     """Mirror map of a shape with a dominant reflection.
 
-    For every vertex its symmetric partner: the best SFD match outside its neighbourhood ('raw'), refined by a
-    functional map iteration restricted to involutions ('refined'; refined again with orientation-reversing
-    terms when it does not reverse the orientation). Writes an npz with both (0-based ids) and per map its
-    fixed-point fraction, orientation (+1 keeps, -1 reverses) and whether it is accepted as a mirror
-    (raw_*/refined_* keys).
+    For every vertex its symmetric partner: the best SFD match outside its neighbourhood ('raw'), and the
+    refined map ('refined'): the raw map and the most plausible sign patterns of the low eigenfunctions are
+    refined by functional maps restricted to involutions, the least distorting orientation-reversing one is kept
+    and refined to --refine-k eigenpairs. Writes an npz with both (0-based ids) and per map its fixed-point
+    fraction, orientation (+1 keeps, -1 reverses), geodesic distortion, confidence and whether it is accepted as
+    a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
-    from ...symmetry.mirror import map_report, mirror_maps
-
-    refine = refine_k(args)
-    analysis = analysis_of(args)
+    params = symmetry_params(args)
+    analysis = analysis_of(args, params.refine_k)
     refuse_existing([args.out], args.force)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
-        raw, refined = mirror_maps(analysis, refine, spectrum_cache(args), progress)
-    reports = {name: map_report(T, analysis.shape, analysis.spectrum.mass) for name, T in
-               (("raw", raw), ("refined", refined))}
-    write_npz(args.out, {"raw": raw, "refined": refined,
+        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
+    reports = {name: report.as_dict() for name, report in found.reports.items()}
+    write_npz(args.out, {"raw": found.raw, "refined": found.refined,
                          **{f"{name}_{key}": np.nan if value is None else value
-                            for name, report in reports.items() for key, value in report.items()}})
+                            for name, report in reports.items() for key, value in report.items() if key != "reason"}})
+    refined = found.refined
     involution = float(np.mean(refined[refined] == np.arange(len(refined))))
-    report = reports["refined"]
-    orientation = "n/a" if report["orientation"] is None else f"{report['orientation']:+.2f}"
-    say(args, f"mirror map of {len(raw)} vertices ({involution:.1%} of the refined map is an involution); "
-              f"refined map fixes {report['fixed_fraction']:.1%} of the area, orientation {orientation}, "
-              f"{'accepted' if report['accepted'] else 'REJECTED'} as a mirror; wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "vertices": len(raw), "involution": involution, "maps": reports,
-                  "files": [args.out]})
+    say(args, f"mirror map of {len(refined)} vertices ({involution:.1%} of the refined map is an involution, "
+              f"from {found.chosen} of {len(found.candidates)} starts); {mirror_summary(found.reports['refined'])}; "
+              f"wrote {args.out}")
+    finish(args, {"shape": str(args.shape), "vertices": len(refined), "involution": involution, "maps": reports,
+                  "chosen": found.chosen, "files": [args.out]})
+
+
+def mirror_summary(report) -> str:
+    """One line about a refined mirror map's report: its numbers, accepted or why not and what to try."""
+    orientation = "n/a" if report.orientation is None else f"{report.orientation:+.2f}"
+    line = (f"refined map fixes {report.fixed_fraction:.1%} of the area, orientation {orientation}, distortion "
+            f"{report.distortion:.4f}*sqrt(area), confidence {report.confidence:.2f}")
+    if report.accepted:
+        return f"{line}, accepted as a mirror"
+    return (f"{line}, REJECTED as a mirror: {report.reason}; try a larger --refine-k, --repair (a mesh with "
+            "defects) or --operator pbmh")
 
 
 def run_symmetries(args) -> None:
@@ -154,14 +162,11 @@ def run_symmetries(args) -> None:
     element, its order, whether it reverses orientation, its fixed points and a confidence; the group's
     multiplication table and its point-group name. Writes an npz.
     """
-    from ...symmetry.group import MAX_ORDER, symmetries
-
-    refine = refine_k(args)
-    analysis = analysis_of(args)
+    params = symmetry_params(args)
+    analysis = analysis_of(args, params.refine_k)
     refuse_existing([args.out], args.force)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
-        found = symmetries(analysis, max_order=args.max_order or MAX_ORDER, seed=args.seed, progress=progress,
-                           refine_k=refine, cache=spectrum_cache(args))
+        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
@@ -200,20 +205,18 @@ def run_evaluate(args) -> None:
     """
     from ...experiments.evaluate import evaluate
 
-    refine = refine_k(args)
-    analysis = analysis_of(args)
+    params = symmetry_params(args)
+    analysis = analysis_of(args, params.refine_k)
     maps, pairs = _ground_truth(args, analysis.shape.n_vertices)
     if args.out:
         refuse_existing([args.out], args.force)
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
-        scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, refine_k=refine,
-                          cache=spectrum_cache(args), smoothing=args.smoothing, progress=progress)
+        scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),
+                          smoothing=args.smoothing, progress=progress, params=params)
         if args.symmetry:
             from ...experiments.evaluate import symmetry_scores
-            from ...symmetry.group import symmetries
 
-            found = symmetries(analysis, seed=args.seed, progress=progress, refine_k=refine,
-                               cache=spectrum_cache(args))
+            found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
     say(args, to_json(scores).rstrip("\n"))
     if args.out:

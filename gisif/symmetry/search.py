@@ -1,0 +1,178 @@
+"""The search for a shape's symmetry maps: candidate maps refined, verified and kept when new.
+
+``GroupSearch`` holds the elements found so far (``Element`` records, the identity first)
+and the rules that decide about a candidate: refined by block-orthogonal ZoomOut
+(``refine_element``), accepted when its eigenspace residual is within the bar the best
+element sets (``acceptance_threshold``), new when no known element sends a vertex sample
+near where it does (``DiffusionProbe``), and composed with the others until the set is
+closed. ``gisif.symmetry.symmetries`` drives it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..invariants.selfmap import sample_vertices
+from .fmaps import block_orthogonal, symmetry_functional_map
+from .inputs import SymmetryInput, SymmetryParams
+from .metrics import DiffusionProbe, eigenspace_residual
+from .refine import full_map, growing_schedule, refine
+from .table import compose
+
+
+@dataclass(frozen=True, eq=False)
+class Element:
+    """One symmetry map found.
+
+    Attributes
+    ----------
+    map : (n,) int array, the vertex each vertex goes to
+    fmap : (K, K) float array, its block-orthogonal functional map on the groups' basis
+    residual : float, its eigenspace residual (``gisif.symmetry.metrics.eigenspace_residual``)
+    origin : str, how it was found: ``"identity"``, ``"anchor"``, ``"closure"``, ``"mirror"``
+        (``gisif mirror``'s map) or ``"polished"`` (refined as ``gisif mirror`` refines)
+    exempt : bool, accepted by the mirror test although above the residual bar (it then sets no bar)
+    """
+
+    map: np.ndarray
+    fmap: np.ndarray
+    residual: float
+    origin: str
+    exempt: bool = False
+
+
+def acceptance_threshold(residuals: np.ndarray, params: SymmetryParams) -> float:
+    """The largest eigenspace residual accepted, given those of the non-identity elements accepted so far.
+
+    ``min(max_residual, max(residual_floor, residual_ratio · min(residuals)))``: how well a map preserves the
+    eigenspaces depends on how symmetric the tessellation is, so the bar is set by the best element found
+    (rounding error on an exactly symmetric mesh).
+
+    Examples
+    --------
+    >>> p = SymmetryParams()
+    >>> acceptance_threshold(np.array([]), p), acceptance_threshold(np.array([0.05, 0.3]), p)
+    (0.3, 0.2)
+    >>> acceptance_threshold(np.array([1e-13, 0.04]), p)
+    1e-06
+    """
+    if len(residuals) == 0:
+        return params.max_residual
+    return float(min(params.max_residual, max(params.residual_floor, params.residual_ratio * residuals.min())))
+
+
+def refine_element(x: SymmetryInput, T: np.ndarray, ids: np.ndarray, params: SymmetryParams, start: int | None = None,
+                   workers: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """ZoomOut with block-orthogonal functional maps (``block_orthogonal``, blocks along the groups up to
+    ``verify_k``) on the groups' whole basis, or from ``start`` eigenfunctions growing by ``search_growth`` at
+    group boundaries; ``search_final`` iterations on the whole basis, stopping once the sample's images stay.
+
+    Returns the map of every vertex and its block-orthogonal functional map on the whole basis.
+    """
+    K, groups = x.basis, x.groups
+    sizes = growing_schedule(K if start is None else start, K, params.search_growth, groups[:, 1])
+    sizes += [K] * (params.search_final - 1)
+    _, C = refine(x.spectrum, T, sizes, lambda C: block_orthogonal(C, groups, params.verify_k), ids, workers,
+                  until_fixed=True)
+    T = full_map(x.spectrum, C, workers)
+    return T, symmetry_functional_map(x.spectrum, groups, T, K, params.verify_k)
+
+
+class GroupSearch:
+    """The elements found so far and the rules a candidate map is judged by.
+
+    Parameters
+    ----------
+    x : SymmetryInput
+    params : SymmetryParams
+    workers : int
+        Threads of the nearest-neighbour queries.
+
+    Examples
+    --------
+    >>> import gisif
+    >>> from gisif.synthetic import creature
+    >>> c = creature(1)
+    >>> search = GroupSearch(gisif.analyze(c.shape, k=30).symmetry_input(30), SymmetryParams())
+    >>> search.consider(c.perms[1], "anchor"), search.consider(c.perms[1], "anchor"), len(search.elements)
+    (True, False, 2)
+    """
+
+    def __init__(self, x: SymmetryInput, params: SymmetryParams, workers: int = 1):
+        self.x, self.params, self.workers = x, params, workers
+        self.probe = DiffusionProbe(x.eigenpairs(x.basis), params.probe_time, params.probe_sample, params.seed)
+        self.ids = sample_vertices(x.spectrum.mass, params.search_sample, params.seed)
+        self.elements = [Element(np.arange(x.n), np.eye(x.basis), 0.0, "identity")]
+
+    @property
+    def maps(self) -> np.ndarray:
+        """(g, n) the elements' vertex maps."""
+        return np.array([e.map for e in self.elements])
+
+    def threshold(self) -> float:
+        """The residual bar (``acceptance_threshold`` of the non-identity elements that set one)."""
+        residuals = np.array([e.residual for e in self.elements[1:] if not e.exempt])
+        return acceptance_threshold(residuals, self.params)
+
+    @property
+    def exact(self) -> bool:
+        """Whether an exact element was found (the bar is at rounding error: an exactly symmetric mesh)."""
+        return self.threshold() <= self.params.residual_floor
+
+    def residual(self, T: np.ndarray) -> float:
+        """``eigenspace_residual`` of ``T`` on the groups' basis."""
+        return eigenspace_residual(self.x.spectrum, self.x.groups, T, self.params.verify_k)
+
+    def nearest(self, T: np.ndarray) -> tuple[int, float]:
+        """The known element nearest to ``T`` and its ``DiffusionProbe`` distance."""
+        distances = self.probe.distances(T, self.maps)
+        e = int(np.argmin(distances))
+        return e, float(distances[e])
+
+    def known(self, T: np.ndarray) -> bool:
+        """Whether ``T`` is within ``same_element`` of a known element."""
+        return self.nearest(T)[1] <= self.params.same_element
+
+    def add(self, element: Element, index: int | None = None) -> None:
+        """Keep ``element`` (in place of element ``index`` when given), then drop the elements above the bar
+        (a better element lowers it)."""
+        if index is None:
+            self.elements.append(element)
+        else:
+            self.elements[index] = element
+        bar = self.threshold()
+        self.elements[1:] = [e for e in self.elements[1:] if e.residual <= bar or e.exempt]
+
+    def consider(self, T0: np.ndarray, origin: str, start: int | None = None) -> bool:
+        """Refine and verify a candidate map; True when it is a new symmetry (a known one is a miss).
+
+        Refined on the whole basis, and again from ``search_coarse`` eigenfunctions upwards when that fails on
+        a mesh that is not exactly symmetric (an exact mesh's good starts converge at once), unless ``start``
+        says where to begin.
+        """
+        starts = [start] if start is not None or self.exact else [None, self.params.search_coarse]
+        for begin in starts:
+            T, C = refine_element(self.x, T0, self.ids, self.params, begin, self.workers)
+            residual = self.residual(T)
+            if residual <= self.threshold():
+                break
+        else:
+            return False
+        if self.known(T):
+            return False
+        self.add(Element(T, C, residual, origin))
+        return True
+
+    def close(self) -> None:
+        """Compose the elements with each other; products that match none are candidates, until closed."""
+        done = 0
+        while done < len(self.elements) < self.params.max_order:
+            a = 0
+            while a < len(self.elements) and done < len(self.elements) < self.params.max_order:  # may shrink
+                product = compose(self.elements[a].map, self.elements[done].map)
+                if not self.known(product):
+                    self.consider(product, "closure", start=self.x.basis)  # already close: no coarse retry
+                a += 1
+            done += 1

@@ -1,0 +1,82 @@
+"""Candidate reflections from the signs of the low eigenfunctions (Ovsjanikov et al. 2008).
+
+A reflection ``T`` maps every simple eigenfunction to ``±`` itself, so on the first ``m``
+eigenfunctions its functional map is a diagonal matrix of signs ``s``, and the spectral
+coordinates satisfy ``Φ_m(T x) = Φ_m(x) s``. Of the ``2^m − 1`` sign patterns other than the
+identity's, those whose flipped coordinates land on the shape's own (the mean distance from
+``Φ_m(x) s`` to its nearest ``Φ_m(y)`` is small) are the plausible ones; each gives a start
+map by nearest neighbours. A wrong start of the SFD map (a sign it gets wrong where an
+eigenfunction is nearly symmetric and nearly antisymmetric at once) is then not the only start.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..spectral.spectrum import Spectrum
+from .pointmaps import spectral_weights
+
+
+def sign_patterns(m: int) -> np.ndarray:
+    """(2^m − 1, m) every pattern of ``m`` signs except all +1 (the identity's).
+
+    Examples
+    --------
+    >>> sign_patterns(2).tolist()
+    [[1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]]
+    """
+    return np.array(list(itertools.product([1.0, -1.0], repeat=m)))[1:]
+
+
+def sign_coordinates(spectrum: Spectrum, m: int) -> np.ndarray:
+    """(n, m) the Global Point Signature of eigenfunctions 1 … m (the constant left out)."""
+    return spectrum.eigenvectors[:, 1:m + 1] * spectral_weights(spectrum.eigenvalues[:m + 1])[1:]
+
+
+def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``count`` sign patterns of eigenfunctions 1 … m under which the vertex sample ``ids`` maps best
+    onto itself: by the mean distance, in ``sign_coordinates``, from each sample point's flipped coordinates
+    to the nearest sample point (0 for an exact symmetry). Returns the patterns and their distances, best first.
+
+    Examples
+    --------
+    >>> import gisif
+    >>> from gisif.synthetic import creature
+    >>> c = creature(1)
+    >>> a = gisif.analyze(c.shape, k=20)
+    >>> patterns, distances = plausible_patterns(a.spectrum, 4, np.arange(c.shape.n_vertices), 3)
+    >>> truth = np.sign(np.sum(a.spectrum.mass[:, None] * a.spectrum.eigenvectors[:, 1:5]
+    ...                        * a.spectrum.eigenvectors[c.perms[1], 1:5], axis=0))
+    >>> bool(np.array_equal(patterns[0], truth) and distances[0] < 1e-9)
+    True
+    """
+    X = sign_coordinates(spectrum, m)[ids]
+    tree = cKDTree(X)
+    patterns = sign_patterns(m)
+    distances = np.array([tree.query(X * p)[0].mean() for p in patterns])
+    order = np.argsort(distances, kind="stable")[:count]
+    return patterns[order], distances[order]
+
+
+def pattern_map(spectrum: Spectrum, pattern: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """The start map of a sign ``pattern``: each vertex of ``ids`` sent to the vertex of ``ids`` nearest to its
+    flipped ``sign_coordinates`` (the other vertices stay in place).
+
+    Examples
+    --------
+    >>> import gisif
+    >>> from gisif.synthetic import creature
+    >>> c = creature(1)
+    >>> a = gisif.analyze(c.shape, k=20)
+    >>> ids = np.arange(c.shape.n_vertices)
+    >>> pattern = plausible_patterns(a.spectrum, 4, ids, 1)[0][0]
+    >>> bool(np.mean(pattern_map(a.spectrum, pattern, ids) == c.perms[1]) > 0.5)
+    True
+    """
+    X = sign_coordinates(spectrum, len(pattern))
+    T = np.arange(len(spectrum.mass))
+    T[ids] = ids[cKDTree(X[ids]).query(X[ids] * pattern)[1]]
+    return T
