@@ -2,9 +2,8 @@
 
 A functional map ``C`` (``Φ_K[T] ≈ Φ_K C``) gives a vertex map by sending each
 vertex ``i`` to the vertex whose spectral coordinates are nearest to ``Φ_K(i) C``.
-In a few dimensions a k-d tree finds them; beyond ``KD_TREE_DIMENSIONS`` it degrades
-to an exhaustive search, which blocked matrix products do faster
-(docs/experiments/symmetry_generalization.md, "Speed").
+Up to ``KD_TREE_DIMENSIONS`` a k-d tree finds them (the weights make the coordinates' effective
+dimension low); beyond, its search becomes nearly exhaustive, which blocked matrix products do faster.
 """
 
 from __future__ import annotations
@@ -14,8 +13,10 @@ from scipy.spatial import cKDTree
 
 from ..spectral.spectrum import Spectrum
 
-#: Largest dimension in which the nearest neighbours are looked up with a k-d tree (above: ``nearest_rows``).
-KD_TREE_DIMENSIONS = 12
+#: Largest dimension in which the nearest neighbours are looked up with a k-d tree (above: ``nearest_rows``). Measured
+#: on FAUST 000's weighted spectral coordinates (1000 and 2500 points, one thread): the tree is 1.4–4× faster up
+#: to 48 dimensions, level at 64, 10–20% slower at 100 (docs/experiments/symmetry_generalization.md, "Speed").
+KD_TREE_DIMENSIONS = 64
 
 
 def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
