@@ -1,6 +1,7 @@
 """Check: the mirror search's candidates on the 45 shared FAUST/TOSCA shapes, with ground truth beside them.
 
-Per shape (``--eps auto --select auto``, one solve of ``max(--refine-k)`` eigenpairs): every start of
+Per shape (``--eps auto --select auto``, one solve of ``max(--refine-k)`` eigenpairs) and per setting of the
+search (``SETTINGS``: the defaults and a cheaper schedule): every start of
 ``gisif.symmetry.mirror.coarse_candidates`` (the SFD map and the most plausible sign patterns), and for each
 distinct candidate its ground-truth-free quantities after the coarse stage (orientation, distortion, coverage:
 what ``mirror_energy`` ranks by) and after ``refine_mirror`` to each ``--refine-k`` (the same, the fixed area,
@@ -32,6 +33,9 @@ from gisif.symmetry.mirror import coarse_candidates, raw_mirror, refine_mirror
 
 OUT = ROOT / "benchmarks" / "mirror_candidates.json"
 
+#: Settings of the search compared (``SymmetryParams`` fields): the defaults, and a cheaper schedule.
+SETTINGS = {"default": {}, "fast": {"coarse_step": 4, "sample": 500, "fine_step": 12, "fine_sample": 1000}}
+
 
 def features(x, T, params, counted, errors) -> dict:
     report = mirror_report(x, T, params)
@@ -42,16 +46,10 @@ def features(x, T, params, counted, errors) -> dict:
             "error": float(errors.mean())}
 
 
-def shape_rows(path, names, pair_step: int, refine: list[int], cache) -> dict:
-    truth = SHARED / "symmetry" / path.stem
-    a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
-    shape = prepare(read_shape(path), 100)[0][0]
-    analysis = analyze(shape, eps="auto", select="auto", cache=cache, solve_k=max(refine))
-    x = analysis.symmetry_input(max(refine))
-    params = SymmetryParams(refine_k=max(refine))
+def setting_rows(x, params: SymmetryParams, refine: list[int], a, b) -> dict:
+    """The candidates of one setting, each after the coarse stage and refined to each of ``refine``."""
     start = time.perf_counter()
-    raw = raw_mirror(x)
-    candidates = coarse_candidates(x, raw, params, SymmetryContext())
+    candidates = coarse_candidates(x, raw_mirror(x), params, SymmetryContext())
     coarse_seconds = time.perf_counter() - start
     maps = {c.start: c.map for c in candidates if c.same_as is None}
     fine, seconds = {}, {}
@@ -71,15 +69,28 @@ def shape_rows(path, names, pair_step: int, refine: list[int], cache) -> dict:
                 key = f"{c.start}@{k}"
                 row[f"fine{k}"] = {"seconds": seconds[key], **features(x, fine[key], params, counted, errors[key])}
         rows.append(row)
-    return {"shape": path.stem, "half": names.index(path.stem) % 2, "vertices": shape.n_vertices,
-            "coarse_seconds": coarse_seconds, "candidates": rows}
+    return {"coarse_seconds": coarse_seconds, "candidates": rows}
+
+
+def shape_rows(path, names, pair_step: int, refine: list[int], settings: list[str], cache) -> dict:
+    truth = SHARED / "symmetry" / path.stem
+    a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
+    shape = prepare(read_shape(path), 100)[0][0]
+    analysis = analyze(shape, eps="auto", select="auto", cache=cache, solve_k=max(refine))
+    x = analysis.symmetry_input(max(refine))
+    found = {name: setting_rows(x, SymmetryParams(refine_k=max(refine), **SETTINGS[name]), refine, a, b)
+             for name in settings}
+    return {"shape": path.stem, "half": names.index(path.stem) % 2, "vertices": shape.n_vertices, **found}
 
 
 def main() -> None:
     parser = experiment_parser(__doc__, OUT.parent)
     parser.add_argument("--pair-step", type=int, default=5)
     parser.add_argument("--refine-k", type=int, nargs="+", default=[100, 200])
+    parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--shapes", nargs="*", default=None, help="file stems (default: every one with ground truth)")
+    parser.add_argument("--first", type=int, default=0, help="start at this shape (sorted), to split the sweep")
+    parser.add_argument("--count", type=int, default=None, help="at most this many shapes")
     parser.add_argument("--cache", default=None, help="spectrum cache folder (default: gisif's)")
     args = parser.parse_args()
     threadpool_limits(1)
@@ -88,12 +99,13 @@ def main() -> None:
     names = sorted(p.stem for p in paths)
     out = args.out / OUT.name
     done = json.loads(out.read_text()) if out.exists() else {}
-    for path in paths:
+    for path in paths[args.first:None if args.count is None else args.first + args.count]:
         if (args.shapes and path.stem not in args.shapes) or (not args.shapes and path.stem in done):
             continue
-        done[path.stem] = shape_rows(path, names, args.pair_step, args.refine_k, cache)
-        best = max(done[path.stem]["candidates"], key=lambda r: r.get(f"fine{max(args.refine_k)}", {}).get("hit", -1))
-        print(path.stem, best["start"], round(best[f"fine{max(args.refine_k)}"]["hit"], 3), flush=True)
+        done[path.stem] = shape_rows(path, names, args.pair_step, args.refine_k, args.settings, cache)
+        top = f"fine{max(args.refine_k)}"
+        print(path.stem, *(f"{name}: {max(r.get(top, {}).get('hit', -1) for r in done[path.stem][name]['candidates']):.3f}"
+                           for name in args.settings), flush=True)
         out.write_text(json.dumps(done, indent=1))
 
 
