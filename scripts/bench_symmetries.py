@@ -8,14 +8,14 @@ them (``dropped``), the table's closure error, and the seconds of ``analyze`` an
 Shared shapes (``--shared [NAME ...]``, by default the 45 FAUST/TOSCA meshes with
 ground-truth pairs under ../shared/data/symmetry, then nut and fertility): elements found,
 the name, which reverse the orientation, their residuals, which were polished by the mirror
-refinement, the residuals of dropped maps, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
+refinement (``origins``: how each element was found), the residuals of dropped maps, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
 of the group's orientation-reversing element (``mirror_hit``; the best non-identity element's
 in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``, and its eigenspace
 residual ``gisif_mirror_residual``).
 
-Analyses use ``k = 100`` and the defaults (``eps="auto"``, ``select="auto"``); spectra (also the
-k = 200 of the mirror refinement) through the default spectrum cache, so ``analyze_s`` and
-``mirror_s`` include a solve only when it was not cached. Threads are limited to one.
+Analyses use ``k = 100`` and the defaults (``eps="auto"``, ``select="auto"``), solved once with the
+refinement's eigenpairs (``solve_k = refine_k``, as the CLI does); shared shapes' spectra through the default
+spectrum cache, so ``analyze_s`` includes the solve only when it was not cached. Threads are limited to one.
 Writes ``benchmarks/symmetries.csv`` / ``symmetries_shared.csv`` (and ``.json``) after every
 row: ``python scripts/bench_symmetries.py [--no-synthetic] [--remeshed] [--shared [NAME ...]]``.
 """
@@ -34,22 +34,23 @@ from gisif.experiments.evaluate import mirror_hit_rates, symmetry_scores
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.group import eigenspace_residual, symmetries
-from gisif.symmetry.mirror import mirror_maps
-from gisif.synthetic import BUNDLED, remeshed
+from gisif.symmetry.inputs import SymmetryParams
+from gisif.symmetry.metrics import eigenspace_residual
+from gisif.synthetic import BUNDLED, SHAPES, remeshed
 
-SYNTHETIC = ("star", "wheel", "octopus", "cup", "bird", "creature", "torus", "rounded_box", "cone")
-TRUE_NAME = {"star": "D5h", "wheel": "D6h", "octopus": "C8v", "torus": "D16h", "rounded_box": "D2h", "cone": "C16v"}
+SYNTHETIC = ("star", "wheel", "octopus", "cup", "bird", "creature", "torus", "rounded_box", "cone", "ribbed_cone")
+TRUE_NAME = {"star": "D5h", "wheel": "D6h", "octopus": "C8v", "torus": "D16h", "rounded_box": "D2h", "cone": "C16v",
+             "ribbed_cone": "C3v"}
 EXTRA = ("nut", "fertility")
 
 
 def synthetic_row(name: str, remesh: bool) -> dict:
-    s = BUNDLED[f"{name}.off"]()
+    s = BUNDLED[f"{name}.off"]() if f"{name}.off" in BUNDLED else SHAPES[name]()
     s = remeshed(s) if remesh else s
     start = time.perf_counter()
-    a = analyze(s.shape, k=100)
+    a = analyze(s.shape, k=100, solve_k=SymmetryParams.refine_k)
     middle = time.perf_counter()
-    found = symmetries(a)
+    found = a.symmetries()
     end = time.perf_counter()
     scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
     truth_name = TRUE_NAME.get(name, "Cs")
@@ -65,13 +66,13 @@ def shared_row(name: str, cache: SpectrumCache) -> dict:
     path = next((SHARED / "meshes").glob(f"{name}.*"))
     shape = prepare(read_shape(path), 100)[0][0]
     start = time.perf_counter()
-    a = analyze(shape, k=100, eps="auto", select="auto", cache=cache)
+    a = analyze(shape, k=100, eps="auto", select="auto", cache=cache, solve_k=SymmetryParams.refine_k)
     middle = time.perf_counter()
-    found = symmetries(a, cache=cache)
+    found = a.symmetries()
     end = time.perf_counter()
     row = {"shape": name, "vertices": shape.n_vertices, "found": found.order, "name": found.name,
            "reverses": found.reverses.astype(int).tolist(), "orders": found.orders.tolist(),
-           "residual": np.round(found.residual, 4).tolist(), "polished": found.params["polished"],
+           "residual": np.round(found.residual, 4).tolist(), "origins": found.params["origins"],
            "dropped_residuals": np.round(found.params["dropped_residuals"], 4).tolist(),
            "closure_error": round(found.closure_error, 4),
            "confidence": np.round(found.confidence, 3).tolist(),
@@ -80,10 +81,11 @@ def shared_row(name: str, cache: SpectrumCache) -> dict:
     if pairs.exists():
         a_ids, b_ids = read_vts(pairs), read_vts(SHARED / "symmetry" / f"{name}.sym.vts")
         start = time.perf_counter()
-        maps = {"gisif_mirror": mirror_maps(a, cache=cache)[1]}
+        maps = {"gisif_mirror": a.mirror()[1]}  # computed once: the search's mirror candidate where it asked for it
         row["mirror_s"] = round(time.perf_counter() - start, 2)
         maps.update({f"element_{e}": found.maps[e] for e in range(1, found.order)})
-        row["gisif_mirror_residual"] = round(eigenspace_residual(a.spectrum, a.groups, maps["gisif_mirror"]), 4)
+        row["gisif_mirror_residual"] = round(eigenspace_residual(a.spectrum, a.groups, maps["gisif_mirror"],
+                                                                 SymmetryParams().verify_k), 4)
         rates = mirror_hit_rates(maps, a_ids, b_ids, GeodesicDistances(shape), a.spectrum.area)
         reversing = [e for e in range(1, found.order) if found.reverses[e]]
         row["mirror_hit"] = round(rates[f"element_{reversing[0]}"], 4) if reversing else None

@@ -221,7 +221,7 @@ class SymmetryParams:
     orbit_candidates: int = 256
     max_misses: int = 10
     heat_times: tuple = (0.005, 0.02, 0.08)
-    search_sample: int = 2500
+    search_sample: int = 1000
     search_coarse: int = 8
     search_final: int = 3
     search_growth: float = 1.4

@@ -19,10 +19,13 @@ from ..spectral.spectrum import Spectrum
 from .fmaps import symmetry_functional_map
 
 
-def eigenspace_residual(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, constrained: int) -> float:
+def eigenspace_residual(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, constrained: int,
+                        ids: np.ndarray | None = None) -> float:
     """How far ``T`` is from mapping the eigenspaces onto themselves: ``‖Φ[T] − Φ C‖_S / ‖Φ‖_S`` over every
     group, with ``C`` the block-orthogonal fit (``symmetry_functional_map``, blocks along the groups up to
     ``constrained`` eigenfunctions). 0 for an exact symmetry, about √2 for a map unrelated to the eigenspaces.
+    With ``ids`` both the fit and the norms are taken over that vertex sample only (an estimate for maps known
+    there alone).
 
     Examples
     --------
@@ -32,11 +35,15 @@ def eigenspace_residual(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, c
     >>> a = gisif.analyze(s.shape, k=30)
     >>> eigenspace_residual(a.spectrum, a.groups, s.perms[3], 30) < 1e-6
     True
+    >>> eigenspace_residual(a.spectrum, a.groups, s.perms[3], 30, np.arange(0, s.shape.n_vertices, 3)) < 1e-6
+    True
     """
     K = int(groups[-1, 1])
+    ids = np.arange(len(T)) if ids is None else ids
     Phi = spectrum.eigenvectors[:, :K]
-    difference = Phi[T] - Phi @ symmetry_functional_map(spectrum, groups, T, K, constrained)
-    return float(np.sqrt((spectrum.mass @ difference**2).sum() / K))
+    difference = Phi[T[ids]] - Phi[ids] @ symmetry_functional_map(spectrum, groups, T, K, constrained, ids)
+    mass = spectrum.mass[ids]
+    return float(np.sqrt((mass @ difference**2).sum() / (mass @ Phi[ids] ** 2).sum()))
 
 
 def face_orientations(T: np.ndarray, V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -184,7 +191,8 @@ class DiffusionProbe:
 
     The coordinates are ``exp(−λ t / 2) φ(x)`` over the spectrum (``t = time·area``),
     whose distances are diffusion distances: intrinsic, so the two sheets of a
-    thin slab are far apart although close in space. ``distance(a, b)`` is the mean
+    thin slab are far apart although close in space. The sample is ``count`` seeded
+    area-weighted vertices, or ``ids``. ``distance(a, b)`` is the mean
     distance between the images of the sample under ``a`` and ``b``, divided by the
     mean distance between random vertex pairs (about 1 for unrelated maps). On the
     exact synthetic shapes two distinct symmetries are at least 0.45 apart.
@@ -199,9 +207,10 @@ class DiffusionProbe:
     (0.0, True)
     """
 
-    def __init__(self, spectrum: Spectrum, time: float = 0.002, count: int = 100, seed: int = 0):
+    def __init__(self, spectrum: Spectrum, time: float = 0.002, count: int = 100, seed: int = 0,
+                 ids: np.ndarray | None = None):
         self.coordinates = spectrum.eigenvectors * np.exp(-0.5 * time * spectrum.area * spectrum.eigenvalues)
-        self.ids = sample_vertices(spectrum.mass, count, seed)
+        self.ids = sample_vertices(spectrum.mass, count, seed) if ids is None else np.asarray(ids)
         rng = np.random.default_rng(seed)
         i, j = rng.integers(0, len(spectrum.mass), (2, 2000))
         self.scale = float(np.linalg.norm(self.coordinates[i] - self.coordinates[j], axis=1).mean())

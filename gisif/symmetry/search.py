@@ -69,15 +69,14 @@ def refine_element(x: SymmetryInput, T: np.ndarray, ids: np.ndarray, params: Sym
     ``verify_k``) on the groups' whole basis, or from ``start`` eigenfunctions growing by ``search_growth`` at
     group boundaries; ``search_final`` iterations on the whole basis, stopping once the sample's images stay.
 
-    Returns the map of every vertex and its block-orthogonal functional map on the whole basis.
+    Returns the map with the sample ``ids``'s images refined and the last functional map (``full_map`` maps
+    every vertex from it).
     """
     K, groups = x.basis, x.groups
     sizes = growing_schedule(K if start is None else start, K, params.search_growth, groups[:, 1])
     sizes += [K] * (params.search_final - 1)
-    _, C = refine(x.spectrum, T, sizes, lambda C: block_orthogonal(C, groups, params.verify_k), ids, workers,
+    return refine(x.spectrum, T, sizes, lambda C: block_orthogonal(C, groups, params.verify_k), ids, workers,
                   until_fixed=True)
-    T = full_map(x.spectrum, C, workers)
-    return T, symmetry_functional_map(x.spectrum, groups, T, K, params.verify_k)
 
 
 class GroupSearch:
@@ -102,8 +101,9 @@ class GroupSearch:
 
     def __init__(self, x: SymmetryInput, params: SymmetryParams, workers: int = 1):
         self.x, self.params, self.workers = x, params, workers
-        self.probe = DiffusionProbe(x.eigenpairs(x.basis), params.probe_time, params.probe_sample, params.seed)
         self.ids = sample_vertices(x.spectrum.mass, params.search_sample, params.seed)
+        probe_ids = self.ids[np.linspace(0, len(self.ids) - 1, min(params.probe_sample, len(self.ids))).astype(int)]
+        self.probe = DiffusionProbe(x.eigenpairs(x.basis), params.probe_time, ids=probe_ids)  # within the sample
         self.elements = [Element(np.arange(x.n), np.eye(x.basis), 0.0, "identity")]
 
     @property
@@ -121,9 +121,9 @@ class GroupSearch:
         """Whether an exact element was found (the bar is at rounding error: an exactly symmetric mesh)."""
         return self.threshold() <= self.params.residual_floor
 
-    def residual(self, T: np.ndarray) -> float:
-        """``eigenspace_residual`` of ``T`` on the groups' basis."""
-        return eigenspace_residual(self.x.spectrum, self.x.groups, T, self.params.verify_k)
+    def residual(self, T: np.ndarray, ids: np.ndarray | None = None) -> float:
+        """``eigenspace_residual`` of ``T`` on the groups' basis (over the vertices ``ids`` when given)."""
+        return eigenspace_residual(self.x.spectrum, self.x.groups, T, self.params.verify_k, ids)
 
     def nearest(self, T: np.ndarray) -> tuple[int, float]:
         """The known element nearest to ``T`` and its ``DiffusionProbe`` distance."""
@@ -150,19 +150,24 @@ class GroupSearch:
 
         Refined on the whole basis, and again from ``search_coarse`` eigenfunctions upwards when that fails on
         a mesh that is not exactly symmetric (an exact mesh's good starts converge at once), unless ``start``
-        says where to begin.
+        says where to begin. The residual bar and the known elements are checked on the refinement's sample
+        first (it holds the probe's vertices); only a new element is mapped on every vertex and checked again.
         """
         starts = [start] if start is not None or self.exact else [None, self.params.search_coarse]
         for begin in starts:
             T, C = refine_element(self.x, T0, self.ids, self.params, begin, self.workers)
-            residual = self.residual(T)
-            if residual <= self.threshold():
+            if self.residual(T, self.ids) <= self.threshold():
                 break
         else:
             return False
         if self.known(T):
             return False
-        self.add(Element(T, C, residual, origin))
+        T = full_map(self.x.spectrum, C, self.workers)
+        residual = self.residual(T)
+        if residual > self.threshold() or self.known(T):
+            return False
+        fmap = symmetry_functional_map(self.x.spectrum, self.x.groups, T, self.x.basis, self.params.verify_k)
+        self.add(Element(T, fmap, residual, origin))
         return True
 
     def close(self) -> None:
