@@ -18,6 +18,7 @@ from ..invariants.selfmap import sample_vertices
 from .fmaps import block_orthogonal, symmetry_functional_map
 from .inputs import SymmetryInput, SymmetryParams
 from .metrics import DiffusionProbe, eigenspace_residual
+from .pointmaps import point_map
 from .refine import full_map, growing_schedule, refine
 from .table import compose
 
@@ -151,11 +152,13 @@ class GroupSearch:
         Refined on the whole basis, and again from ``search_coarse`` eigenfunctions upwards when that fails on
         a mesh that is not exactly symmetric (an exact mesh's good starts converge at once), unless ``start``
         says where to begin. The residual bar and the known elements are checked on the refinement's sample
-        first (it holds the probe's vertices); only a new element is mapped on every vertex and checked again.
+        first (its images among all vertices; it holds the probe's vertices); only a new element is mapped on
+        every vertex and checked again.
         """
         starts = [start] if start is not None or self.exact else [None, self.params.search_coarse]
         for begin in starts:
             T, C = refine_element(self.x, T0, self.ids, self.params, begin, self.workers)
+            T[self.ids] = point_map(self.x.spectrum, C, self.ids, workers=self.workers)  # images among all vertices
             if self.residual(T, self.ids) <= self.threshold():
                 break
         else:
