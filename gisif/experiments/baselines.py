@@ -39,8 +39,8 @@ def agd(geodesics, mass: np.ndarray, samples: int | None = 500, seed: int = 0) -
         sources = rng.choice(n, size=samples, replace=True, p=mass / mass.sum())
         weights = np.ones(samples)
     total = np.zeros(n)
-    for s, w in zip(sources, weights):
-        total += w * geodesics.from_vertex(s)
+    for w, d in zip(weights, geodesics.from_vertices(sources)):
+        total += w * d
     return total / weights.sum()
 
 

@@ -106,8 +106,7 @@ def pair_errors(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray, g
     scale = np.sqrt(area)
     counted = np.zeros(len(a), dtype=bool)
     errors = {name: np.empty(len(a)) for name in mappings}
-    for i, (source, partner) in enumerate(zip(a, b)):
-        d = geodesics.from_vertex(partner)
+    for i, (source, d) in enumerate(zip(a, geodesics.from_vertices(b))):
         counted[i] = d[source] > PAIR_SEPARATION * scale
         for name, mapping in mappings.items():
             errors[name][i] = d[mapping[source]] / scale
@@ -214,7 +213,7 @@ def orbit_precision_recall(found: np.ndarray, truth: np.ndarray, geodesics: Geod
                            area: float) -> tuple[float, float]:
     """Precision (found points within ``HIT_RADIUS``·√area of a true orbit point) and recall (the converse)."""
     tolerance = HIT_RADIUS * np.sqrt(area)
-    D = np.array([geodesics.from_vertex(t)[found] for t in np.unique(truth)])  # (|truth|, |found|)
+    D = np.array([d[found] for d in geodesics.from_vertices(np.unique(truth))])  # (|truth|, |found|)
     close = D <= tolerance
     return float(close.any(axis=0).mean()), float(close.any(axis=1).mean())
 

@@ -148,6 +148,7 @@ class GeodesicDistortion:
         self.sources, self.targets = np.asarray(sources), np.asarray(targets)
         self.n, self.seed = n, seed
         self._from: dict[int, np.ndarray] = {}
+        self.prepare(self.sources)
         self._base = np.array([self.distances(x)[self.targets] for x in self.sources])
 
     @classmethod
@@ -159,13 +160,17 @@ class GeodesicDistortion:
 
     def distances(self, vertex: int) -> np.ndarray:
         """Geodesic distances from ``vertex`` to every vertex (computed once)."""
-        vertex = int(vertex)
-        if vertex not in self._from:
-            self._from[vertex] = self.geodesics.from_vertex(vertex)
-        return self._from[vertex]
+        self.prepare([vertex])
+        return self._from[int(vertex)]
+
+    def prepare(self, vertices) -> None:
+        """Compute the distances from those of ``vertices`` not done yet, together (``from_vertices``)."""
+        new = sorted({int(v) for v in vertices} - set(self._from))
+        self._from.update(zip(new, self.geodesics.from_vertices(new)))
 
     def __call__(self, T: np.ndarray) -> float:
         """The mean distortion of ``T``."""
+        self.prepare(T[self.sources])
         images = T[self.targets]
         gaps = [np.abs(base - self.distances(T[x])[images]).mean() for x, base in zip(self.sources, self._base)]
         return float(np.mean(gaps) / self.scale)
