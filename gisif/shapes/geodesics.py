@@ -102,6 +102,35 @@ def _flip(F: list, L: list, twin: list, h: int, t: int) -> list[int]:
     return [g for g, o in zip(new, outer) if o >= 0]
 
 
+def positive_definite_solver(A: sp.spmatrix):
+    """``b ↦ A⁻¹ b`` for a sparse symmetric positive definite ``A`` and ``b`` of one or many columns: a sparse
+    Cholesky factor (CHOLMOD via cholespy; 2000 sources on FAUST 000 in 0.8 s against SuperLU's 1.3 s), else
+    SuperLU.
+
+    Examples
+    --------
+    >>> solve = positive_definite_solver(sp.diags([2.0, 4.0]))
+    >>> solve(np.array([[2.0, 1.0], [4.0, 2.0]])).round(12).tolist()
+    [[1.0, 0.5], [1.0, 0.5]]
+    """
+    A = sp.csc_matrix(A)
+    try:
+        from cholespy import CholeskySolverD, MatrixType
+
+        factor = CholeskySolverD(A.shape[0], A.indptr.astype(np.int32), A.indices.astype(np.int32),
+                                 A.data.astype(np.float64), MatrixType.CSC)
+    except (ImportError, ValueError, RuntimeError):
+        return splu(A).solve
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        x = np.zeros_like(b)
+        factor.solve(b, x)
+        return x
+
+    return solve
+
+
 def face_layouts(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each face laid out in the plane from its halfedge lengths (corner 0 at the origin, corner 1 on the x axis):
     (m, 3, 2) corner positions and (m,) areas."""
@@ -143,19 +172,19 @@ class MeshHeatDistances:
         L = sp.csc_matrix(sum(d @ g for d, g in zip(self.D, self.G)))
         mass = np.maximum(np.bincount(F.ravel(), np.repeat(areas / 3, 3), minlength=n), 1e-300)
         self.n, self.m = n, m
-        self.heat = splu(sp.csc_matrix(sp.diags(mass) + lengths.mean() ** 2 * L))
-        self.poisson = splu(sp.csc_matrix(L + 1e-10 * L.diagonal().mean() / mass.mean() * sp.diags(mass)))
+        self.heat = positive_definite_solver(sp.diags(mass) + lengths.mean() ** 2 * L)
+        self.poisson = positive_definite_solver(L + 1e-10 * L.diagonal().mean() / mass.mean() * sp.diags(mass))
 
     def distances(self, sources: np.ndarray) -> np.ndarray:
         """(len(sources), n) the distances from each source (one block of solves)."""
         b = len(sources)
         delta = np.zeros((self.n, b))
         delta[sources, np.arange(b)] = 1.0
-        u = self.heat.solve(delta)
+        u = self.heat(delta)
         gx, gy = (g @ u for g in self.G)
         norm = np.sqrt(gx**2 + gy**2)
         norm[norm == 0] = np.inf
-        phi = -self.poisson.solve(self.D[0] @ (gx / norm) + self.D[1] @ (gy / norm))  # X = −∇u / |∇u|
+        phi = -self.poisson(self.D[0] @ (gx / norm) + self.D[1] @ (gy / norm))  # X = −∇u / |∇u|
         return np.maximum(phi - phi[sources, np.arange(b)], 0.0).T
 
 

@@ -525,22 +525,9 @@ def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
     >>> bool(np.allclose((L + 0.1 * sp.diags(s)) @ solve(b), b))
     True
     """
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        from cholespy import CholeskySolverD, MatrixType
+    from ..shapes.geodesics import positive_definite_solver
 
-        factor = CholeskySolverD(A.shape[0], A.indptr.astype(np.int32), A.indices.astype(np.int32),
-                                 A.data.astype(np.float64), MatrixType.CSC)
-    except (ImportError, ValueError, RuntimeError):
-        return sla.splu(A).solve
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        b = np.ascontiguousarray(b, dtype=np.float64)
-        x = np.zeros_like(b)
-        factor.solve(b, x)
-        return x
-
-    return solve
+    return positive_definite_solver(L - sigma * sp.diags(mass))
 
 
 def _shift_invert_eigenpairs(solve, L, mass, k, sigma):
