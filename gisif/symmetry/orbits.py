@@ -150,11 +150,10 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     """The symmetry orbit of ``source``: local minima of SFD(source, ·) below an automatic threshold, or, on a
     near symmetry, the source's images under verified symmetry maps.
 
-    An exact symmetry shows in the SFD minima as a gap of ``EXACT_RATIO`` or more; then
-    the orbit is the minima below the threshold (``orbit_threshold``). Without such a gap
-    the SFE alone rarely singles out the mirror (the lowest minimum outside the basin is
-    the mirror for about two thirds of the sources on the 45 shared FAUST/TOSCA shapes),
-    so where ``maps`` are given the orbit is the source and its images under them.
+    An exact symmetry shows in the SFD minima (``is_exact``); then the orbit is the minima
+    below the threshold (``orbit_threshold``). Otherwise the SFE alone rarely singles out the
+    mirror (the lowest minimum outside the basin is the mirror for about two thirds of the
+    sources on the 45 shared FAUST/TOSCA shapes), so with ``maps`` it is ``mapped_orbit``.
 
     Parameters
     ----------
@@ -164,23 +163,20 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     noise : float, optional
         Numerical noise level of SFD; by default ``1e-7`` times the SFE's scale.
     candidates : int
-        How many of the lowest local minima the threshold is chosen among.
+        Lowest local minima the threshold is chosen among.
     V : (n, 3) array, optional
-        Vertex positions; with ``basin`` > 0 the minima within ``basin`` (Euclidean) of
-        the source are left out unless their SFD is at the noise level (SFD is small all
-        around the source on a real shape).
+        Vertex positions; with ``basin`` > 0 the minima within ``basin`` (Euclidean) of the source
+        are left out unless their SFD is at the noise level (it is small all around the source).
     basin : float
         See ``V`` (``SOURCE_BASIN``·√area in ``gisif orbits`` and ``gisif evaluate``).
     maps : (s, n) int array, optional
-        Vertex maps of symmetries found and verified otherwise (e.g. an accepted refined
-        mirror map, ``gisif.mirror_maps`` and ``gisif.symmetry.mirror.map_report``).
+        Vertex maps of symmetries verified otherwise (``gisif.symmetry.mirror.accepted_mirror``).
 
     Returns
     -------
     Orbit
-        ``by`` says which rule made it: ``"sfd"`` or ``"maps"``. The confidence of each
-        point is ``1 − sfd / s`` where ``s`` is the SFD of the lowest minimum left out
-        (outside the basin of every orbit point).
+        ``by``: ``"sfd"`` or ``"maps"``; each point's confidence is ``1 − sfd / s``, ``s`` the SFD of the
+        lowest minimum left out (outside the basin of every orbit point).
 
     Examples
     --------
@@ -193,23 +189,34 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     5
     """
     distance = sfd(embedding, source)
-    scale = float(np.sqrt((embedding**2).sum(axis=1)).mean())
-    noise = 1e-7 * scale if noise is None else noise
+    noise = 1e-7 * float(np.sqrt((embedding**2).sum(axis=1)).mean()) if noise is None else noise
     minima = candidate_minima(distance, graph, source, noise, V, basin)[:candidates]
     if maps is None or is_exact(distance[minima], noise):
         threshold = orbit_threshold(distance[minima], noise)
         ids = np.concatenate([[source], minima[distance[minima] <= threshold]]).astype(np.int64)
+        left_out = minima[distance[minima] > threshold]
         by = "sfd"
     else:
-        images = np.unique(np.asarray(maps)[:, source])
-        images = images[images != source]
-        ids = np.concatenate([[source], images[np.argsort(distance[images], kind="stable")]]).astype(np.int64)
+        ids = mapped_orbit(source, maps, distance)
         threshold = float(distance[ids].max())
+        left_out = away_from(minima, ids, V, basin)
         by = "maps"
-    left_out = away_from(minima, ids, V, basin) if by == "maps" else minima[distance[minima] > threshold]
     nearest_out = distance[left_out].min() if len(left_out) else np.inf
     confidence = np.clip(1.0 - distance[ids] / nearest_out, 0.0, 1.0)
     return Orbit(int(source), ids, distance[ids], threshold, confidence, by)
+
+
+def mapped_orbit(source: int, maps: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """``source`` and its other images under the vertex ``maps``, the images by increasing ``distance``.
+
+    Examples
+    --------
+    >>> mapped_orbit(0, np.array([[2, 1, 0], [0, 1, 2]]), np.array([0.0, 1.0, 0.5])).tolist()
+    [0, 2]
+    """
+    images = np.unique(np.asarray(maps)[:, source])
+    images = images[images != source]
+    return np.concatenate([[source], images[np.argsort(distance[images], kind="stable")]]).astype(np.int64)
 
 
 def orbit_of(x, source: int, maps: np.ndarray | None = None) -> Orbit:
