@@ -43,11 +43,9 @@ def initial_map(x: SymmetryInput, source: int, image: int, times: np.ndarray, wo
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import creature
-    >>> c = creature(1)
-    >>> x = gisif.analyze(c.shape, k=30).symmetry_input(30)
-    >>> tip = int(np.argmax(c.shape.V[:, 1]))
+    >>> import gisif.synthetic
+    >>> c = gisif.synthetic.creature(1)
+    >>> x, tip = gisif.analyze(c.shape, k=30).symmetry_input(30), int(np.argmax(c.shape.V[:, 1]))
     >>> T = initial_map(x, tip, int(c.perms[1][tip]), np.array([0.01, 0.05]) * x.area)
     >>> bool(np.mean(T == c.perms[1]) > 0.5)
     True
@@ -69,10 +67,9 @@ def candidate_images(embedding: np.ndarray, graph, source: int, candidates: int)
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import star
+    >>> import gisif.synthetic
     >>> from gisif.symmetry.orbits import neighbourhood_graph
-    >>> s = star(2)
+    >>> s = gisif.synthetic.star(2)
     >>> tip = int(np.argmax(s.shape.V[:, 0]))
     >>> below, above, gap = candidate_images(gisif.analyze(s.shape, k=60).sfe, neighbourhood_graph(s.shape), tip, 256)
     >>> len(below), gap > 1e6  # the four other arm tips, at rounding-error SFD

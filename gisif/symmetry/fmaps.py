@@ -123,9 +123,8 @@ def symmetry_functional_map(spectrum: Spectrum, groups: np.ndarray, T: np.ndarra
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import star
-    >>> s = star(2)
+    >>> import gisif.synthetic
+    >>> s = gisif.synthetic.star(2)
     >>> a = gisif.analyze(s.shape, k=40)
     >>> C = symmetry_functional_map(a.spectrum, a.groups, s.perms[2], 40, 30)
     >>> bool(np.allclose(C @ C.T, np.eye(40)) and np.allclose(a.spectrum.eigenvectors[s.perms[2]],

@@ -29,13 +29,12 @@ def eigenspace_residual(spectrum: Spectrum, groups: np.ndarray, T: np.ndarray, c
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import star
-    >>> s = star(2)
-    >>> a = gisif.analyze(s.shape, k=30)
-    >>> eigenspace_residual(a.spectrum, a.groups, s.perms[3], 30) < 1e-6
+    >>> import gisif.synthetic
+    >>> s = gisif.synthetic.star(2)
+    >>> a, rotation = gisif.analyze(s.shape, k=30), s.perms[3]
+    >>> eigenspace_residual(a.spectrum, a.groups, rotation, 30) < 1e-6
     True
-    >>> eigenspace_residual(a.spectrum, a.groups, s.perms[3], 30, np.arange(0, s.shape.n_vertices, 3)) < 1e-6
+    >>> eigenspace_residual(a.spectrum, a.groups, rotation, 30, np.arange(0, s.shape.n_vertices, 3)) < 1e-6
     True
     """
     K = int(groups[-1, 1])
@@ -284,10 +283,9 @@ def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | Non
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import creature
+    >>> import gisif.synthetic
     >>> from gisif.symmetry.inputs import SymmetryParams
-    >>> c = creature(1)
+    >>> c = gisif.synthetic.creature(1)
     >>> x = gisif.analyze(c.shape, k=20).symmetry_input(20)
     >>> mirror_report(x, c.perms[1], SymmetryParams()).accepted, mirror_report(x, c.perms[0], SymmetryParams()).reason
     (True, 'it keeps the orientation (+1.00; a mirror reverses it: −1); it fixes 100% of the area (at most 30%)')

@@ -79,12 +79,10 @@ def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None, 
 
     Examples
     --------
-    >>> from gisif.synthetic import creature
-    >>> from gisif.spectral.operators import laplace_beltrami
-    >>> from gisif.spectral.spectrum import eigenpairs
-    >>> c = creature(1)
-    >>> spectrum = eigenpairs(*laplace_beltrami(c.shape), 20)
-    >>> C = spectrum.eigenvectors.T @ (spectrum.mass[:, None] * spectrum.eigenvectors[c.perms[1]])
+    >>> import gisif.synthetic
+    >>> c = gisif.synthetic.creature(1)
+    >>> spectrum = gisif.analyze(c.shape, k=20).spectrum
+    >>> C = spectrum.eigenvectors.T @ (spectrum.mass[:, None] * spectrum.eigenvectors[c.perms[1]])  # the mirror's
     >>> bool(np.mean(point_map(spectrum, C) == c.perms[1]) > 0.99)
     True
     """

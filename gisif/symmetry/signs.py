@@ -43,9 +43,8 @@ def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int) 
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import creature
-    >>> c = creature(1)
+    >>> import gisif.synthetic
+    >>> c = gisif.synthetic.creature(1)
     >>> a = gisif.analyze(c.shape, k=20)
     >>> patterns, distances = plausible_patterns(a.spectrum, 4, np.arange(c.shape.n_vertices), 3)
     >>> truth = np.sign(np.sum(a.spectrum.mass[:, None] * a.spectrum.eigenvectors[:, 1:5]
@@ -67,14 +66,11 @@ def pattern_map(spectrum: Spectrum, pattern: np.ndarray, ids: np.ndarray) -> np.
 
     Examples
     --------
-    >>> import gisif
-    >>> from gisif.synthetic import creature
-    >>> c = creature(1)
-    >>> a = gisif.analyze(c.shape, k=20)
-    >>> ids = np.arange(c.shape.n_vertices)
-    >>> pattern = plausible_patterns(a.spectrum, 4, ids, 1)[0][0]
-    >>> bool(np.mean(pattern_map(a.spectrum, pattern, ids) == c.perms[1]) > 0.5)
-    True
+    >>> from gisif.spectral.spectrum import Spectrum
+    >>> x = np.linspace(-1, 1, 5)  # five points on a line, mirrored by x → −x: the first eigenfunction is odd
+    >>> line = Spectrum(np.array([0.0, 1.0]), np.column_stack([np.ones(5), x]) / np.sqrt(5), np.ones(5))
+    >>> pattern_map(line, np.array([-1.0]), np.arange(5)).tolist()
+    [4, 3, 2, 1, 0]
     """
     X = sign_coordinates(spectrum, len(pattern))
     T = np.arange(len(spectrum.mass))
