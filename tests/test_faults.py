@@ -22,11 +22,12 @@ from hypothesis import strategies as st
 import gisif
 from gisif import Params, analyze
 from gisif.analysis.pipeline import prepare
-from gisif.app.batch import BatchParams, expand_inputs, run
+from gisif.app.batch import expand_inputs, run
 from gisif.app.cli import main
 from gisif.errors import (GisifError, InvalidShapeError, OutputExistsError, ParameterError, ResourceError,
                           ShapeFileError)
-from gisif.shapes.io import claim_outputs, clean_leftovers, read_shape, to_json, write_mesh, write_npz
+from gisif.files import claim, to_json, write_npz
+from gisif.shapes.io import read_shape, write_mesh
 from gisif.shapes.shape import Shape
 from gisif.spectral import spectrum as spectral
 from gisif.spectral.cache import CacheWarning, SpectrumCache, entry_checksum, spectrum_key
@@ -35,34 +36,10 @@ from gisif.synthetic import sphere, star
 
 from .conftest import needs_viewer
 from .processes import alive, descendants
+from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 FUZZ = settings(max_examples=int(os.environ.get("GISIF_FUZZ_EXAMPLES", "100")), deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-K = 12
-PARAMS = BatchParams(Params(k=K, m=4))
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def cli(*args, timeout=120, cache=None, **kwargs):
-    """``python -m gisif ARGS`` in a fresh process (this worktree first on the path; ``cache``: GISIF_CACHE_DIR)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **({"GISIF_CACHE_DIR": str(cache)} if cache else {})}
-    return subprocess.run([sys.executable, "-m", "gisif", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, env=env, **kwargs)
-
-
-def one_error_line(result) -> str:
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 2, result.stderr
-    assert len(lines) == 1 and lines[0].startswith("gisif: error: "), result.stderr
-    assert "Traceback" not in result.stderr
-    return lines[0]
-
-
-def dead_pid() -> int:
-    """The id of a process that has exited."""
-    child = subprocess.Popen([sys.executable, "-c", "pass"])
-    child.wait()
-    return child.pid
 
 
 @pytest.fixture
@@ -235,55 +212,59 @@ def test_cli_cache_problems_are_one_warning_line(tmp_path):
 
 # 4. concurrent runs overwrite without --force
 
-def test_a_second_claim_on_the_same_outputs_fails(tmp_path):
+def test_a_second_claim_on_the_same_outputs_fails_until_its_holder_dies(tmp_path):
     outputs = [tmp_path / "bunny.npz", tmp_path / "bunny.ply"]
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
-    try:
-        (tmp_path / f".bunny.npz.{sleeper.pid}.claim").write_text("")  # another live run holds them
+    with claimed_elsewhere(outputs[1]) as holder:
         with pytest.raises(OutputExistsError, match="another gisif run"):
-            with claim_outputs(outputs):
+            with claim(outputs):
                 pass
-    finally:
-        sleeper.kill()
-        sleeper.wait()
-    with claim_outputs(outputs):  # its run is gone: the claim is stale and taken over
-        assert not (tmp_path / f".bunny.npz.{sleeper.pid}.claim").exists()
+        assert list(tmp_path.glob("*.npz")) == []
+        holder.kill()  # SIGKILL: its lock file stays, the kernel releases the lock
+        holder.wait()
+        assert (tmp_path / ".bunny.ply.claim").exists()
+        with claim(outputs):
+            pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_claim_is_judged_by_its_lock_not_a_process_id(tmp_path):
+    """A claim file naming a live process (another pid namespace's run, or a reused pid) does not block; a locked
+    claim blocks whatever process id it names."""
+    target = tmp_path / "s.npz"
+    (tmp_path / ".s.npz.claim").write_text(f"pid {os.getpid()} on another host")
+    with claim([target]):
+        pass
+    with claimed_elsewhere(target):
+        (tmp_path / ".s.npz.claim").read_text()
+        with pytest.raises(OutputExistsError, match="another gisif run"):
+            with claim([target]):
+                pass
 
 
 def test_cli_fails_in_one_line_while_another_run_writes(tmp_path):
     write_mesh(tmp_path / "s.off", sphere(1).shape)
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
-    try:
-        (tmp_path / "dk").mkdir()
-        (tmp_path / "dk" / f".s.npz.{sleeper.pid}.claim").write_text("")
+    with claimed_elsewhere(tmp_path / "dk" / "s.npz"):
         line = one_error_line(cli("analyze", tmp_path / "s.off", "--k", K, "--out", tmp_path / "dk"))
-    finally:
-        sleeper.kill()
-        sleeper.wait()
     assert "another gisif run" in line and not (tmp_path / "dk" / "s.npz").exists()
 
 
-# 5. interrupted writes leave .part files
+# 5. interrupted writes leave temporary files
 
-def test_leftovers_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
-    dead, live = dead_pid(), os.getpid()
-    stale = [tmp_path / f".bunny.npz.{dead}.ab_12x.part.npz", tmp_path / f".bunny.ply.{dead}.cd34.part.ply",
-             tmp_path / f".bunny.npz.{dead}.claim"]
-    running = tmp_path / f".other.npz.{live}.ef56.part.npz"
-    for path in stale + [running]:
-        path.write_bytes(b"x" * 100)
+def test_stages_of_dead_runs_are_cleaned_and_live_ones_kept(tmp_path):
+    dead = [tmp_path / ".in.npz.ab_12x.stage", tmp_path / ".in.json.cd34.stage"]
+    live = tmp_path / ".other.npz.ef56.stage"
     write_mesh(tmp_path / "in.off", sphere(1).shape)
-    assert main(["analyze", str(tmp_path / "in.off"), "--k", str(K), "--out", str(tmp_path)]) == 0
-    assert not any(p.exists() for p in stale) and running.exists()
-    assert sorted(p.name for p in clean_leftovers(tmp_path)) == []
+    with claimed_elsewhere(tmp_path / "other.npz"):  # its stage folder below is a live run's
+        for stage in dead + [live]:
+            stage.mkdir()
+            (stage / "half.npz").write_bytes(b"x" * 100)
+        assert main(["analyze", str(tmp_path / "in.off"), "--k", str(K), "--out", str(tmp_path)]) == 0
+        assert not any(p.exists() for p in dead) and live.exists()
+    left = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("."))
+    assert left == [".other.npz.claim", live.name]  # the killed holder's: free, removed by the next claim of it
 
 
 # 6. interrupting a batch
-
-def default_sigint() -> None:
-    """In a test's child process: Ctrl-C as a shell gives it (pytest's own process may hold it otherwise)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
 
 def _batch_until_first_result(tmp_path):
     """A running ``gisif batch --jobs 2`` of twelve shapes (each about half a second: the signal must find the
@@ -353,7 +334,7 @@ def test_ctrl_c_and_closed_pipe_print_no_traceback(tmp_path):
                              "--out", str(tmp_path / "o"), "--no-cache"], stderr=subprocess.PIPE, text=True, env=env,
                             preexec_fn=default_sigint)
     deadline = time.time() + 120
-    while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.*.claim")):
+    while time.time() < deadline and not list((tmp_path / "o").glob(".s.npz.claim")):
         time.sleep(0.05)  # the claim is taken just before the solve, so Ctrl-C arrives during it
     run_.send_signal(signal.SIGINT)
     _, stderr = run_.communicate(timeout=30)
@@ -377,7 +358,7 @@ def test_out_naming_an_existing_file_is_one_error_line(tmp_path, command):
 @pytest.mark.parametrize("args", [
     ["analyze", "S", "--k", K, "--out", "/proc/gisif-out"],
     ["segment", "S", "--k", K, "--m", 4, "--clusters", 2, "--out", "/proc/gisif-out"],
-    ["groups", "S", "--k", K, "--json", "/proc/gisif-out/g.json"],
+    ["groups", "S", "--k", K, "--json-out", "/proc/gisif-out/g.json"],
     ["orbits", "S", "--k", K, "--source", 0, "--out", "/proc/gisif-out/o.json"],
     ["batch", "S", "--k", K, "--out", "/proc/gisif-out"],
     ["perturb", "S", "--noise", 0.1, "--out", "/proc/gisif-out/p.off"],
@@ -418,7 +399,7 @@ def test_view_of_a_truncated_results_file_is_one_error_line(tmp_path):
     npz = tmp_path / "o" / "s.npz"
     npz.write_bytes(npz.read_bytes()[:500])
     with pytest.raises(ShapeFileError, match="not a gisif result"):
-        gisif.read_analysis(read_shape(tmp_path / "s.off"), npz)
+        gisif.read_analysis(npz, read_shape(tmp_path / "s.off"))
 
 
 def test_json_never_holds_nan():

@@ -20,10 +20,12 @@ from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe, stable_columns
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups
-from ..shapes.shape import REPAIR, Shape, check_analyzable, mesh_components, scale_exponent, unit_scaled, validate
-from ..spectral.cache import SpectrumCache, cached_eigenpairs
+from ..shapes.shape import Shape, as_shape, scale_exponent, unit_scaled
+from ..shapes.topology import mesh_components
+from ..shapes.validation import REPAIR, check_analyzable, validate
+from ..spectral.cache import SpectrumCache, cached_eigenpairs, spectrum_key
 from ..spectral.operators import default_operator, laplace_beltrami
-from ..spectral.spectrum import Spectrum
+from ..spectral.spectrum import Spectrum, check_memory
 from .params import DEFAULT_K, Params
 from .result import Analysis
 
@@ -63,31 +65,9 @@ def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, 
     return columns, [{**row, "sfe_error": None if np.isnan(e) else float(e)} for row, e in zip(rows, errors)]
 
 
-def as_shape(shape, F=None) -> Shape:
-    """A ``Shape`` as given, or one made of vertex (and face) arrays; ``F=None`` makes a point cloud.
-
-    Examples
-    --------
-    >>> V = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
-    >>> as_shape(V, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).n_vertices
-    4
-    """
-    if isinstance(F, Params):
-        raise ParameterError("Params was passed where F (the faces) goes; pass params=... by keyword",
-                             arguments=("params",))
-    if isinstance(shape, Shape):
-        if F is not None:
-            raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
-                                 arguments=("F",))
-        return shape
-    if shape is None or isinstance(shape, (str, bytes)):
-        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
-                             "read a file with gisif.read_shape", arguments=("shape",))
-    return Shape(shape, None if F is None else np.asarray(F))
-
-
-def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache | None = None,
-            progress: Callable[[str], None] | None = None, solve_k: int | None = None, **changes) -> Analysis:
+def analyze(shape, F=None, *, name: str | None = None, params: Params | None = None,
+            cache: SpectrumCache | None = None, progress: Callable[[str], None] | None = None,
+            solve_k: int | None = None, **changes) -> Analysis:
     """Run the GISIF pipeline on a mesh or a point cloud.
 
     Parameters
@@ -96,6 +76,9 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         The shape, or its vertex positions (with ``F``).
     F : (m, 3) array_like of int, optional
         Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
+    name : str, optional
+        The result's name (its file names in ``write_analysis``); by default the Shape's own, ``"shape"``
+        for arrays.
     params : Params, optional
         The analysis parameters (``Params()`` by default: automatic multiplicities and GISIF
         selection; ``Params.paper()`` for the paper's fixed ε = 0.1 and first m GISIFs).
@@ -124,7 +107,7 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     Raises
     ------
     InvalidShapeError
-        Listing every defect that makes the operator undefined (see ``gisif.shapes.shape.validate``);
+        Listing every defect that makes the operator undefined (see ``gisif.shapes.validation.validate``);
         ``prepare`` repairs or splits such shapes.
     ParameterError
         For a parameter out of range, naming the argument.
@@ -136,7 +119,10 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
     >>> a.multiplicities.tolist()
     [1, 3, 5, 7, 9]
     """
-    shape = as_shape(shape, F)
+    if isinstance(F, Params):
+        raise ParameterError("Params was passed where F (the faces) goes; pass params=... by keyword",
+                             arguments=("params",))
+    shape = as_shape(shape, F, name)
     if not (cache is None or isinstance(cache, SpectrumCache)):
         raise ParameterError(f"cache = {cache!r} must be a SpectrumCache or None; pass SpectrumCache(folder)",
                              arguments=("cache",))
@@ -161,6 +147,9 @@ def analyze(shape, F=None, *, params: Params | None = None, cache: SpectrumCache
         clock = now
 
     report = progress or (lambda stage: None)
+    key = spectrum_key(shape, operator=params.operator, mass=params.mass, k=params.k + 1)
+    if cache is None or not cache.holds(key):
+        check_memory(shape.n_vertices, params.k + 1)  # before the operators: they take long at the sizes it refuses
     report("operators")
     L, s = laplace_beltrami(shape, mass=params.mass, operator=params.operator)
     lap("operators")

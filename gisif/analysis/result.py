@@ -11,7 +11,7 @@ import numpy as np
 from ..invariants.descriptors import hks, wks
 from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
-from ..shapes.shape import Shape
+from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
 from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams
 from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
@@ -56,7 +56,7 @@ def with_head(solved: Spectrum, own: Spectrum, basis: int) -> Spectrum:
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Analysis:
-    """Everything ``analyze`` computed for one shape.
+    r"""Everything ``analyze`` computed for one shape.
 
     Attributes
     ----------
@@ -94,8 +94,9 @@ class Analysis:
     >>> import gisif
     >>> from gisif.synthetic import star
     >>> a = gisif.analyze(star(1).shape, k=30)
-    >>> a
-    <Analysis of star: 182 vertices, k = 30, eps = auto, select = auto; 18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
+    >>> print(repr(a).replace("; ", ";\n"))
+    <gisif.Analysis of star: 182 vertices, k = 30, eps = auto, select = auto;
+    18 groups (multiplicity 1 ×7, 2 ×11), SFE of 17 GISIFs>
     >>> len(a.orbit(0).ids), a.segment(4).shape, a.hks().shape
     (2, (182,), (182, 100))
     """
@@ -117,7 +118,7 @@ class Analysis:
     def __repr__(self) -> str:
         counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(self.multiplicities.tolist()).items()))
         p = self.params
-        return (f"<Analysis of {self.shape.name}: {self.shape.n_vertices} vertices, k = {self.spectrum.k}, "
+        return (f"<gisif.Analysis of {self.shape.name}: {self.shape.n_vertices} vertices, k = {self.spectrum.k}, "
                 f"eps = {p.eps}, select = {p.select}; {len(self.groups)} groups (multiplicity {counts}), "
                 f"SFE of {len(self.sfe_columns)} GISIFs>")
 
@@ -154,7 +155,10 @@ class Analysis:
                 "warnings": list(self.warnings)}
 
     def sfd(self, source: int) -> np.ndarray:
-        """Symmetry-factored distance from vertex ``source`` to every vertex (``gisif.sfd``)."""
+        """Symmetry-factored distance from vertex ``source`` to every vertex (``gisif.sfd``).
+
+        ``ParameterError`` for a ``source`` that is not a vertex id (negative, too large, not an integer).
+        """
         return sfd(self.sfe, source)
 
     def hks(self, times: np.ndarray | None = None) -> np.ndarray:
@@ -208,7 +212,9 @@ class Analysis:
         """The detected symmetry orbit of vertex ``source``, as ``gisif orbits`` finds it (``gisif.symmetry.orbits.orbit_of``):
         the SFD minima below an exact symmetry's gap, otherwise the source and its images under ``maps``
         (by default the refined mirror map where its report accepts it; ``mirror=False``: the SFD rule alone,
-        ``gisif orbits --no-mirror``)."""
+        ``gisif orbits --no-mirror``). ``ParameterError`` for a ``source`` that is not a vertex id (negative,
+        too large, not an integer)."""
+        source = vertex_id(source, self.shape.n_vertices)
         if maps is None and mirror:
             maps = accepted_mirror(self.mirror_maps(params, cache))
         return orbit_of(self._base_input, source, maps)

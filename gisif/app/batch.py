@@ -1,10 +1,9 @@
 """Many shapes at once: a local process pool by default, a Dask cluster when one is given.
 
-Each shape gets the outputs of ``gisif analyze`` (named by its path inside the input
-folder, so no two inputs collide) and a manifest of its input's hash, the parameters and
-the outputs' checksums. A shape is skipped only while its manifest still matches, so an
-interrupted batch resumes where it stopped and a changed input or a damaged result is
-recomputed (``row["redone"]`` says why). A failure on one shape is recorded with its
+Each shape gets the outputs of ``gisif analyze`` and a manifest (``gisif.app.batch_files``).
+A shape is skipped only while its manifest still matches, so an interrupted batch resumes where it
+stopped and a changed input or a damaged result is recomputed (``row["redone"]`` says why). A failure on one
+shape is recorded with its
 reason and does not stop the others; Ctrl-C or SIGTERM stops the workers, keeps every
 finished shape and writes the summary.
 """
@@ -12,154 +11,27 @@ finished shape and writes the summary.
 from __future__ import annotations
 
 import contextlib
-import glob
-import hashlib
-import json
 import os
+import re
+import shutil
 import signal
+import tempfile
 import threading
 import time
 import traceback
 import warnings
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.params import Params
-from ..errors import GisifError, GisifWarning, Interrupted, ParameterError
-from ..shapes.io import MESH_SUFFIXES, POINT_SUFFIXES, atomic_paths, claim_outputs, file_sha256, to_json, write_json
-from ..version import __version__
+from ..errors import GisifError, GisifWarning, Interrupted, OutputExistsError, ParameterError
+from ..files import claim, write_json
+from ..system import die_with_parent, stop_pool
+from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, manifest, result_paths, stale_reason,
+                          write_summary)
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-#: Seconds to wait for a stopped worker, and then for the pool's manager thread.
-STOP_SECONDS = 5.0
-
-#: Linux's prctl option that sends a signal to a process when its parent dies.
-PR_SET_PDEATHSIG = 1
-
-
-@dataclass(frozen=True)
-class BatchParams:
-    """What every shape of a batch shares: the analysis parameters, whether to score, BLAS threads per worker.
-
-    Examples
-    --------
-    >>> BatchParams(Params(k=30)).digest() == BatchParams(Params(k=30), threads=2).digest()
-    True
-    """
-
-    analysis: Params = Params()
-    evaluate: bool = False
-    threads: int = 1
-
-    def digest(self) -> str:
-        """Hash of the parameters that change results (not ``threads``)."""
-        settings = {**self.analysis.to_json(), "evaluate": self.evaluate, "version": __version__}
-        return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
-
-
-def expand_inputs(inputs: Iterable[str]) -> dict[Path, str]:
-    """Files, folders (searched recursively for shape files) and glob patterns, each with its output name.
-
-    A file in a folder is named by its path inside that folder without the suffix
-    (``a/cat``), a file or pattern match by its stem; two inputs that would get the same
-    name are refused, naming both.
-
-    Returns
-    -------
-    dict
-        ``{path: name}``, sorted by path.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> (d / "a").mkdir(); _ = (d / "a" / "cat.off").write_text(""); _ = (d / "cat.ply").write_text("")
-    >>> _ = (d / "b.txt.bak").write_text("")
-    >>> sorted(expand_inputs([str(d)]).values())
-    ['a/cat', 'cat']
-    """
-    suffixes = MESH_SUFFIXES + POINT_SUFFIXES
-    found: dict[Path, str] = {}
-    for item in inputs:
-        path = Path(item)
-        if path.is_dir():
-            named = {p: p.relative_to(path).with_suffix("").as_posix() for p in path.rglob("*")
-                     if p.is_file() and p.suffix.lower() in suffixes}
-        elif path.is_file():
-            named = {path: path.stem}
-        else:
-            matches = [Path(p) for p in glob.glob(item, recursive=True)]
-            if not matches:
-                raise ParameterError(f"{item}: no such file, folder or matching pattern")
-            named = {p: p.stem for p in matches if p.is_file()}
-        for p, name in named.items():
-            found.setdefault(p, name)
-    return _refuse_collisions(dict(sorted(found.items())))
-
-
-def _refuse_collisions(named: dict[Path, str]) -> dict[Path, str]:
-    owners: dict[str, Path] = {}
-    for path, name in named.items():
-        if name in owners:
-            raise ParameterError(f"{owners[name]} and {path} would both write {name}.npz/.ply/.json; rename one, "
-                                 "or give their folder so that names keep the path inside it")
-        owners[name] = path
-    return named
-
-
-def ground_truth(path: Path) -> dict | None:
-    """Symmetry ground truth found beside a shape: ``NAME.vts`` + ``NAME.sym.vts`` or ``FILE.symmetry.npz``."""
-    sidecar = path.with_name(path.name + ".symmetry.npz")
-    if sidecar.is_file():
-        return {"symmetry": sidecar}
-    a, b = path.with_suffix(".vts"), path.with_suffix(".sym.vts")
-    if a.is_file() and b.is_file():
-        return {"pairs": (a, b)}
-    return None
-
-
-def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
-    """The outputs of the input named ``name`` (``a/cat``): ``out_dir/a/cat.{npz,ply,json}`` and its manifest."""
-    base = Path(out_dir) / name
-    return {ext: base.with_name(f"{base.name}.{ext}") for ext in ("npz", "ply", "json", "manifest.json")}
-
-
-def manifest(path: Path, paths: dict[str, Path], params: BatchParams, row: dict) -> dict:
-    """What a result was made from and what it holds: input hash, parameters hash, output checksums, the row."""
-    return {"input": str(path), "input_sha256": file_sha256(path), "parameters_hash": params.digest(),
-            "outputs": {ext: file_sha256(paths[ext]) for ext in ("npz", "ply", "json")}, "row": row}
-
-
-def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tuple[str, dict | None]:
-    """Why the results of ``path`` cannot be reused (``""`` when they can), and the manifest read.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> stale_reason(d / "x.off", result_paths(d, "x"), BatchParams())[0]
-    'no results yet'
-    """
-    try:
-        record = json.loads(paths["manifest.json"].read_text())
-    except FileNotFoundError:
-        return ("no results yet" if not paths["json"].exists() else "no manifest of its results"), None
-    except (OSError, ValueError):
-        return "its manifest is damaged", None
-    if record.get("parameters_hash") != params.digest():
-        return "other parameters", None
-    try:
-        if record.get("input_sha256") != file_sha256(path):
-            return "the input changed", None
-        changed = [ext for ext, digest in record.get("outputs", {}).items() if file_sha256(paths[ext]) != digest]
-    except (OSError, KeyError):
-        return "its results are incomplete", None
-    if changed or not record.get("outputs"):
-        return f"its {', '.join(changed) or 'outputs'} changed or are damaged", None
-    return "", record
 
 
 def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = False, name: str | None = None) -> dict:
@@ -177,7 +49,12 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     row = {"shape": str(path), "name": name}
     reason, record = ("forced", None) if force else stale_reason(path, paths, params)
     if record is not None:
+        _tidy(paths)
         return {**row, **record["row"], "status": "skipped"}
+    if reason == FOREIGN:
+        return {**row, "status": "failed", "seconds": time.perf_counter() - start,
+                "error": f"{paths['npz'].parent / Path(name).name}.* exist and no batch manifest describes them "
+                         "(from gisif analyze?); pass force=True to replace them, or another output folder"}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
     try:
@@ -194,6 +71,13 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     return row
 
 
+def _tidy(paths: dict[str, Path]) -> None:
+    """Remove what a killed run left beside finished results (its free claims and stages), unless a run holds them."""
+    with contextlib.suppress(OutputExistsError):
+        with claim(paths.values(), force=True):
+            pass
+
+
 def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dict:
     import numpy as np
 
@@ -201,15 +85,17 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
     from ..analysis.saved import write_analysis
     from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
     from ..shapes.io import read_shape, read_symmetry, read_vts
+    from ..spectral.cache import SpectrumCache
 
     outputs = [paths[ext] for ext in ("npz", "ply", "json", "manifest.json")]
-    with claim_outputs(outputs, force=True):  # a concurrent batch on the same folder fails this shape
+    with claim(outputs, force=True, inputs=[path]):  # a concurrent batch on the same folder fails this shape
         paths["manifest.json"].unlink(missing_ok=True)  # the results below are not yet those it describes
         shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
         shape = shapes[0]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
-            analysis = analyze(shape, params=params.analysis)
+            cache = None if params.cache is None else SpectrumCache(params.cache)
+            analysis = analyze(shape, params=params.analysis, cache=cache)
         row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
                "notes": notes}
         truth = ground_truth(path) if params.evaluate else None
@@ -226,21 +112,6 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
         write_analysis(analysis, paths["npz"].parent, force=True, extra=extra)  # the shape is named by its stem
         write_json(paths["manifest.json"], manifest(path, paths, params, row))
     return row
-
-
-def _limited_threads_env(threads: int) -> dict:
-    previous = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    for name in THREAD_VARIABLES:
-        os.environ[name] = str(threads)
-    return previous
-
-
-def _restore_env(previous: dict) -> None:
-    for name, value in previous.items():
-        if value is None:
-            os.environ.pop(name, None)
-        else:
-            os.environ[name] = value
 
 
 def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams = BatchParams(),
@@ -278,7 +149,7 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
         shape is kept and the summary is written (unfinished shapes have status ``interrupted``).
     """
     _check_workers(jobs=jobs, dask_workers=dask_workers, threads=params.threads)
-    named = expand_inputs(inputs)
+    named = expand_inputs(inputs, out_dir)
     if not named:
         raise ParameterError("no shape files found in the inputs")
     out_dir = Path(out_dir)
@@ -293,12 +164,13 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     try:
         if scheduler or dask_workers:
             _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished)
-        elif (jobs or os.cpu_count() or 1) == 1:
+        elif min(jobs or os.cpu_count() or 1, len(named)) == 1:
             for path, name in named.items():
                 finished(path, process_one(path, out_dir, params, force, name))
         else:
-            _run_pool(named, out_dir, params, force, jobs or os.cpu_count(), finished)
+            _run_pool(named, out_dir, params, force, min(jobs or os.cpu_count(), len(named)), finished)
     except KeyboardInterrupt as exc:
+        rows.update(_kept_on_disk({p: n for p, n in named.items() if p not in rows}, out_dir, params))
         ordered = _in_order(named, rows)
         write_summary(ordered, out_dir)
         kept = sum(row["status"] in ("done", "skipped") for row in ordered)
@@ -308,6 +180,16 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     ordered = _in_order(named, rows)
     write_summary(ordered, out_dir)
     return ordered
+
+
+def _kept_on_disk(named: dict[Path, str], out_dir: Path, params: BatchParams) -> dict[Path, dict]:
+    """Rows of shapes whose results a worker finished before the batch was stopped (their manifest matches)."""
+    kept = {}
+    for path, name in named.items():
+        reason, record = stale_reason(path, result_paths(out_dir, name), params)
+        if not reason:
+            kept[path] = {"shape": str(path), "name": name, **record["row"], "status": "done"}
+    return kept
 
 
 def _check_workers(**counts) -> None:
@@ -322,47 +204,74 @@ def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
 
 
 def _worker_setup(batch_pid: int) -> None:
-    """Pool workers leave Ctrl-C to the batch, which stops them itself, and die with it (even by SIGKILL).
-
-    On Linux ``prctl(PR_SET_PDEATHSIG, SIGTERM)`` has the kernel terminate a worker when
-    the batch process ends; elsewhere a worker finishes its shape and then finds its pipe closed.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    except (OSError, AttributeError):
-        pass
-    if os.getppid() != batch_pid:  # the batch died before the line above ran
-        os._exit(1)
+    """Pool workers leave Ctrl-C to the batch, which stops them itself, and die with it (even by SIGKILL;
+    ``gisif.system.die_with_parent``)."""
+    die_with_parent(batch_pid, signal.SIGTERM)
 
 
 def _run_pool(named, out_dir, params, force, jobs, finished) -> None:
-    import multiprocessing
-
-    previous = _limited_threads_env(params.threads)
+    """The shapes on a pool of ``jobs`` processes. When a worker dies (killed, out of memory) the pool breaks:
+    the shapes it had not finished are then run each in a process of its own (``_run_isolated``), so that only
+    the shape whose process dies fails."""
+    pool = _new_pool(jobs)
     try:
-        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_setup, initargs=(os.getpid(),))
-    finally:
-        _restore_env(previous)
-    try:
-        with _sigint_ignored():  # the workers start during the submits: Ctrl-C then must not reach their start-up
+        with _spawning(params.threads):
             futures = {pool.submit(process_one, path, out_dir, params, force, name): path
                        for path, name in named.items()}
+        left = []
         for future in as_completed(futures):
-            path = futures[future]
             try:
-                row = future.result()
+                finished(futures[future], future.result())
             except BrokenProcessPool:
-                row = {"shape": str(path), "name": named[path], "status": "failed",
-                       "error": "the worker process died (out of memory?); rerun to retry"}
-            finished(path, row)
+                left.append(futures[future])
     except BaseException:
-        _stop_workers(pool)
+        stop_pool(pool)
         raise
     pool.shutdown()
+    if left:
+        _run_isolated({path: named[path] for path in named if path in left}, out_dir, params, force, jobs, finished)
+
+
+def _run_isolated(named, out_dir, params, force, jobs, finished) -> None:
+    """Each shape in a process of its own, ``jobs`` at a time; a process that dies fails its shape only."""
+    waiting, running = list(named), {}
+    try:
+        while waiting or running:
+            while waiting and len(running) < jobs:
+                path = waiting.pop(0)
+                pool = _new_pool(1)
+                with _spawning(params.threads):
+                    running[pool.submit(process_one, path, out_dir, params, force, named[path])] = (path, pool)
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                path, pool = running.pop(future)
+                try:
+                    row = future.result()
+                except BrokenProcessPool:
+                    row = {"shape": str(path), "name": named[path], "status": "failed",
+                           "error": "its worker process died (killed, or out of memory?); rerun to retry"}
+                pool.shutdown()
+                finished(path, row)
+    except BaseException:
+        for _, pool in running.values():
+            stop_pool(pool)
+        raise
+
+
+def _new_pool(jobs: int) -> ProcessPoolExecutor:
+    """Spawned worker processes that die with the batch (started as work is submitted: ``_spawning``)."""
+    import multiprocessing
+
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_setup, initargs=(os.getpid(),))
+
+
+@contextlib.contextmanager
+def _spawning(threads: int):
+    """Around submits, which start the pool's workers: Ctrl-C ignored during their start-up (``_sigint_ignored``)
+    and ``threads`` BLAS threads each (read when numpy loads in the new process)."""
+    with _sigint_ignored(), _environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
+        yield
 
 
 @contextlib.contextmanager
@@ -378,37 +287,58 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes at once (``shutdown`` alone would wait for their shapes).
+#: A Dask scheduler address: ``PROTOCOL://HOST[:PORT]``.
+SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls|ws|wss|ucx|inproc)://[^\s/:]+(:\d{1,5})?$")
+#: Seconds to wait for a Dask scheduler to answer.
+CONNECT_SECONDS = 10
 
-    The pool's manager thread is waited for (at most ``STOP_SECONDS``) once the workers are gone: it then
-    ends at once, and no longer races the interpreter's exit hook, which otherwise may write to the
-    wake-up pipe the thread is closing (CPython 3.11: "Exception ignored ... Bad file descriptor" at exit).
-    """
-    processes = list((pool._processes or {}).values())  # the executor has no public handle on them
-    manager = pool._executor_manager_thread
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join(timeout=STOP_SECONDS)
-        if process.is_alive():
-            process.kill()
-            process.join(timeout=STOP_SECONDS)
-    pool.shutdown(wait=False, cancel_futures=True)
-    if manager is not None:
-        manager.join(timeout=STOP_SECONDS)
+
+def _dask_client(scheduler, dask_workers, out_dir: Path):
+    """A client of the scheduler at ``scheduler``, or of a local cluster whose scratch folder is inside ``out_dir``
+    (the batch writes nowhere else) and whose workers keep their shutdown notes to themselves."""
+    import logging
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    if not scheduler:
+        scratch = Path(tempfile.mkdtemp(dir=out_dir, prefix=".dask-"))
+        quiet = {"logging.distributed": "error", "temporary-directory": str(scratch)}
+        with dask.config.set(quiet), _environment({"DASK_LOGGING__DISTRIBUTED": "error",
+                                                   "DASK_TEMPORARY_DIRECTORY": str(scratch)}):
+            cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, local_directory=str(scratch))
+            return Client(cluster), cluster, scratch
+    if not SCHEDULER_ADDRESS.match(scheduler):
+        raise ParameterError(f"scheduler = {scheduler!r} is not an address such as tcp://host:8786",
+                             arguments=("scheduler",))
+    try:
+        return Client(scheduler, timeout=CONNECT_SECONDS), None, None
+    except (OSError, TimeoutError) as exc:
+        raise ParameterError(f"nothing answered at {scheduler} within {CONNECT_SECONDS} s ({exc}); start the Dask "
+                             "cluster or pass another address", arguments=("scheduler",)) from None
+
+
+@contextlib.contextmanager
+def _environment(variables: dict[str, str]):
+    """Environment variables set for the processes started in the block (then as they were)."""
+    previous = {name: os.environ.get(name) for name in variables}
+    os.environ.update(variables)
+    try:
+        yield
+    finally:
+        for name, value in previous.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:
-    from distributed import Client, LocalCluster, as_completed as dask_completed
+    from distributed import as_completed as dask_completed
 
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        client = Client(cluster)
+    client, cluster, scratch = _dask_client(scheduler, dask_workers, out_dir)
     try:
         paths = list(named)
         each = [[value] * len(paths) for value in (out_dir, params, force)]
@@ -423,24 +353,9 @@ def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) 
                        "error": f"{type(exc).__name__}: {exc}"}
             finished(path, row)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-SUMMARY_COLUMNS = ("name", "shape", "status", "vertices", "groups", "seconds", "invariance_max", "error")
-
-
-def write_summary(rows: list[dict], out_dir: Path) -> None:
-    """``summary.csv`` (one row per shape) and ``summary.json`` (the full rows), written together."""
-    import csv
-    import io
-
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({**row, **{"invariance_max": row.get("scores", {}).get("invariance_max")}})
-    with atomic_paths([out_dir / "summary.csv", out_dir / "summary.json"]) as (csv_path, json_path):
-        csv_path.write_text(text.getvalue())
-        json_path.write_text(to_json({"shapes": rows}))
+        with contextlib.suppress(Exception):
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)

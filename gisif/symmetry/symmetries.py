@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ParameterError
+from ..shapes.shape import compact_repr
 from .anchors import choose_anchors, initial_map
 from .fmaps import symmetry_functional_map
 from .group_names import element_orders, point_group_name
@@ -74,8 +75,8 @@ class Symmetries:
     params: dict = field(default_factory=dict)
 
     def __repr__(self) -> str:
-        return (f"<Symmetries: {self.order} maps of {self.maps.shape[1]} vertices, group {self.name}, "
-                f"closure error {self.closure_error:.3g}>")
+        return compact_repr("Symmetries", name=self.name, order=self.order, maps=self.maps,
+                            closure_error=float(self.closure_error))
 
     @property
     def order(self) -> int:
@@ -84,7 +85,7 @@ class Symmetries:
 
     def as_arrays(self) -> dict:
         """Everything as named arrays (``gisif symmetries --out FILE.npz``); ``params`` as JSON text."""
-        from ..shapes.io import to_json
+        from ..files import to_json
 
         return {"maps": self.maps, "functional_maps": self.functional_maps, "orders": self.orders,
                 "reverses": self.reverses, "fixed_points": self.fixed_points, "residual": self.residual,

@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from ...analysis.pipeline import COMPONENT_POLICIES, prepare
 from ...analysis.result import Analysis
 from ...analysis.saved import output_paths, summary, write_analysis
-from ...shapes.io import claim_outputs, file_sha256, read_shape, refuse_existing, write_json, write_mesh
+from ...files import file_sha256, staged, to_json, write_json, write_text
+from ...shapes.io import read_shape, write_mesh
 from .messages import for_cli
 from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
-                     command, finish, output_formats, params_from, require_extra, say)
+                     claim_outputs, command, finish, output_formats, params_from, require_extra, say)
+
+#: Groups ``gisif analyze`` lists without ``--groups``.
+SUMMARY_GROUPS = 8
 
 
 def register(commands) -> None:
@@ -28,13 +33,13 @@ def register(commands) -> None:
                    help="several connected components: analyze the largest (default, with a warning) "
                         "or each one (STEM.c0, STEM.c1, ...)")
     add_output_options(p, DEFAULT_OUT)
+    _add_groups_option(p)
 
     p = command(commands, run_groups)
     add_shape_options(p)
-    p.add_argument("--out", type=Path, default=None,
-                   help="also write the table to this JSON file (the older form --json FILE does the same)")
+    p.add_argument("--out", type=Path, default=None, help="also write the table to this JSON file")
 
-    p = command(commands, run_repair, extra="perturb")
+    p = command(commands, run_repair, extra="perturb", threads=False)
     p.add_argument("shape", type=Path, help="mesh file (.obj, .off, .ply, .stl)")
     p.add_argument("--out", type=Path, required=True, help="repaired mesh (.off, .obj or .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -42,20 +47,33 @@ def register(commands) -> None:
     p = command(commands, run_demo)
     add_analysis_options(p)
     add_output_options(p, DEFAULT_OUT / "demo")
+    _add_groups_option(p)
+
+
+def _add_groups_option(parser) -> None:
+    parser.add_argument("--groups", action="store_true",
+                        help=f"print every group (range, eigenvalue, multiplicity, in the SFE) instead of a summary "
+                             f"with the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
+
+
+def claim_results(args, shapes) -> None:
+    """Claim the result files of every shape (``claim_outputs``), before the first is analyzed."""
+    formats = output_formats(args)["formats"]
+    claim_outputs(args, [path for shape in shapes for path in output_paths(args.out, shape.name, formats).values()])
 
 
 def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
-    """Analyze and write one shape; its summary with the files written and the seconds of every stage
-    (``before``: stages already timed, e.g. reading)."""
+    """Analyze and write one shape (its results claimed by ``claim_results``); its summary with the files
+    written and the seconds of every stage (``before``: stages already timed, e.g. reading)."""
     formats = output_formats(args)
-    with claim_outputs(output_paths(args.out, shape.name, formats["formats"]).values(), args.force):  # before the solve
-        analysis = analyzed(shape, args)
-        start = time.perf_counter()
-        paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
-        written = time.perf_counter() - start
-    say(args, format_report(analysis), *(f"wrote {path}" for path in paths.values()))
+    analysis = analyzed(shape, args)
+    start = time.perf_counter()
+    paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
+    written = time.perf_counter() - start
+    report = format_report(analysis) if args.groups else format_summary(analysis)
+    say(args, report, *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
-    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "files": paths}
+    return {**summary(analysis), **(extra or {}), "stage_seconds": stages, "outputs": paths}
 
 
 def run_analyze(args) -> None:
@@ -72,9 +90,11 @@ def run_analyze(args) -> None:
     shapes, notes, report = prepare(shape, params_from(args).k, args.repair, args.components)
     source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
     before = {"read": read - start, "check": time.perf_counter() - read}
+    claim_results(args, shapes)
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    finish(args, {"shapes": [_analyze_and_write(shape, args, source, before) for shape in shapes]})
+    summaries = [_analyze_and_write(shape, args, source, before) for shape in shapes]
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_repair(args) -> None:
@@ -88,14 +108,15 @@ def run_repair(args) -> None:
 
     shape = read_shape(args.shape)
     report_path = args.out.with_name(args.out.name + ".repair.json")
-    refuse_existing([args.out, report_path], args.force)
+    claim_outputs(args, [args.out, report_path])
     fixed, report = repair(shape)
-    write_mesh(args.out, fixed)
-    write_json(report_path, {"input": str(args.shape), **report, "source_vertex_ids": fixed.source_ids})
+    with staged([args.out, report_path]) as (mesh_file, report_file):
+        write_mesh(mesh_file, fixed, atomic=False)
+        write_text(report_file, to_json({"input": str(args.shape), **report, "source_vertex_ids": fixed.source_ids}))
     remaining = ", ".join(f"{code} ({count})" for code, count in report["after"].items()) or "none"
     steps = [f"{step['what']}: {step['vertices']:+d} vertices, {step['faces']:+d} faces" for step in report["steps"]]
     say(args, *steps, f"remaining findings: {remaining}", f"wrote {args.out} and {report_path}")
-    finish(args, {**report, "files": [args.out, report_path]})
+    finish(args, [args.out, report_path], **report)
 
 
 def run_demo(args) -> None:
@@ -106,12 +127,14 @@ def run_demo(args) -> None:
     """
     from ...synthetic import sphere, star
 
-    shapes = []
-    for symmetric in (star(), sphere(5)):
-        shapes.append(_analyze_and_write(symmetric.shape, args))
+    shapes = [symmetric.shape for symmetric in (star(), sphere(5))]
+    claim_results(args, shapes)
+    summaries = []
+    for shape in shapes:
+        summaries.append(_analyze_and_write(shape, args))
         say(args, "")
     say(args, f"results are in {args.out.resolve()}")
-    finish(args, {"shapes": shapes})
+    finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 
 def run_groups(args) -> None:
@@ -122,18 +145,14 @@ def run_groups(args) -> None:
     cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    out = args.out or (Path(args.json) if args.json not in (None, "-") else None)
-    if out is not None:
-        refuse_existing([out], args.force)
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [] if args.out is None else [args.out])
     say(args, format_groups(analysis))
-    table = {"shape": analysis.shape.name, "eps": analysis.params.eps, "select": analysis.params.select,
+    table = {"shape": str(args.shape), "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}
-    if out is not None:
-        write_json(out, table)
-        say(args, f"wrote {out}")
-    if args.json == "-":
-        finish(args, table)
+    if args.out is not None:
+        write_json(args.out, table)
+        say(args, f"wrote {args.out}")
+    finish(args, [] if args.out is None else [args.out], **{key: table[key] for key in ("eps", "select", "groups")})
 
 
 def _number(value, digits: int = 3) -> str:
@@ -156,8 +175,40 @@ def format_groups(analysis: Analysis) -> str:
     return "\n".join(lines)
 
 
+def format_summary(analysis: Analysis) -> str:
+    """What ``gisif analyze`` prints by default: the size, the groups by multiplicity, the first
+    ``SUMMARY_GROUPS`` groups and the stage timings, in three lines.
+
+    Examples
+    --------
+    >>> from gisif.analysis.pipeline import analyze
+    >>> from gisif.synthetic import sphere
+    >>> a = analyze(sphere(3).shape, k=25, eps=0.1, select="first", m=4)
+    >>> for line in format_summary(a).splitlines()[:2]:
+    ...     print(line)
+    sphere: 642 vertices, k = 25, 5 groups (multiplicity 1 ×1, 3 ×1, 5 ×1, 7 ×1, 9 ×1), SFE of 4 GISIFs
+    groups: [0,1) 0 ×1, [1,4) 2 ×3, [4,9) 5.97 ×5, [9,16) 11.8 ×7, [16,25) 19.5 ×9
+    """
+    shape, rows = analysis.shape, analysis.group_table()
+    counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(analysis.multiplicities.tolist()).items()))
+    top = max(abs(r["eigenvalue"]) for r in rows)
+    shown = ", ".join(f"[{r['start']},{r['stop']}) {_rounded(r['eigenvalue'], top):.3g} ×{r['multiplicity']}"
+                      for r in rows[:SUMMARY_GROUPS])
+    left = len(rows) - SUMMARY_GROUPS
+    more = f", ... ({left} more; --groups lists every group)" if left > 0 else ""
+    times = ", ".join(f"{stage} {seconds:.2f} s" for stage, seconds in analysis.timings.items())
+    return "\n".join([f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, {len(rows)} groups "
+                      f"(multiplicity {counts}), SFE of {len(analysis.sfe_columns)} GISIFs",
+                      f"groups: {shown}{more}", f"timings: {times}"])
+
+
+def _rounded(value: float, top: float) -> float:
+    """``value`` with rounding noise below 1e-8 of ``top`` shown as 0 (λ₀ is 0 up to the solver's accuracy)."""
+    return 0.0 if abs(value) <= 1e-8 * top else value
+
+
 def format_report(analysis: Analysis) -> str:
-    """The group table and stage timings as printed by ``gisif analyze``."""
+    """The group table and stage timings as printed by ``gisif analyze --groups``."""
     shape = analysis.shape
     lines = [f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, "
              f"{len(analysis.groups)} groups, SFE of {len(analysis.sfe_columns)} GISIFs",

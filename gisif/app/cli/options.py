@@ -8,6 +8,7 @@ import functools
 import math
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 from ...analysis.params import Params
@@ -15,14 +16,16 @@ from ...analysis.pipeline import analyze, prepare
 from ...analysis.result import Analysis
 from ...analysis.saved import MESH_FORMATS
 from ...errors import GisifWarning, ParameterError, require
+from ...files import claim, to_json, write_json
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
-from ...shapes.io import read_shape, to_json, write_json
+from ...shapes.io import read_shape
+from ...shapes.shape import Shape
 from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
 from ...symmetry.inputs import SymmetryContext, SymmetryParams
-from ...symmetry.segmentation import SMOOTHING
+from ...symmetry.segmentation import MAX_SMOOTHING, SMOOTHING
 from .messages import for_cli
 
 DEFAULT_OUT = Path("gisif-out")
@@ -98,27 +101,31 @@ def number(low: float, high: float = float("inf"), what: str = "", open_low: boo
     return parse
 
 
-def command(commands, run, extra: str | None = None) -> argparse.ArgumentParser:
+def command(commands, run, extra: str | None = None, threads: bool = True) -> argparse.ArgumentParser:
     """The sub-command ``NAME`` that ``run_NAME`` carries out; its docstring gives the help and the description.
 
     The docstring's first line (its full stop dropped, first letter lowered) is the line in ``gisif --help``,
-    the paragraph after it the command's own description. Every command gets ``--quiet``, ``--threads`` and ``--json``;
-    with ``extra`` the command first checks that ``gisif[extra]`` is installed.
+    the paragraph after it the command's own description. Every command gets ``--quiet``, ``--json`` and
+    ``--json-out``, and with ``threads`` (a command with numerical stages) ``--threads``; with ``extra`` the
+    command first checks that ``gisif[extra]`` is installed.
     """
     summary, _, description = run.__doc__.partition("\n\n")
     summary = summary.strip().rstrip(".")
     parser = commands.add_parser(run.__name__.removeprefix("run_"), help=summary[0].lower() + summary[1:],
                                  description=" ".join(description.split()))
-    parser.set_defaults(run=run if extra is None else _needing(extra, run))
+    parser.set_defaults(run=run if extra is None else _needing(extra, run), threads=None)
     parser.add_argument("--quiet", action="store_true",
                         help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
-    parser.add_argument("--threads", type=integer(1), default=None,
-                        help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores less "
-                             "the processes running when it starts; two or more let a large spectrum run as slices "
-                             "side by side; batch: per worker, default 1)")
-    parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
-                        help="print a machine-readable JSON summary on stdout instead of the text (with FILE: "
-                             "write it to FILE and keep the text; use --json=FILE before the shape argument)")
+    if threads:
+        parser.add_argument("--threads", type=integer(1), default=None,
+                            help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores "
+                                 "less the processes running when it starts; two or more let a large spectrum run as "
+                                 "slices side by side; batch: per worker, default 1)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the machine-readable JSON summary on stdout instead of the text (keys: command, "
+                             "shape, files, then the command's own)")
+    parser.add_argument("--json-out", type=Path, default=None, metavar="FILE",
+                        help="also write the JSON summary to FILE (--json=FILE is the same)")
     return parser
 
 
@@ -136,26 +143,90 @@ def require_extra(args, extra: str, what: str | None = None) -> None:
         require(module, extra, f"'gisif {what or args.command}'")
 
 
+def write_stdout(text: str, end: str = "\n") -> None:
+    """Print ``text`` and flush; a failure other than a closed pipe is a ``StdoutError``. Nothing is printed
+    when the command was started with stdout closed (``>&-``)."""
+    from . import StdoutError
+
+    if sys.stdout is None:
+        return
+    try:
+        print(text, end=end, flush=True)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise StdoutError(exc.errno, exc.strerror) from exc
+
+
 def say(args, *lines: str) -> None:
     """Print ``lines`` on stdout unless ``--quiet`` or ``--json`` (JSON on stdout) asks for silence."""
-    if not (args.quiet or args.json == "-"):
+    if not (args.quiet or args.json):
         for line in lines:
-            print(line)
+            write_stdout(line)
 
 
-def finish(args, summary: dict) -> None:
-    """The command's machine-readable summary: on stdout with ``--json``, into FILE with ``--json FILE``."""
-    summary = {"command": args.command, **summary}
-    if args.json == "-" and not args.quiet:
-        print(to_json(summary), end="")
-    elif args.json not in (None, "-"):
-        write_json(Path(args.json), summary)
-        say(args, f"wrote {args.json}")
+#: The options that name files a command reads (an output may never be one of them).
+INPUT_OPTIONS = ("shape", "pairs", "symmetry", "results", "inputs")
 
 
-def paths(*items) -> list[str]:
-    """File names for a summary."""
-    return [str(item) for item in items]
+def input_files(args) -> list[Path]:
+    """The files the command reads, from ``INPUT_OPTIONS``."""
+    found = []
+    for name in INPUT_OPTIONS:
+        value = getattr(args, name, None)
+        for item in value if isinstance(value, (list, tuple)) else [value]:
+            if isinstance(item, (str, Path)) and Path(item).is_file():
+                found.append(Path(item))
+    return found
+
+
+def protected_names(args) -> tuple[str, ...]:
+    """The command's paths, file names and stems that a message could misread (``messages.for_cli``'s
+    ``protect``): those holding ``=``, quotes, white space or control characters.
+
+    Examples
+    --------
+    >>> protected_names(argparse.Namespace(shape=Path("in/k=5.off"), out=Path("o"), k=3))
+    ('in/k=5.off', 'k=5', 'k=5.off')
+    """
+    names = set()
+    for value in vars(args).values():
+        for item in value if isinstance(value, (list, tuple)) else [value]:
+            if isinstance(item, Path):
+                names.update({str(item), item.name, item.stem})
+    return tuple(sorted(n for n in names if any(c in "='\"" or c.isspace() or not c.isprintable() for c in n)))
+
+
+def claim_outputs(args, paths) -> list[Path]:
+    """Claim the command's output files until it ends (``gisif.files.claim``): call it before the long work.
+
+    Refuses, in one line, an output that exists (without ``--force``), that another run is writing, that is
+    not a regular file or that is one of the command's inputs (``INPUT_OPTIONS``).
+    """
+    paths = [Path(p) for p in paths]
+    args.held.enter_context(claim(paths, force=getattr(args, "force", False), inputs=input_files(args)))
+    return paths
+
+
+def claim_summary(args) -> None:
+    """Claim the ``--json-out`` file of the command before it starts (``claim_outputs``)."""
+    if args.json_out is not None:
+        claim_outputs(args, [args.json_out])
+
+
+def finish(args, files, **keys) -> None:
+    """The command's machine-readable summary, with the same first keys for every command: ``command``, ``shape``
+    (the input path, or None), ``files`` (every file written, a flat list), then the command's own ``keys``.
+    Printed on stdout with ``--json``, written to FILE with ``--json-out FILE``.
+    """
+    shape = getattr(args, "shape", None)
+    summary = {"command": args.command, "shape": None if shape is None else str(shape),
+               "files": [str(path) for path in files], **keys}
+    if args.json and not args.quiet:
+        write_stdout(to_json(summary), end="")
+    if args.json_out is not None:
+        write_json(args.json_out, summary)
+        say(args, f"wrote {args.json_out}")
 
 
 def add_analysis_options(parser: argparse.ArgumentParser) -> None:
@@ -201,7 +272,8 @@ def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> No
     parser.add_argument("--force", action="store_true", help="overwrite existing results")
     parser.add_argument("--format", dest="formats", action="append", choices=MESH_FORMATS, default=None,
                         help="mesh file of the fields: ply (MeshLab; the first non-constant GISIF also as 'quality' "
-                             "and vertex colours) or vtu (ParaView, every field as point data); repeat for both "
+                             "and vertex colours) or vtu (ParaView: one array per field kind, gisif and sfe, whose "
+                             "components it lists); repeat for both "
                              "(default ply)")
     parser.add_argument("--float32", action="store_true",
                         help="store eigenvectors and fields in single precision (half the size; eigenvalues stay "
@@ -223,7 +295,8 @@ def add_refine_option(parser: argparse.ArgumentParser) -> None:
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--smoothing", type=number(0, what="a fraction of sqrt(area)"), default=SMOOTHING,
+    parser.add_argument("--smoothing", type=number(0, MAX_SMOOTHING, what="a fraction of sqrt(area)"),
+                        default=SMOOTHING,
                         help=f"diffusion length of the SFE before k-means, as a fraction of sqrt(area) (default "
                              f"{SMOOTHING}; 0: k-means on the plain SFE, as in the paper)")
 
@@ -293,10 +366,17 @@ def analyzed(shape, args, solve_k: int | None = None) -> Analysis:
     return analysis
 
 
-def analysis_of(args, solve_k: int | None = None) -> Analysis:
-    """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyzed``)."""
+def analysis_of(args, outputs: Callable[[Shape], list[Path]] | None = None, solve_k: int | None = None) -> Analysis:
+    """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyzed``).
+
+    ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
+    shape is read and before it is analyzed. ``solve_k``: eigenpairs solved with the analysis's (a symmetry
+    command's ``--refine-k``: one solve for both).
+    """
     shape = read_shape(args.shape, as_points=args.as_points)
     shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
+    if outputs is not None:
+        claim_outputs(args, outputs(shapes[0]))
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
     return analyzed(shapes[0], args, solve_k)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
 from ...errors import ParameterError
-from ...shapes.io import read_shape, refuse_existing
-from ..viewer import UPS, VIEWS
+from ...shapes.io import read_shape
+from ..figures import VIEWS
+from ..viewer import UPS
 from .options import add_shape_options, analysis_of, command, finish, integer, say
 
 #: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
@@ -21,12 +23,18 @@ def register(commands) -> None:
                    help="field to draw (repeatable): gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, x, y, z")
     p.add_argument("--source", type=integer(0), default=None, help="source vertex: SFD field and orbit marks")
     p.add_argument("--view", choices=list(VIEWS), default="front",
-                   help="camera direction, with the up axis drawn upwards (default front)")
+                   help="camera direction in the shape's own frame (default front: its broadest side, e.g. a "
+                        "person's front or an animal's flank; side: turned 90 degrees about the up axis; top: from "
+                        "above); the whole shape is always in the picture")
     p.add_argument("--up", choices=UPS, default="y",
                    help="the shape's axis that points up in the picture (default y; TOSCA shapes are z-up); "
                         "auto guesses it from the principal axes")
-    p.add_argument("--cmap", default="jet", help="matplotlib colour map (default jet: blue-green-red)")
-    p.add_argument("--colorbar", action="store_true", help="add a colour bar per panel")
+    p.add_argument("--cmap", default=None,
+                   help="matplotlib colour map of continuous fields (default viridis; segment labels use tab20); "
+                        "orbit marks take the colour farthest from the map's")
+    p.add_argument("--colorbar", action=argparse.BooleanOptionalAction, default=True,
+                   help="a colour bar under each panel with the field's quantity and its minimum, middle and maximum "
+                        "(default on; --no-colorbar leaves it out)")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
     p.add_argument("--width", type=integer(16, MAX_PIXELS), default=800,
@@ -51,14 +59,13 @@ def run_render(args) -> None:
 
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
-    refuse_existing([args.out], args.force)
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
            args.up)
     say(args, f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "fields": [f.label for f in fields], "files": [args.out]})
+    finish(args, [args.out], fields=[f.label for f in fields])
 
 
 def run_view(args) -> None:
@@ -72,7 +79,7 @@ def run_view(args) -> None:
 
     check_display()
     if args.results is not None:
-        view(read_analysis(read_shape(args.shape, as_points=args.as_points), args.results))
+        view(read_analysis(args.results, read_shape(args.shape, as_points=args.as_points)))
     else:
         view(analysis_of(args))
-    finish(args, {"shape": str(args.shape)})
+    finish(args, [])

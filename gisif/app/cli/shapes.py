@@ -5,21 +5,25 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...errors import ParameterError
-from ...shapes.io import read_shape, refuse_existing, write_mesh, write_npz
-from .options import command, finish, integer, number, require_extra, say
+from ...files import staged, write_npz
+from ...shapes.io import read_shape, write_mesh
+from .options import claim_outputs, command, finish, integer, number, require_extra, say
 
 #: Most points ``perturb --points`` samples, and most vertices ``synth`` builds.
 MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000
 
 
 def register(commands) -> None:
-    p = command(commands, run_perturb)
+    p = command(commands, run_perturb, threads=False)
     p.add_argument("shape", type=Path, help="mesh file")
     how = p.add_mutually_exclusive_group(required=True)
-    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"), help="Gaussian noise, std as a fraction of the mean edge length")
+    how.add_argument("--noise", type=number(0, 10, "a fraction of the mean edge length"),
+                     help="Gaussian noise, std as a fraction of the mean edge length")
     how.add_argument("--remesh", action="store_true", help="isotropic remeshing at the mean edge length")
-    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F", help="quadric decimation to fraction F of the faces")
-    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N", help="sample N points uniformly by area (a cloud, .ply)")
+    how.add_argument("--decimate", type=number(0, 1, open_low=True), metavar="F",
+                     help="quadric decimation to fraction F of the faces")
+    how.add_argument("--points", type=integer(4, MAX_POINTS), metavar="N",
+                     help="sample N points uniformly by area (a cloud, .ply)")
     how.add_argument("--glue", action="store_true",
                      help="topological noise: bring the closest geodesically distant parts into contact and "
                           "fuse them (alpha wrap)")
@@ -35,7 +39,7 @@ def register(commands) -> None:
 
     from ...synthetic import SHAPES
 
-    p = command(commands, run_synth)
+    p = command(commands, run_synth, threads=False)
     p.add_argument("name", choices=sorted(SHAPES), help="which shape")
     p.add_argument("--resolution", type=integer(1), default=None,
                    help="tessellation resolution (each shape's default when omitted)")
@@ -69,21 +73,19 @@ def run_perturb(args) -> None:
     Write a perturbed copy of a mesh and FILE.map.npz with 'back': for each new vertex the id of its original
     vertex (identity for noise, nearest original vertex otherwise). Seeded.
     """
-    if args.out.resolve() == args.shape.resolve():
-        raise ParameterError(f"--out {args.out} is the input shape; perturb never overwrites its input (not even "
-                             "with --force); pass another --out")
     if not (args.noise is not None or args.points):
         require_extra(args, "perturb", f"perturb {_how(args)}")
+    map_path = args.out.with_name(args.out.name + ".map.npz")
+    claim_outputs(args, [args.out, map_path])
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
     new, back = _perturbed(shape, args)
-    map_path = args.out.with_name(args.out.name + ".map.npz")
-    refuse_existing([args.out, map_path], args.force)
-    write_mesh(args.out, new)
-    write_npz(map_path, {"back": back})
+    with staged([args.out, map_path]) as (mesh_file, map_file):
+        write_mesh(mesh_file, new, atomic=False)
+        write_npz(map_file, {"back": back}, atomic=False)
     say(args, f"wrote {args.out} ({new.n_vertices} vertices) and {map_path}")
-    finish(args, {"shape": str(args.shape), "vertices": new.n_vertices, "files": [args.out, map_path]})
+    finish(args, [args.out, map_path], vertices=new.n_vertices)
 
 
 def _how(args) -> str:
@@ -104,9 +106,9 @@ def synth_vertices(name: str, resolution: int) -> int:
     from ...synthetic import SHAPES
 
     if name == "sphere":
-        return 10 * 4**resolution + 2
+        return 10 * 4 ** min(resolution, 64) + 2  # beyond any limit already, and no huge power is computed
     default = inspect.signature(SHAPES[name]).parameters["resolution"].default
-    return int(SHAPES[name]().shape.n_vertices * (resolution / default) ** 2)
+    return int(SHAPES[name]().shape.n_vertices * (min(resolution, 2**32) / default) ** 2)
 
 
 def check_resolution(name: str, resolution: int) -> None:
@@ -130,16 +132,15 @@ def run_synth(args) -> None:
     make = SHAPES[args.name]
     if args.resolution is not None:
         check_resolution(args.name, args.resolution)
+    sidecar = claim_outputs(args, [args.out, args.out.with_name(args.out.name + ".symmetry.npz")])[1]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
         symmetric = remeshed(symmetric)
     if args.points:
         symmetric = as_point_cloud(symmetric)
-    sidecar = args.out.with_name(args.out.name + ".symmetry.npz")
-    refuse_existing([args.out, sidecar], args.force)
     write_symmetric_shape(args.out, symmetric)
     kind = "exact" if symmetric.exact else "nearest-vertex"
     say(args, f"wrote {args.out} ({symmetric.shape.n_vertices} vertices) and {sidecar} "
               f"({symmetric.order} {kind} symmetries)")
-    finish(args, {"shape": args.name, "vertices": symmetric.shape.n_vertices, "symmetries": symmetric.order,
-                  "exact": symmetric.exact, "files": [args.out, sidecar]})
+    finish(args, [args.out, sidecar], name=args.name, vertices=symmetric.shape.n_vertices,
+           symmetries=symmetric.order, exact=symmetric.exact)

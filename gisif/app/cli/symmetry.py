@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ParameterError
-from ...shapes.io import atomic_paths, claim_outputs, read_symmetry, read_vts, refuse_existing, to_json, write_json, \
-    write_npz, write_ply
-from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of, command,
-                     finish, integer, say, spectrum_cache, stages, symmetry_context, symmetry_params)
+from ...analysis.field_files import write_fields_ply
+from ...files import staged, write_json, write_npz
+from ...shapes.io import read_symmetry, read_vts
+from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of,
+                     command, finish, integer, say, spectrum_cache, stages, symmetry_context, symmetry_params)
 
 
 def register(commands) -> None:
@@ -50,7 +51,9 @@ def register(commands) -> None:
     truth.add_argument("--pairs", type=Path, nargs=2, metavar=("A.vts", "B.vts"),
                        help="symmetric pairs: line i of A and of B (1-based ids)")
     truth.add_argument("--symmetry", type=Path, help="FILE.symmetry.npz from gisif synth")
-    p.add_argument("--sources", type=integer(1), default=50, help="random sources for the orbit scores (default 50)")
+    p.add_argument("--random-sources", "--sources", dest="sources", type=integer(1), default=50,
+                   help="how many random source vertices the orbit scores use (default 50; not vertex ids, unlike "
+                        "orbits --source)")
     add_refine_option(p)
     add_smoothing_option(p)
     p.add_argument("--seed", type=integer(0), default=0, help="random seed of the sources and the k-means (default 0)")
@@ -77,23 +80,26 @@ def run_orbits(args) -> None:
     from ...symmetry.mirror import accepted_mirror
 
     params = symmetry_params(args)
-    analysis = analysis_of(args, None if args.no_mirror else params.refine_k)
-    out = args.out or DEFAULT_OUT / f"{analysis.shape.name}.orbits.json"
-    check_sources(args.source, analysis.shape.n_vertices)
-    with claim_outputs([out], args.force):  # before the mirror map's refinement
-        maps = None
-        if not args.no_mirror:
-            with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-                found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
-            maps = accepted_mirror(found)
-        orbits = [analysis.orbit(s, maps, mirror=False) for s in args.source]
-        result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
-                  "orbits": [o.as_dict() for o in orbits]}
-        write_json(out, result)
+
+    def outputs(shape):
+        check_sources(args.source, shape.n_vertices)
+        return [args.out or DEFAULT_OUT / f"{shape.name}.orbits.json"]
+
+    analysis = analysis_of(args, outputs, None if args.no_mirror else params.refine_k)
+    out = outputs(analysis.shape)[0]
+    maps = None
+    if not args.no_mirror:
+        with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
+            found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
+        maps = accepted_mirror(found)
+    orbits = [analysis.orbit(s, maps, mirror=False) for s in args.source]
+    result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
+              "orbits": [o.as_dict() for o in orbits]}
+    write_json(out, result)
     say(args, *(f"source {orbit.source}: {len(orbit.ids)} points ({orbit.by}), threshold {orbit.threshold:.3g}: "
                 f"{' '.join(map(str, orbit.ids.tolist()))}" for orbit in orbits))
     say(args, f"wrote {out}")
-    finish(args, {**result, "files": [out]})
+    finish(args, [out], **{key: value for key, value in result.items() if key != "shape"})
 
 
 def run_segment(args) -> None:
@@ -102,18 +108,16 @@ def run_segment(args) -> None:
     k-means on the symmetry-factored embedding (seeded, several restarts), after a short heat diffusion of the
     embedding (--smoothing); writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').
     """
-    analysis = analysis_of(args)
+    analysis = analysis_of(args, lambda shape: [args.out / f"{shape.name}.segments.{ext}" for ext in ("ply", "npz")])
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
-    refuse_existing(paths, args.force)
-    with atomic_paths(paths) as (ply, npz):
-        write_ply(ply, analysis.shape, {"label": labels.astype(float)}, atomic=False, quality=labels)
+    with staged(paths) as (ply, npz):
+        write_fields_ply(ply, analysis.shape, {"label": labels.astype(float)}, quality=labels, atomic=False)
         write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
                   atomic=False)
     sizes = np.bincount(labels, minlength=args.clusters)
     say(args, f"{args.clusters} segments of sizes {', '.join(map(str, sizes))}; wrote {paths[0]} and {paths[1]}")
-    finish(args, {"shape": str(args.shape), "clusters": args.clusters, "seed": args.seed, "sizes": sizes,
-                  "files": paths})
+    finish(args, paths, clusters=args.clusters, seed=args.seed, sizes=sizes)
 
 
 def run_mirror(args) -> None:
@@ -127,8 +131,7 @@ def run_mirror(args) -> None:
     a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
     params = symmetry_params(args)
-    analysis = analysis_of(args, params.refine_k)
-    refuse_existing([args.out], args.force)
+    analysis = analysis_of(args, lambda shape: [args.out], params.refine_k)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
         found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
     reports = {name: report.as_dict() for name, report in found.reports.items()}
@@ -140,8 +143,7 @@ def run_mirror(args) -> None:
     say(args, f"mirror map of {len(refined)} vertices ({involution:.1%} of the refined map is an involution, "
               f"from {found.chosen} of {len(found.candidates)} starts); {mirror_summary(found.reports['refined'])}; "
               f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "vertices": len(refined), "involution": involution, "maps": reports,
-                  "chosen": found.chosen, "files": [args.out]})
+    finish(args, [args.out], vertices=len(refined), involution=involution, maps=reports, chosen=found.chosen)
 
 
 def mirror_summary(report) -> str:
@@ -163,8 +165,7 @@ def run_symmetries(args) -> None:
     multiplication table and its point-group name. Writes an npz.
     """
     params = symmetry_params(args)
-    analysis = analysis_of(args, params.refine_k)
-    refuse_existing([args.out], args.force)
+    analysis = analysis_of(args, lambda shape: [args.out], params.refine_k)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
@@ -174,9 +175,29 @@ def run_symmetries(args) -> None:
         *([f"  dropped {len(dropped)} map(s) that no group table holds together with these "
            f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if (dropped := found.params['dropped_residuals']) else []),
         f"wrote {args.out}")
-    finish(args, {"shape": str(args.shape), "order": int(found.order), "name": found.name,
-                  "closure_error": float(found.closure_error), "dropped": len(found.params["dropped_residuals"]),
-                  "files": [args.out]})
+    finish(args, [args.out], order=int(found.order), name=found.name, closure_error=float(found.closure_error),
+           dropped=len(found.params["dropped_residuals"]))
+
+
+def score_lines(scores: dict, prefix: str = "") -> list[str]:
+    """One ``name: value`` line per number of ``scores`` (nested names joined by dots; curves and lists left to
+    the JSON).
+
+    Examples
+    --------
+    >>> score_lines({"invariance": {"max": 0.0123456, "median": 1e-5}, "curve": [1, 2], "ok": True})
+    ['invariance.max: 0.01235', 'invariance.median: 1e-05', 'ok: True']
+    """
+    lines = []
+    for key, value in scores.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            lines += score_lines(value, f"{name}.")
+        elif isinstance(value, float):
+            lines.append(f"{name}: {value:.4g}")
+        elif isinstance(value, (int, str, bool, np.integer)) or value is None:
+            lines.append(f"{name}: {value}")
+    return lines
 
 
 def _ground_truth(args, n: int):
@@ -184,10 +205,7 @@ def _ground_truth(args, n: int):
     from ...experiments.evaluate import pair_maps
 
     if not args.pairs:
-        maps = read_symmetry(args.symmetry)["perms"]
-        if maps.shape[1] != n:
-            raise ParameterError(f"{args.symmetry} has maps of {maps.shape[1]} vertices, the shape has {n}")
-        return maps, None
+        return read_symmetry(args.symmetry, n)["perms"], None
     pairs = (read_vts(args.pairs[0]), read_vts(args.pairs[1]))
     if max(pairs[0].max(), pairs[1].max()) >= n or len(pairs[0]) != len(pairs[1]):
         raise ParameterError(f"{args.pairs[0]} and {args.pairs[1]} must list the same number of ids, "
@@ -206,10 +224,14 @@ def run_evaluate(args) -> None:
     from ...experiments.evaluate import evaluate
 
     params = symmetry_params(args)
-    analysis = analysis_of(args, params.refine_k)
-    maps, pairs = _ground_truth(args, analysis.shape.n_vertices)
-    if args.out:
-        refuse_existing([args.out], args.force)
+    truth = {}
+
+    def outputs(shape):
+        truth["maps"], truth["pairs"] = _ground_truth(args, shape.n_vertices)  # checked before the analysis
+        return [args.out] if args.out else []
+
+    analysis = analysis_of(args, outputs, params.refine_k)
+    maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),
                           smoothing=args.smoothing, progress=progress, params=params)
@@ -218,7 +240,8 @@ def run_evaluate(args) -> None:
 
             found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
-    say(args, to_json(scores).rstrip("\n"))
+    say(args, *score_lines(scores))
     if args.out:
         write_json(args.out, scores)
-    finish(args, {"shape": str(args.shape), **scores, "files": [args.out] if args.out else []})
+        say(args, f"wrote {args.out}")
+    finish(args, [args.out] if args.out else [], **scores)
