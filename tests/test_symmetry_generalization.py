@@ -31,8 +31,8 @@ def test_a_wrong_sfd_start_is_not_the_only_start(creature_analysis):
     params = SymmetryParams(refine_k=60)
     candidates = coarse_candidates(x, np.arange(c.shape.n_vertices), params, SymmetryContext())
     scored = [cand for cand in candidates if cand.same_as is None]
-    assert scored[0].start == "sfd" and scored[0].energy == np.inf  # the identity keeps the orientation
-    best = min(scored, key=lambda cand: cand.energy)
+    assert scored[0].start == "sfd" and scored[0].energy(0.3) == np.inf  # the identity keeps the orientation
+    best = min(scored, key=lambda cand: cand.energy(0.3))
     assert best.start != "sfd" and np.mean(best.map == c.perms[1]) > 0.9 and best.orientation < -0.9
     assert mirror_energy(0.01, -0.5, 1.0) > mirror_energy(0.01, -1.0, 1.0) and mirror_energy(0.0, 0.1, 1.0) == np.inf
 
@@ -45,6 +45,16 @@ def test_mirror_maps_report_their_candidates_and_why_a_map_is_rejected(creature_
     assert len(found.candidates) == 1 + SymmetryParams().candidates
     assert found.chosen in {cand["start"] for cand in found.candidates if cand["same_as"] is None}
     assert accepted_mirror(found).shape == (1, c.shape.n_vertices)
+
+
+def test_mirror_maps_of_a_point_cloud_tell_the_mirror_from_the_identity_by_the_fixed_area():
+    from gisif.shapes.shape import Shape
+
+    c = creature(2)
+    a = analyze(Shape(c.shape.V, None, "cloud"), k=40, solve_k=60)
+    found = a.mirror_maps(SymmetryParams(refine_k=60))
+    near = np.linalg.norm(c.shape.V[found.refined] - c.shape.V[c.perms[1]], axis=1) < 0.05 * np.sqrt(a.spectrum.area)
+    assert np.mean(near) > 0.9 and found.reports["refined"].orientation is None and found.reports["refined"].accepted
 
 
 def test_orbit_threshold_ignores_the_source_zero():

@@ -9,7 +9,8 @@ groups of the low eigenfunctions (``mirror_projection``). ``mirror_maps``:
 3. each start refined by ZoomOut to ``coarse_k`` eigenfunctions on a vertex sample
    (``gisif.symmetry.refine``); starts that converge to the same map count once;
 4. the candidate kept: the least distorting (``GeodesicDistortion``) per unit of reversed orientation
-   and covered area (``mirror_energy``), among those that reverse the orientation;
+   and covered area (``mirror_energy``), among those that reverse the orientation (on a point cloud,
+   that fix at most ``max_fixed`` of the area);
 5. that candidate refined on to ``refine_k`` eigenfunctions, every vertex mapped at the end
    (``refine_mirror``), and reported (``mirror_report``: accepted as a mirror or why not).
 """
@@ -23,7 +24,7 @@ import numpy as np
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from .fmaps import blockwise, group_blocks, nearest_involution
 from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input
-from .metrics import GeodesicDistortion, MapReport, coverage, map_orientation, mirror_report
+from .metrics import GeodesicDistortion, coverage, fixed_fraction, map_orientation, mirror_report
 from .refine import Projection, full_map, refine
 from .signs import pattern_map, plausible_patterns
 
@@ -36,7 +37,8 @@ class Candidate:
     ----------
     start : str, ``"sfd"`` (the raw map) or the sign pattern (``+-…``) of eigenfunctions 1 … ``signs``
     map : (n,) int array, every vertex mapped from the coarse functional map
-    orientation, distortion, coverage : float, ``map_orientation``, ``GeodesicDistortion`` and ``coverage``
+    orientation, distortion, coverage, fixed : float, ``map_orientation`` (NaN on a point cloud),
+        ``GeodesicDistortion``, ``coverage`` and ``fixed_fraction``
     same_as : str or None, the earlier start it converged to (then it is not scored)
     """
 
@@ -45,16 +47,22 @@ class Candidate:
     orientation: float = float("nan")
     distortion: float = float("nan")
     coverage: float = float("nan")
+    fixed: float = float("nan")
     same_as: str | None = None
 
-    @property
-    def energy(self) -> float:
-        """``mirror_energy``: lower is better; infinite for a map that does not reverse the orientation."""
+    def energy(self, max_fixed: float) -> float:
+        """``mirror_energy``: lower is better; infinite for a map that does not reverse the orientation (on a
+        point cloud, that fixes more than ``max_fixed`` of the area) or a start that is an earlier one again."""
+        if self.same_as is not None:
+            return float("inf")
+        if np.isnan(self.orientation):  # a point cloud: no orientation to tell a mirror from the identity
+            return mirror_energy(self.distortion, -1.0, self.coverage) if self.fixed <= max_fixed else float("inf")
         return mirror_energy(self.distortion, self.orientation, self.coverage)
 
-    def as_dict(self) -> dict:
+    def as_dict(self, max_fixed: float) -> dict:
         return {"start": self.start, "orientation": self.orientation, "distortion": self.distortion,
-                "coverage": self.coverage, "energy": self.energy, "same_as": self.same_as}
+                "coverage": self.coverage, "fixed": self.fixed, "energy": self.energy(max_fixed),
+                "same_as": self.same_as}
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -136,21 +144,24 @@ def starts(x: SymmetryInput, raw: np.ndarray, ids: np.ndarray, params: SymmetryP
 def coarse_candidates(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams,
                       context: SymmetryContext) -> list[Candidate]:
     """Every start refined to ``coarse_k`` eigenfunctions on a ``sample`` of vertices and scored; a start
-    whose sample images agree with an earlier candidate's on most vertices is that candidate again."""
+    whose sample images agree with an earlier candidate's on most of the sample is that candidate again."""
     spectrum, workers = coarse_spectrum(x, params), context.threads()
     ids = sample_vertices(spectrum.mass, params.sample, params.seed)
     project = mirror_projection(x, params)
     distortion = GeodesicDistortion.sampled(x.geodesics, spectrum.mass, params.sources, params.sample, params.seed)
     found: list[Candidate] = []
+    sampled: dict[str, np.ndarray] = {}  # the scored candidates' images of the sample
     for name, T0, first in starts(x, raw, ids, params):
         T, C = refine(spectrum, T0, linear_schedule(first, spectrum.k, params.coarse_step), project, ids, workers)
-        same = next((c.start for c in found if c.same_as is None and np.mean(c.map[ids] == T[ids]) > 0.5), None)
+        same = next((other for other, images in sampled.items() if np.mean(images == T[ids]) > 0.5), None)
         if same is not None:
             found.append(Candidate(name, T, same_as=same))
             continue
+        sampled[name] = T[ids]
         T = full_map(spectrum, C, workers)
-        found.append(Candidate(name, T, map_orientation(T, x.shape.V, x.shape.F), distortion(T),
-                               coverage(T, spectrum.mass)))
+        orientation = float("nan") if x.shape.F is None else map_orientation(T, x.shape.V, x.shape.F)
+        found.append(Candidate(name, T, orientation, distortion(T), coverage(T, spectrum.mass),
+                               fixed_fraction(T, x.shape.V, spectrum.mass, params.fixed_band * x.scale)))
     return found
 
 
@@ -213,11 +224,11 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     raw = raw_mirror(x)
     context.report("candidates")
     candidates = coarse_candidates(x, raw, params, context)
-    best = min((c for c in candidates if c.same_as is None), key=lambda c: (c.energy, c.distortion))
+    best = min((c for c in candidates if c.same_as is None), key=lambda c: (c.energy(params.max_fixed), c.distortion))
     context.report(f"refinement (k = {min(params.refine_k, x.spectrum.k)})")
     refined = refine_mirror(x, best.map, params, context)
     reports = {name: mirror_report(x, T, params) for name, T in (("raw", raw), ("refined", refined))}
-    return MirrorMaps(raw, refined, reports, [c.as_dict() for c in candidates], best.start)
+    return MirrorMaps(raw, refined, reports, [c.as_dict(params.max_fixed) for c in candidates], best.start)
 
 
 def accepted_mirror(found: MirrorMaps) -> np.ndarray | None:
