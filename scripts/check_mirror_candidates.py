@@ -1,7 +1,7 @@
 """Check: the mirror search's candidates on the 45 shared FAUST/TOSCA shapes, with ground truth beside them.
 
 Per shape (``--eps auto --select auto``, one solve of ``max(--refine-k)`` eigenpairs) and per setting of the
-search (``SETTINGS``: the defaults and a cheaper schedule): every start of
+search (``SETTINGS``: the defaults, and a cheaper coarse stage): every start of
 ``gisif.symmetry.mirror.coarse_candidates`` (the SFD map and the most plausible sign patterns), and for each
 distinct candidate its ground-truth-free quantities after the coarse stage (orientation, distortion, coverage:
 what ``mirror_energy`` ranks by) and after ``refine_mirror`` to each ``--refine-k`` (the same, the fixed area,
@@ -34,7 +34,7 @@ from gisif.symmetry.mirror import coarse_candidates, raw_mirror, refine_mirror
 OUT = ROOT / "benchmarks" / "mirror_candidates.json"
 
 #: Settings of the search compared (``SymmetryParams`` fields): the defaults, and a cheaper schedule.
-SETTINGS = {"default": {}, "fast": {"coarse_step": 4, "sample": 500, "fine_step": 12, "fine_sample": 1000}}
+SETTINGS = {"default": {}, "coarse": {"coarse_step": 4, "sample": 500}}
 
 
 def features(x, T, params, counted, errors) -> dict:
@@ -63,7 +63,7 @@ def setting_rows(x, params: SymmetryParams, refine: list[int], a, b) -> dict:
     for c in candidates:
         row = {"start": c.start, "same_as": c.same_as}
         if c.same_as is None:
-            row["coarse"] = {"coverage": c.coverage, "energy": c.energy,
+            row["coarse"] = {"coverage": c.coverage, "energy": c.energy(params.max_fixed),
                              **features(x, c.map, params, counted, errors[c.start])}
             for k in refine:
                 key = f"{c.start}@{k}"

@@ -224,7 +224,8 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     raw = raw_mirror(x)
     context.report("candidates")
     candidates = coarse_candidates(x, raw, params, context)
-    best = min((c for c in candidates if c.same_as is None), key=lambda c: (c.energy(params.max_fixed), c.distortion))
+    best = min((c for c in candidates if c.same_as is None),  # none a mirror: the most reversing, to be reported
+               key=lambda c: (c.energy(params.max_fixed), np.nan_to_num(c.orientation, nan=0.0)))
     context.report(f"refinement (k = {min(params.refine_k, x.spectrum.k)})")
     refined = refine_mirror(x, best.map, params, context)
     reports = {name: mirror_report(x, T, params) for name, T in (("raw", raw), ("refined", refined))}
