@@ -181,7 +181,8 @@ def test_mirror_maps_use_the_eigenpairs_solved_with_the_analysis():
     stages = []
     found = mirror_maps(a.symmetry_input(60), SymmetryParams(refine_k=60), SymmetryContext(stages.append))
     assert np.mean(found.refined == c.perms[1]) > 0.95 and found.raw.shape == found.refined.shape
-    assert stages == ["raw mirror map", "candidates", "refinement (k = 60)"]  # no solve among them
+    assert stages[0] == "raw mirror map" and stages[1].startswith("candidates") and "refinement (k = 60)" in stages
+    assert not any("spectrum" in stage for stage in stages)  # no solve among them
 
 
 def test_refinement_of_a_mesh_larger_than_the_sample():

@@ -29,7 +29,7 @@ def test_a_wrong_sfd_start_is_not_the_only_start(creature_analysis):
     c, a = creature_analysis
     x = a.symmetry_input(60)
     params = SymmetryParams(refine_k=60)
-    candidates = coarse_candidates(x, np.arange(c.shape.n_vertices), params, SymmetryContext())
+    candidates = coarse_candidates(x, np.arange(c.shape.n_vertices), params, SymmetryContext(), params.kept[0])
     scored = [cand for cand in candidates if cand.same_as is None]
     assert scored[0].start == "sfd" and scored[0].energy(0.3) == np.inf  # the identity keeps the orientation
     best = min(scored, key=lambda cand: cand.energy(0.3))
@@ -42,7 +42,8 @@ def test_mirror_maps_report_their_candidates_and_why_a_map_is_rejected(creature_
     found = a.mirror_maps(SymmetryParams(refine_k=60))
     assert found is a.mirror_maps(SymmetryParams(refine_k=60))  # computed once
     assert np.mean(found.refined == c.perms[1]) > 0.95 and found.reports["refined"].accepted
-    assert len(found.candidates) == 1 + SymmetryParams().candidates
+    assert len(found.candidates) == len(SymmetryParams().kept) * (1 + SymmetryParams().candidates)
+    assert {h["kept"] for h in found.hypotheses} == set(SymmetryParams().kept) and found.kept in SymmetryParams().kept
     assert found.chosen in {cand["start"] for cand in found.candidates if cand["same_as"] is None}
     assert accepted_mirror(found).shape == (1, c.shape.n_vertices)
 

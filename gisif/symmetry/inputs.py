@@ -150,8 +150,10 @@ class SymmetryParams:
     refine_k : int
         Eigenpairs the mirror refinement grows its basis to (``gisif mirror --refine-k``).
     signs : int
-        Low eigenfunctions whose sign patterns give the mirror's candidate starts (``gisif.symmetry.signs``);
-        the refinement keeps the eigenvalue groups within them as blocks.
+        Low eigenfunctions whose sign patterns give the mirror's candidate starts (``gisif.symmetry.signs``).
+    kept : tuple of int
+        The mirror refinement keeps the eigenvalue groups within this many low eigenfunctions as blocks of its
+        functional maps; one search per value, the map of least ``mirror_energy`` kept.
     candidates : int
         Sign patterns tried (the most plausible, ``plausible_patterns``), besides the SFD map.
     coarse_k, coarse_step, sample : int
@@ -205,6 +207,7 @@ class SymmetryParams:
 
     refine_k: int = 200
     signs: int = 6
+    kept: tuple = (7, 15)
     candidates: int = 8
     coarse_k: int = 40
     coarse_step: int = 2
@@ -245,6 +248,11 @@ class SymmetryParams:
             _check_number(name, getattr(self, name))
         _check_number("search_growth", self.search_growth, low=1.0, open_low=True)
         object.__setattr__(self, "heat_times", tuple(float(t) for t in self.heat_times))
+        object.__setattr__(self, "kept", tuple(self.kept))
+        for value in self.kept:
+            _check_count("kept", value)
+        if not self.kept:
+            raise ParameterError("kept must hold at least one count of eigenfunctions", arguments=("kept",))
         for name in ("refine_k", "coarse_k"):
             if getattr(self, name) < self.signs + 2:
                 raise ParameterError(f"{name} = {getattr(self, name)} must be at least {self.signs + 2} (the refinement "
@@ -260,7 +268,7 @@ class SymmetryParams:
 
     def to_json(self) -> dict:
         """The fields as a JSON-ready dict."""
-        return {**dataclasses.asdict(self), "heat_times": list(self.heat_times)}
+        return {**dataclasses.asdict(self), "heat_times": list(self.heat_times), "kept": list(self.kept)}
 
 
 def _check_count(name: str, value, low: int = 1) -> None:

@@ -13,6 +13,10 @@ groups of the low eigenfunctions (``mirror_projection``). ``mirror_maps``:
    that fix at most ``max_fixed`` of the area);
 5. that candidate refined on to ``refine_k`` eigenfunctions, every vertex mapped at the end
    (``refine_mirror``), and reported (``mirror_report``: accepted as a mirror or why not).
+
+Steps 3–5 run once per ``SymmetryParams.kept`` (how many low eigenfunctions the projection keeps as blocks:
+how far a near symmetry keeps the eigenspaces differs between shapes), and the refined map of least
+``mirror_energy`` is the result (``hypothesis``).
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
+from ..shapes.shape import compact_repr
 from .fmaps import blockwise, group_blocks, nearest_involution
 from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input
 from .metrics import GeodesicDistortion, coverage, fixed_fraction, map_orientation, mirror_report
@@ -68,18 +73,21 @@ class Candidate:
 @dataclass(frozen=True, eq=False, repr=False)
 class MirrorMaps:
     """``mirror_maps``'s result: the ``raw`` and ``refined`` maps (each vertex's mirror partner), their
-    ``reports`` (``"raw"``, ``"refined"``: ``MapReport``) and the ``candidates`` tried, the kept one ``chosen``."""
+    ``reports`` (``"raw"``, ``"refined"``: ``MapReport``), the ``candidates`` tried, the start ``chosen`` and the
+    projection it was refined with (``kept``), and the ``hypotheses`` (one per ``SymmetryParams.kept``)."""
 
     raw: np.ndarray
     refined: np.ndarray
     reports: dict
     candidates: list
     chosen: str
+    kept: int
+    hypotheses: list
 
     def __repr__(self) -> str:
         report = self.reports["refined"]
-        return (f"<MirrorMaps of {len(self.raw)} vertices: from {self.chosen} of {len(self.candidates)} starts, "
-                f"{'accepted' if report.accepted else 'rejected'}>")
+        return compact_repr("MirrorMaps", refined=self.refined, chosen=self.chosen, kept=self.kept,
+                            accepted=report.accepted)
 
 
 def mirror_energy(distortion: float, orientation: float, coverage: float) -> float:
@@ -97,14 +105,12 @@ def mirror_energy(distortion: float, orientation: float, coverage: float) -> flo
     return float(distortion / (-orientation * coverage))
 
 
-def mirror_projection(x: SymmetryInput, params: SymmetryParams) -> Projection:
+def mirror_projection(x: SymmetryInput, kept: int) -> Projection:
     """The refinement's projection: the nearest orthogonal involution, block by block along the eigenvalue
-    groups that end within the first ``signs`` + 1 eigenfunctions (the low ones, whose eigenspaces a
-    reflection keeps), one block beyond (where a near symmetry mixes close eigenvalues)."""
-    top = params.signs + 1
-
+    groups that end within the first ``kept`` eigenfunctions (the low ones, whose eigenspaces a reflection
+    keeps), one block beyond (where a near symmetry mixes close eigenvalues)."""
     def project(C: np.ndarray) -> np.ndarray:
-        return blockwise(C, group_blocks(x.groups, len(C), top), nearest_involution)
+        return blockwise(C, group_blocks(x.groups, len(C), kept), nearest_involution)
 
     return project
 
@@ -141,14 +147,15 @@ def starts(x: SymmetryInput, raw: np.ndarray, ids: np.ndarray, params: SymmetryP
     return found
 
 
-def coarse_candidates(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams,
-                      context: SymmetryContext) -> list[Candidate]:
-    """Every start refined to ``coarse_k`` eigenfunctions on a ``sample`` of vertices and scored; a start
-    whose sample images agree with an earlier candidate's on most of the sample is that candidate again."""
+def coarse_candidates(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams, context: SymmetryContext,
+                      kept: int, distortion: GeodesicDistortion | None = None) -> list[Candidate]:
+    """Every start refined to ``coarse_k`` eigenfunctions (``mirror_projection`` keeping ``kept``) on a
+    ``sample`` of vertices and scored (``distortion``: ``mirror_distortion`` by default); a start whose sample
+    images agree with an earlier candidate's on most of the sample is that candidate again."""
     spectrum, workers = coarse_spectrum(x, params), context.threads()
     ids = sample_vertices(spectrum.mass, params.sample, params.seed)
-    project = mirror_projection(x, params)
-    distortion = GeodesicDistortion.sampled(x.geodesics, spectrum.mass, params.sources, params.sample, params.seed)
+    project = mirror_projection(x, kept)
+    distortion = distortion or mirror_distortion(x, params)
     found: list[Candidate] = []
     sampled: dict[str, np.ndarray] = {}  # the scored candidates' images of the sample
     for name, T0, first in starts(x, raw, ids, params):
@@ -166,9 +173,10 @@ def coarse_candidates(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams,
 
 
 def refine_mirror(x: SymmetryInput, T: np.ndarray, params: SymmetryParams | None = None,
-                  context: SymmetryContext | None = None) -> np.ndarray:
-    """A mirror map refined by ZoomOut among involutions (``mirror_projection``) from ``coarse_k`` to
-    ``refine_k`` eigenfunctions on a vertex sample (``fine_sample``), every vertex mapped at the end.
+                  context: SymmetryContext | None = None, kept: int | None = None) -> np.ndarray:
+    """A mirror map refined by ZoomOut among involutions (``mirror_projection`` keeping ``kept``, by default
+    ``kept[0]``) from ``coarse_k`` to ``refine_k`` eigenfunctions on a vertex sample (``fine_sample``), every
+    vertex mapped at the end.
 
     ``mirror_maps`` applies it to the chosen candidate, ``gisif.symmetries`` to each orientation-reversing
     involution it finds (one code path for both).
@@ -186,8 +194,8 @@ def refine_mirror(x: SymmetryInput, T: np.ndarray, params: SymmetryParams | None
     spectrum, workers = x.eigenpairs(params.refine_k), context.threads()
     ids = sample_vertices(spectrum.mass, params.fine_sample, params.seed)
     first = coarse_spectrum(x, params).k
-    _, C = refine(spectrum, T, linear_schedule(first, spectrum.k, params.fine_step), mirror_projection(x, params),
-                  ids, workers)
+    project = mirror_projection(x, params.kept[0] if kept is None else kept)
+    _, C = refine(spectrum, T, linear_schedule(first, spectrum.k, params.fine_step), project, ids, workers)
     return full_map(spectrum, C, workers)
 
 
@@ -222,14 +230,57 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     x = as_input(x, params.refine_k)
     context.report("raw mirror map")
     raw = raw_mirror(x)
-    context.report("candidates")
-    candidates = coarse_candidates(x, raw, params, context)
-    best = min((c for c in candidates if c.same_as is None),  # none a mirror: the most reversing, to be reported
+    distortion = mirror_distortion(x, params)
+    found = [hypothesis(x, raw, params, context, kept, distortion) for kept in params.kept]
+    best = min(found, key=lambda h: h.energy)  # of equal energy the first
+    reports = {"raw": mirror_report(x, raw, params, distortion), "refined": best.report}
+    return MirrorMaps(raw, best.refined, reports, [c.as_dict(params.max_fixed) for h in found for c in h.candidates],
+                      best.start, best.kept, [h.as_dict() for h in found])
+
+
+def mirror_distortion(x: SymmetryInput, params: SymmetryParams) -> GeodesicDistortion:
+    """The ``GeodesicDistortion`` that ranks candidates and reports maps: ``sources`` seeded sources,
+    ``sample`` targets (its distances computed once for all)."""
+    return GeodesicDistortion.sampled(x.geodesics, x.spectrum.mass, params.sources, params.sample, params.seed)
+
+
+@dataclass(frozen=True, eq=False)
+class Hypothesis:
+    """The mirror search under one projection (``kept`` eigenfunctions as blocks): its candidates, the start
+    chosen among them, that start's ``refined`` map, its ``report`` and ``energy`` (``map_energy``)."""
+
+    kept: int
+    candidates: list
+    start: str
+    refined: np.ndarray
+    report: object
+    energy: float
+
+    def as_dict(self) -> dict:
+        return {"kept": self.kept, "start": self.start, "energy": self.energy, "accepted": self.report.accepted}
+
+
+def hypothesis(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams, context: SymmetryContext, kept: int,
+               distortion: GeodesicDistortion) -> Hypothesis:
+    """Coarse candidates under ``mirror_projection(x, kept)``, the best (``Candidate.energy``; where none
+    reverses the orientation the most reversing, to be reported) refined to ``refine_k`` and scored."""
+    context.report(f"candidates (blocks within {kept} eigenfunctions)")
+    candidates = coarse_candidates(x, raw, params, context, kept, distortion)
+    best = min((c for c in candidates if c.same_as is None),
                key=lambda c: (c.energy(params.max_fixed), np.nan_to_num(c.orientation, nan=0.0)))
     context.report(f"refinement (k = {min(params.refine_k, x.spectrum.k)})")
-    refined = refine_mirror(x, best.map, params, context)
-    reports = {name: mirror_report(x, T, params) for name, T in (("raw", raw), ("refined", refined))}
-    return MirrorMaps(raw, refined, reports, [c.as_dict(params.max_fixed) for c in candidates], best.start)
+    refined = refine_mirror(x, best.map, params, context, kept)
+    report = mirror_report(x, refined, params, distortion)
+    return Hypothesis(kept, candidates, best.start, refined, report, map_energy(x, refined, report, params))
+
+
+def map_energy(x: SymmetryInput, T: np.ndarray, report, params: SymmetryParams) -> float:
+    """``mirror_energy`` of a map from its ``report`` (on a point cloud: infinite where it fixes more than
+    ``max_fixed`` of the area, else as if it reversed the orientation everywhere)."""
+    cover = coverage(T, x.spectrum.mass)
+    if report.orientation is None:
+        return mirror_energy(report.distortion, -1.0, cover) if report.fixed_fraction <= params.max_fixed else np.inf
+    return mirror_energy(report.distortion, report.orientation, cover)
 
 
 def accepted_mirror(found: MirrorMaps) -> np.ndarray | None:
