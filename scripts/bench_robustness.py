@@ -7,7 +7,8 @@ spatially close, geodesically distant parts, genus + 1; all from ``gisif.experim
 the default analysis (``gisif.analysis.pipeline.analyze``, ``eps="auto"``, ``select="auto"``) and
 ``gisif.experiments.evaluate.evaluate`` with every ``--pair-step``-th ground-truth pair and
 ``--sources`` seeded orbit sources. Reported: refined and raw mirror hit rate @0.05·√area, orbit
-precision/recall, and the hit rate of an AGD detector (Kim et al. 2010 style,
+precision/recall, the refined map's report and whether it is a *false accept* (accepted as a mirror with a hit
+rate below 0.9: the acceptance test as a classifier under each perturbation), and the hit rate of an AGD detector (Kim et al. 2010 style,
 ``gisif.experiments.baselines.agd_images``: the closest-AGD local minimum of |AGD − AGD(p)| outside p's
 ``SOURCE_BASIN``·√area basin) over the same counted sources and radius
 (``gisif.experiments.evaluate.mirror_errors``), and of the same detector on (AGD, MGD), each divided by
@@ -43,6 +44,7 @@ from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.shapes.topology import euler_characteristic
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
+from gisif.symmetry.inputs import SymmetryParams
 from gisif.symmetry.orbits import SOURCE_BASIN, neighbourhood_graph
 
 CONDITIONS = ("clean", "noise 5%", "noise 10%", "noise 20%", "remesh", "decimate 50%", "bridge")
@@ -92,7 +94,7 @@ def condition_row(path: Path, shape, condition: str, args, cache) -> dict:
     start = time.perf_counter()
     new, _, applied = perturbed(shape, condition, args.seed)
     pa, pb, moved = transfer_pairs(shape, new, a, b)
-    analysis = analyze(new, cache=cache)
+    analysis = analyze(new, cache=cache, solve_k=SymmetryParams.refine_k)  # one solve, as the CLI
     new = analysis.shape
     scores = evaluate(analysis, pair_maps(pa, pb, new.n_vertices), (pa, pb), sources=args.sources,
                       seed=args.seed, cache=cache)
@@ -120,6 +122,8 @@ def condition_row(path: Path, shape, condition: str, args, cache) -> dict:
               for name, e in errors.items()},
            "orbit_precision": round(scores["orbit_precision"], 3), "orbit_recall": round(scores["orbit_recall"], 3),
            "refined_accepted": refined["accepted"], "refined_orientation": round(refined["orientation"], 3),
+           "refined_confidence": round(refined["confidence"], 3), "refined_fixed": round(refined["fixed_fraction"], 3),
+           "false_accept": refined["accepted"] and scores["mirror_hit_rate"]["refined"] < TARGET,
            "seconds_gisif": round(seconds_gisif, 1), "seconds_agd": round(time.perf_counter() - start, 1)}
     print({k: row[k] for k in ("shape", "condition", "vertices", "euler", "refined_hit_rate", "agd_hit_rate",
                                "agd_mgd_hit_rate", "orbit_recall", "seconds_gisif", "seconds_agd")}, flush=True)
@@ -130,8 +134,9 @@ def summary(rows: list[dict]) -> list[str]:
     """Markdown table: per condition and dataset, mean / min of the refined and AGD hit rates and orbit recall."""
     lines = ["| condition | set | shapes | GISIF refined hit rate mean / min | AGD hit rate mean / min | "
              "AGD+MGD hit rate mean / min | "
-             "raw hit rate mean | orbit recall mean / min | orbit precision mean | refined < 0.9 |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "raw hit rate mean | orbit recall mean / min | orbit precision mean | refined < 0.9 | false accepts | "
+             "rejected |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for condition in CONDITIONS:
         for dataset in ("faust", "tosca", "all"):
             chosen = [r for r in rows if r["condition"] == condition and dataset in (r["dataset"], "all")]
@@ -146,7 +151,9 @@ def summary(rows: list[dict]) -> list[str]:
             lines.append(f"| {condition} | {dataset.upper() if dataset != 'all' else 'all'} | {len(chosen)} | "
                          f"{stat('refined_hit_rate')} | {stat('agd_hit_rate')} | {stat('agd_mgd_hit_rate')} | "
                          f"{np.mean([r['raw_hit_rate'] for r in chosen]):.3f} | {stat('orbit_recall')} | "
-                         f"{np.mean([r['orbit_precision'] for r in chosen]):.3f} | {below} |")
+                         f"{np.mean([r['orbit_precision'] for r in chosen]):.3f} | {below} | "
+                         f"{sum(bool(r.get('false_accept')) for r in chosen)} | "
+                         f"{sum(not r['refined_accepted'] for r in chosen)} |")
     return lines
 
 
