@@ -22,6 +22,7 @@ from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.shapes.shape import Shape
+from gisif.symmetry.inputs import SymmetryParams
 from gisif.symmetry.mirror import mirror_maps
 
 
@@ -31,9 +32,10 @@ def size_row(name: str, pair_step: int) -> dict:
     else:
         shape = Shape(*load_mesh(name), name=f"faust_000_{name}")
     start = time.perf_counter()
-    analysis = analyze(shape, eps="auto", select="auto")
+    analysis = analyze(shape, eps="auto", select="auto", solve_k=SymmetryParams.refine_k)
     analyzed = time.perf_counter()
-    raw, refined = mirror_maps(analysis)
+    found = mirror_maps(analysis)
+    raw, refined = found.raw, found.refined
     mapped = time.perf_counter()
     truth = SHARED / "symmetry" / "faust_000"
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))

@@ -122,7 +122,6 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
     from gisif import analyze, regroup
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
-    from gisif.symmetry.mirror import mirror_maps
 
     truth = SHARED / "symmetry" / path.stem
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
@@ -131,7 +130,7 @@ def mirror_row(path: Path, pair_step: int, cache) -> dict:
     auto = regroup(paper, eps="auto", select="auto")
     maps = {}
     for label, result in (("paper", paper), ("auto", auto)):
-        maps[f"{label}_raw"], maps[f"{label}_refined"] = mirror_maps(result, cache=cache)
+        maps[f"{label}_raw"], maps[f"{label}_refined"] = result.mirror(cache=cache)
     rates = mirror_hit_rates(maps, a, b, GeodesicDistances(shape), paper.spectrum.area)
     segmentation = segmentation_rows(paper, auto, read_vts(f"{truth}.vts"), read_vts(f"{truth}.sym.vts"))
     print(f"{path.stem:16s} raw: paper {rates['paper_raw']:.3f}, auto {rates['auto_raw']:.3f}; refined: paper "

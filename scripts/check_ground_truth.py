@@ -31,7 +31,6 @@ from gisif.experiments.evaluate import directed_pair_map, local_stretch, mirror_
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache
-from gisif.symmetry.mirror import mirror_maps
 
 
 def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:
@@ -40,7 +39,7 @@ def shape_row(path: Path, pair_step: int, jump: float, cache) -> dict:
     shape = read_shape(path)
     analysis = analyze(shape, eps="auto", select="auto", cache=cache)
     area = analysis.spectrum.area
-    raw, refined = mirror_maps(analysis, cache=cache)
+    raw, refined = analysis.mirror(cache=cache)
     geodesics = GeodesicDistances(shape)
     truth = directed_pair_map(a, b, shape.n_vertices)
     sources_listed = np.isin(np.arange(shape.n_vertices), a)  # where the pairs' own map is defined
