@@ -8,7 +8,7 @@ from gisif.app.cli import main
 from gisif.experiments.evaluate import error_curve, evaluate
 from gisif.shapes.io import read_shape, read_vts
 from gisif.symmetry.inputs import SymmetryContext, SymmetryParams
-from gisif.symmetry.mirror import accepted_mirror, coarse_candidates, mirror_energy
+from gisif.symmetry.mirror import accepted_mirror, coarse_candidates, mirror_energy, starts
 from gisif.symmetry.orbits import SOURCE_BASIN, neighbourhood_graph, orbit_threshold, symmetry_orbit
 from gisif.analysis.pipeline import analyze
 from gisif.synthetic import creature
@@ -29,7 +29,8 @@ def test_a_wrong_sfd_start_is_not_the_only_start(creature_analysis):
     c, a = creature_analysis
     x = a.symmetry_input(60)
     params = SymmetryParams(refine_k=60)
-    candidates = coarse_candidates(x, np.arange(c.shape.n_vertices), params, SymmetryContext(), params.kept[0])
+    candidates = coarse_candidates(x, starts(x, np.arange(c.shape.n_vertices), params), params, SymmetryContext(),
+                                   params.kept[0])
     scored = [cand for cand in candidates if cand.same_as is None]
     assert scored[0].start == "sfd" and scored[0].energy(0.3) == np.inf  # the identity keeps the orientation
     best = min(scored, key=lambda cand: cand.energy(0.3))

@@ -10,16 +10,19 @@ orthogonal matrix, an *involution*. The projections here give the nearest such m
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from ..spectral.spectrum import Spectrum
 
 
-def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | None = None) -> np.ndarray:
+def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | None = None,
+                   gram: np.ndarray | None = None) -> np.ndarray:
     """(K, K) matrix ``C`` of the self-map ``T`` in the first K eigenfunctions, ``Φ_K[T] ≈ Φ_K C``.
 
     Over all vertices it is ``Φ_Kᵀ S Φ_K[T]``; over a vertex sample ``ids`` it is the
     mass-weighted least-squares fit of ``Φ_K[T(i)] ≈ Φ_K(i) C`` on the sample
-    (the same matrix when the sample is every vertex).
+    (the same matrix when the sample is every vertex), by the normal equations with the sample's
+    ``gram`` matrix (``sample_gram``, computed here when not given).
 
     Examples
     --------
@@ -35,8 +38,24 @@ def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | 
     Phi = spectrum.eigenvectors[:, :K]
     if ids is None or len(ids) == len(Phi):
         return Phi.T @ (spectrum.mass[:, None] * Phi[T])
-    root = np.sqrt(spectrum.mass[ids])[:, None]
-    return np.linalg.lstsq(root * Phi[ids], root * Phi[T[ids]], rcond=None)[0]
+    gram = sample_gram(spectrum, ids, K) if gram is None else gram[:K, :K]
+    rhs = Phi[ids].T @ (spectrum.mass[ids, None] * Phi[T[ids]])
+    return scipy.linalg.solve(gram, rhs, assume_a="pos")
+
+
+def sample_gram(spectrum: Spectrum, ids: np.ndarray, K: int) -> np.ndarray:
+    """``Φ_K(ids)ᵀ S(ids) Φ_K(ids)``: the first K eigenfunctions' mass-weighted inner products on a vertex sample
+    (the identity on every vertex); its leading blocks serve every smaller K.
+
+    Examples
+    --------
+    >>> import gisif.synthetic
+    >>> spectrum = gisif.analyze(gisif.synthetic.creature(1).shape, k=10).spectrum
+    >>> bool(np.allclose(sample_gram(spectrum, np.arange(338), 10), np.eye(10)))
+    True
+    """
+    Phi = spectrum.eigenvectors[ids, :K]
+    return Phi.T @ (spectrum.mass[ids, None] * Phi)
 
 
 def nearest_orthogonal(C: np.ndarray) -> np.ndarray:

@@ -136,9 +136,15 @@ def coarse_spectrum(x: SymmetryInput, params: SymmetryParams):
     return x.eigenpairs(min(params.coarse_k, params.refine_k))
 
 
-def starts(x: SymmetryInput, raw: np.ndarray, ids: np.ndarray, params: SymmetryParams) -> list[tuple[str, np.ndarray, int]]:
-    """The raw map and the ``candidates`` most plausible sign patterns' start maps, each with its first basis size."""
-    spectrum = coarse_spectrum(x, params)
+def coarse_sample(x: SymmetryInput, params: SymmetryParams) -> np.ndarray:
+    """The vertices the candidates are refined on (``sample``, area-weighted, seeded)."""
+    return sample_vertices(x.spectrum.mass, params.sample, params.seed)
+
+
+def starts(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams) -> list[tuple[str, np.ndarray, int]]:
+    """The raw map and the ``candidates`` most plausible sign patterns' start maps (on ``coarse_sample``), each
+    with its first basis size."""
+    spectrum, ids = coarse_spectrum(x, params), coarse_sample(x, params)
     patterns, _ = plausible_patterns(spectrum, params.signs, ids, params.candidates)
     found = [("sfd", raw, params.signs)]
     for pattern in patterns:
@@ -147,18 +153,19 @@ def starts(x: SymmetryInput, raw: np.ndarray, ids: np.ndarray, params: SymmetryP
     return found
 
 
-def coarse_candidates(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams, context: SymmetryContext,
-                      kept: int, distortion: GeodesicDistortion | None = None) -> list[Candidate]:
-    """Every start refined to ``coarse_k`` eigenfunctions (``mirror_projection`` keeping ``kept``) on a
-    ``sample`` of vertices and scored (``distortion``: ``mirror_distortion`` by default); a start whose sample
-    images agree with an earlier candidate's on most of the sample is that candidate again."""
+def coarse_candidates(x: SymmetryInput, begin: list[tuple[str, np.ndarray, int]], params: SymmetryParams,
+                      context: SymmetryContext, kept: int, distortion: GeodesicDistortion | None = None
+                      ) -> list[Candidate]:
+    """Every start of ``begin`` (``starts``) refined to ``coarse_k`` eigenfunctions (``mirror_projection``
+    keeping ``kept``) on ``coarse_sample`` and scored (``distortion``: ``mirror_distortion`` by default); a start
+    whose sample images agree with an earlier candidate's on most of the sample is that candidate again."""
     spectrum, workers = coarse_spectrum(x, params), context.threads()
-    ids = sample_vertices(spectrum.mass, params.sample, params.seed)
+    ids = coarse_sample(x, params)
     project = mirror_projection(x, kept)
     distortion = distortion or mirror_distortion(x, params)
     found: list[Candidate] = []
     sampled: dict[str, np.ndarray] = {}  # the scored candidates' images of the sample
-    for name, T0, first in starts(x, raw, ids, params):
+    for name, T0, first in begin:
         T, C = refine(spectrum, T0, linear_schedule(first, spectrum.k, params.coarse_step), project, ids, workers)
         same = next((other for other, images in sampled.items() if np.mean(images == T[ids]) > 0.5), None)
         if same is not None:
@@ -231,7 +238,8 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     context.report("raw mirror map")
     raw = raw_mirror(x)
     distortion = mirror_distortion(x, params)
-    found = [hypothesis(x, raw, params, context, kept, distortion) for kept in params.kept]
+    begin = starts(x, raw, params)
+    found = [hypothesis(x, begin, params, context, kept, distortion) for kept in params.kept]
     best = min(found, key=lambda h: h.energy)  # of equal energy the first
     reports = {"raw": mirror_report(x, raw, params, distortion), "refined": best.report}
     return MirrorMaps(raw, best.refined, reports, [c.as_dict(params.max_fixed) for h in found for c in h.candidates],
@@ -260,12 +268,12 @@ class Hypothesis:
         return {"kept": self.kept, "start": self.start, "energy": self.energy, "accepted": self.report.accepted}
 
 
-def hypothesis(x: SymmetryInput, raw: np.ndarray, params: SymmetryParams, context: SymmetryContext, kept: int,
+def hypothesis(x: SymmetryInput, begin: list, params: SymmetryParams, context: SymmetryContext, kept: int,
                distortion: GeodesicDistortion) -> Hypothesis:
     """Coarse candidates under ``mirror_projection(x, kept)``, the best (``Candidate.energy``; where none
     reverses the orientation the most reversing, to be reported) refined to ``refine_k`` and scored."""
     context.report(f"candidates (blocks within {kept} eigenfunctions)")
-    candidates = coarse_candidates(x, raw, params, context, kept, distortion)
+    candidates = coarse_candidates(x, begin, params, context, kept, distortion)
     best = min((c for c in candidates if c.same_as is None),
                key=lambda c: (c.energy(params.max_fixed), np.nan_to_num(c.orientation, nan=0.0)))
     context.report(f"refinement (k = {min(params.refine_k, x.spectrum.k)})")

@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..spectral.spectrum import Spectrum
-from .fmaps import functional_map
+from .fmaps import functional_map, sample_gram
 from .pointmaps import point_map
 
 #: A projection step: a fitted functional map in, the nearest map of the wanted kind out.
@@ -74,8 +74,9 @@ def refine(spectrum: Spectrum, T: np.ndarray, schedule: list[int], project: Proj
     """
     T = T.copy()
     C = np.zeros((0, 0))
+    gram = sample_gram(spectrum, ids, max(schedule))  # once for the whole schedule
     for step, K in enumerate(schedule):
-        C = project(functional_map(spectrum, T, K, ids))
+        C = project(functional_map(spectrum, T, K, ids, gram))
         before = T[ids]
         T[ids] = point_map(spectrum, C, ids, ids, workers)
         if until_fixed and step > 0 and K == schedule[-1] and np.array_equal(before, T[ids]):
