@@ -15,8 +15,8 @@ groups of the low eigenfunctions (``mirror_projection``). ``mirror_maps``:
    (``refine_mirror``), and reported (``mirror_report``: accepted as a mirror or why not).
 
 Steps 3–5 run once per ``SymmetryParams.kept`` (how many low eigenfunctions the projection keeps as blocks:
-how far a near symmetry keeps the eigenspaces differs between shapes), and the refined map of least
-``mirror_energy`` is the result (``hypothesis``).
+how far a near symmetry keeps the eigenspaces differs between shapes), the refinement to the groups' basis
+(``decision_size``); the refined map of least ``mirror_energy`` is refined on to ``refine_k`` (``hypothesis``).
 """
 
 from __future__ import annotations
@@ -180,10 +180,11 @@ def coarse_candidates(x: SymmetryInput, begin: list[tuple[str, np.ndarray, int]]
 
 
 def refine_mirror(x: SymmetryInput, T: np.ndarray, params: SymmetryParams | None = None,
-                  context: SymmetryContext | None = None, kept: int | None = None) -> np.ndarray:
+                  context: SymmetryContext | None = None, kept: int | None = None,
+                  span: tuple[int, int] | None = None) -> np.ndarray:
     """A mirror map refined by ZoomOut among involutions (``mirror_projection`` keeping ``kept``, by default
-    ``kept[0]``) from ``coarse_k`` to ``refine_k`` eigenfunctions on a vertex sample (``fine_sample``), every
-    vertex mapped at the end.
+    ``kept[0]``) from ``coarse_k`` to ``refine_k`` eigenfunctions (or over ``span``, the first and last basis
+    size) on a vertex sample (``fine_sample``), every vertex mapped at the end.
 
     ``mirror_maps`` applies it to the chosen candidate, ``gisif.symmetries`` to each orientation-reversing
     involution it finds (one code path for both).
@@ -198,11 +199,11 @@ def refine_mirror(x: SymmetryInput, T: np.ndarray, params: SymmetryParams | None
     True
     """
     params, context = params or SymmetryParams(), context or SymmetryContext()
-    spectrum, workers = x.eigenpairs(params.refine_k), context.threads()
+    first, stop = span or (coarse_spectrum(x, params).k, x.eigenpairs(params.refine_k).k)
+    spectrum, workers = x.eigenpairs(stop), context.threads()
     ids = sample_vertices(spectrum.mass, params.fine_sample, params.seed)
-    first = coarse_spectrum(x, params).k
     project = mirror_projection(x, params.kept[0] if kept is None else kept)
-    _, C = refine(spectrum, T, linear_schedule(first, spectrum.k, params.fine_step), project, ids, workers)
+    _, C = refine(spectrum, T, linear_schedule(first, stop, params.fine_step), project, ids, workers)
     return full_map(spectrum, C, workers)
 
 
@@ -239,11 +240,25 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     raw = raw_mirror(x)
     distortion = mirror_distortion(x, params)
     begin = starts(x, raw, params)
-    found = [hypothesis(x, begin, params, context, kept, distortion) for kept in params.kept]
+    middle = decision_size(x, params)
+    found = [hypothesis(x, begin, params, context, kept, distortion, middle) for kept in params.kept]
     best = min(found, key=lambda h: h.energy)  # of equal energy the first
-    reports = {"raw": mirror_report(x, raw, params, distortion), "refined": best.report}
-    return MirrorMaps(raw, best.refined, reports, [c.as_dict(params.max_fixed) for h in found for c in h.candidates],
+    refined, report = best.refined, best.report
+    top = x.eigenpairs(params.refine_k).k
+    if top > middle:
+        context.report(f"refinement (k = {top})")
+        refined = refine_mirror(x, refined, params, context, best.kept, (middle, top))
+        report = mirror_report(x, refined, params, distortion)
+    reports = {"raw": mirror_report(x, raw, params, distortion), "refined": report}
+    return MirrorMaps(raw, refined, reports, [c.as_dict(params.max_fixed) for h in found for c in h.candidates],
                       best.start, best.kept, [h.as_dict() for h in found])
+
+
+def decision_size(x: SymmetryInput, params: SymmetryParams) -> int:
+    """The basis on which the hypotheses' refined maps are compared: the groups' basis (the analysis's ``k``,
+    about), within ``coarse_k`` … ``refine_k``; the chosen one alone is refined on to ``refine_k``."""
+    top = x.eigenpairs(params.refine_k).k
+    return int(min(top, max(x.basis, coarse_spectrum(x, params).k)))
 
 
 def mirror_distortion(x: SymmetryInput, params: SymmetryParams) -> GeodesicDistortion:
@@ -269,15 +284,15 @@ class Hypothesis:
 
 
 def hypothesis(x: SymmetryInput, begin: list, params: SymmetryParams, context: SymmetryContext, kept: int,
-               distortion: GeodesicDistortion) -> Hypothesis:
+               distortion: GeodesicDistortion, stop: int) -> Hypothesis:
     """Coarse candidates under ``mirror_projection(x, kept)``, the best (``Candidate.energy``; where none
-    reverses the orientation the most reversing, to be reported) refined to ``refine_k`` and scored."""
+    reverses the orientation the most reversing, to be reported) refined to ``stop`` eigenfunctions and scored."""
     context.report(f"candidates (blocks within {kept} eigenfunctions)")
     candidates = coarse_candidates(x, begin, params, context, kept, distortion)
     best = min((c for c in candidates if c.same_as is None),
                key=lambda c: (c.energy(params.max_fixed), np.nan_to_num(c.orientation, nan=0.0)))
-    context.report(f"refinement (k = {min(params.refine_k, x.spectrum.k)})")
-    refined = refine_mirror(x, best.map, params, context, kept)
+    context.report(f"refinement (k = {stop})")
+    refined = refine_mirror(x, best.map, params, context, kept, (coarse_spectrum(x, params).k, stop))
     report = mirror_report(x, refined, params, distortion)
     return Hypothesis(kept, candidates, best.start, refined, report, map_energy(x, refined, report, params))
 
