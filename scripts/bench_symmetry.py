@@ -17,8 +17,10 @@ functional map of the shape onto itself (WKS descriptors, 35 eigenfunctions, pyF
 ``--processes``: also the wall time of whole ``gisif mirror`` and ``gisif evaluate --pairs`` processes per shape
 with an empty spectrum cache (``--no-cache``), as a user runs them.
 
-Writes ``benchmarks/symmetry.{csv,json}``, ``benchmarks/symmetry_curves.json`` and the plot of the mean curves;
-nothing is asserted. ``python scripts/bench_symmetry.py [--pair-step 5] [--peer] [--processes] [--shapes NAME ...]``.
+Writes ``benchmarks/symmetry.{csv,json}`` and ``benchmarks/symmetry_curves.json`` after every shape (``--resume``
+keeps them and skips the shapes there; ``--first``/``--count`` split the sweep) and, with every shape done, the plot
+of the mean curves; nothing is asserted.
+``python scripts/bench_symmetry.py [--pair-step 5] [--peer] [--processes] [--shapes NAME ...] [--resume]``.
 """
 
 from __future__ import annotations
@@ -173,6 +175,9 @@ def main() -> None:
     parser.add_argument("--peer", action="store_true", help="the Ren et al. 2018 + ZoomOut column (pyfmaps)")
     parser.add_argument("--processes", action="store_true", help="time whole gisif mirror/evaluate processes")
     parser.add_argument("--shapes", nargs="*", default=None, help="file stems (default: every one with ground truth)")
+    parser.add_argument("--first", type=int, default=0, help="start at this shape (sorted), to split the sweep")
+    parser.add_argument("--count", type=int, default=None, help="at most this many shapes")
+    parser.add_argument("--resume", action="store_true", help="keep the rows of OUT/symmetry_curves.json, skip those")
     parser.add_argument("--cache", type=Path, default=None, help="spectrum cache folder (default the CLI's)")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks")
     parser.add_argument("--plot", type=Path, default=ROOT / "docs" / "experiments" / "symmetry_curves.png")
@@ -181,13 +186,18 @@ def main() -> None:
     cache = SpectrumCache(args.cache or default_cache_dir())
     paths = [p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()]
     names = sorted(p.stem for p in paths)
-    rows = [shape_row(p, names.index(p.stem) % 2, args, cache) for p in paths
-            if args.shapes is None or p.stem in args.shapes]
-    write_rows([{k: v for k, v in r.items() if not k.startswith("curve")} for r in rows], args.out, "symmetry")
-    (args.out / "symmetry_curves.json").write_text(json.dumps({"radii": CURVE_RADII.round(4).tolist(),
-                                                               "rows": rows}, indent=1))
+    saved = args.out / "symmetry_curves.json"
+    rows = json.loads(saved.read_text())["rows"] if args.resume and saved.is_file() else []
+    done = {r["shape"] for r in rows}
+    for path in paths[args.first:None if args.count is None else args.first + args.count]:
+        if path.stem in done or (args.shapes is not None and path.stem not in args.shapes):
+            continue
+        rows.append(shape_row(path, names.index(path.stem) % 2, args, cache))
+        rows.sort(key=lambda r: r["shape"])
+        write_rows([{k: v for k, v in r.items() if not k.startswith("curve")} for r in rows], args.out, "symmetry")
+        saved.write_text(json.dumps({"radii": CURVE_RADII.round(4).tolist(), "rows": rows}, indent=1))
     print("\n".join(summary(rows)))
-    if args.shapes is None:
+    if len(rows) == len(paths):
         plot_curves(rows, CURVE_RADII.tolist(), args.plot)
         print(f"wrote {args.plot}")
 
