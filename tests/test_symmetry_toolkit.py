@@ -144,8 +144,11 @@ def test_mirror_report_says_why_a_map_is_rejected(mirrored):
     good, bad = mirror_report(x, c.perms[1], params), mirror_report(x, c.perms[0], params)
     assert good.accepted and good.reason == "" and good.orientation < -0.99 and good.confidence > 0.99
     assert not bad.accepted and "keeps the orientation" in bad.reason and "fixes 100%" in bad.reason
-    strict = mirror_report(x, c.perms[1], params.replace(min_confidence=1.0 + 1e-9))
-    assert not strict.accepted and "confidence" in strict.reason
+    half = c.perms[1].copy()
+    left = c.shape.V[:, 1] > 0
+    half[left] = np.flatnonzero(left)  # the mirror on one side, the identity on the other
+    partial = mirror_report(x, half, params)
+    assert not partial.accepted and "reverses only part of" in partial.reason
     assert set(good.as_dict()) == {"fixed_fraction", "orientation", "distortion", "confidence", "accepted", "reason"}
 
 

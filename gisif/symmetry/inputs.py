@@ -168,8 +168,10 @@ class SymmetryParams:
         Largest area fraction an accepted mirror moves by less than ``fixed_band``·√area.
     fixed_band : float
         See ``max_fixed``.
-    min_confidence : float
-        Smallest confidence (``gisif.symmetry.metrics.confidence``) of an accepted mirror.
+    max_orientation : float
+        Largest orientation (``gisif.symmetry.metrics.map_orientation``: −1 reverses it everywhere) of an
+        accepted mirror: −0.75, at least 7/8 of the area reversed (chosen on each half of the 45 shared shapes:
+        −0.761 and −0.747).
     max_order : int
         Largest group ``symmetries`` looks for (``gisif symmetries --max-order``).
     anchors, anchor_candidates, orbit_candidates, max_misses : int
@@ -217,7 +219,7 @@ class SymmetryParams:
     sources: int = 8
     max_fixed: float = 0.3
     fixed_band: float = 0.05
-    min_confidence: float = 0.0
+    max_orientation: float = -0.75
     max_order: int = 120
     anchors: int = 2
     anchor_candidates: int = 16
@@ -243,9 +245,10 @@ class SymmetryParams:
                      "max_misses", "search_sample", "search_coarse", "search_final", "verify_k", "probe_sample"):
             _check_count(name, getattr(self, name))
         _check_count("seed", self.seed, low=0)
-        for name in ("max_fixed", "fixed_band", "min_confidence", "residual_ratio", "residual_floor", "max_residual",
+        for name in ("max_fixed", "fixed_band", "residual_ratio", "residual_floor", "max_residual",
                      "probe_time", "same_element"):
             _check_number(name, getattr(self, name))
+        _check_number("max_orientation", self.max_orientation, low=-1.0)
         _check_number("search_growth", self.search_growth, low=1.0, open_low=True)
         object.__setattr__(self, "heat_times", tuple(float(t) for t in self.heat_times))
         object.__setattr__(self, "kept", tuple(self.kept))

@@ -278,8 +278,8 @@ ADVICE = ("a larger refine_k, repair=True for a mesh with defects, or another op
 
 def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | None = None) -> MapReport:
     """``MapReport`` of a mirror map ``T`` of ``x`` (a ``SymmetryInput``) under ``params`` (``SymmetryParams``):
-    accepted when it reverses the orientation (on a mesh), moves all but at most ``max_fixed`` of the area
-    by more than ``fixed_band``·√area, and its confidence is at least ``min_confidence``.
+    accepted when it reverses the orientation (on a mesh: ``map_orientation`` at most ``max_orientation``) and
+    moves all but at most ``max_fixed`` of the area by more than ``fixed_band``·√area.
 
     Examples
     --------
@@ -288,7 +288,7 @@ def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | Non
     >>> c = gisif.synthetic.creature(1)
     >>> x = gisif.analyze(c.shape, k=20).symmetry_input(20)
     >>> mirror_report(x, c.perms[1], SymmetryParams()).accepted, mirror_report(x, c.perms[0], SymmetryParams()).reason
-    (True, 'it keeps the orientation (+1.00; a mirror reverses it: −1); it fixes 100% of the area (at most 30%)')
+    (True, 'it keeps the orientation (+1.00; a mirror reverses it, −1; accepted up to -0.75); it fixes 100% of the area (at most 30%)')
     """
     distortion = distortion or GeodesicDistortion.sampled(x.geodesics, x.spectrum.mass, params.sources, 1000,
                                                           params.seed)
@@ -297,10 +297,10 @@ def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | Non
     d = distortion(T)
     trust = float(confidence(d, distortion.random_map()))
     reasons = []
-    if orientation is not None and not orientation < 0:
-        reasons.append(f"it keeps the orientation ({orientation:+.2f}; a mirror reverses it: −1)")
+    if orientation is not None and not orientation <= params.max_orientation:
+        what = "keeps" if orientation >= 0 else "reverses only part of"
+        reasons.append(f"it {what} the orientation ({orientation:+.2f}; a mirror reverses it, −1; accepted up to "
+                       f"{params.max_orientation:+.2f})")
     if fixed > params.max_fixed:
         reasons.append(f"it fixes {fixed:.0%} of the area (at most {params.max_fixed:.0%})")
-    if trust < params.min_confidence:
-        reasons.append(f"its confidence is {trust:.2f} (at least {params.min_confidence:.2f})")
     return MapReport(fixed, orientation, d, trust, not reasons, "; ".join(reasons))
