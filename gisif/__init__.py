@@ -47,7 +47,8 @@ _LAZY = {
     # symmetry applications
     "symmetry_orbit": "symmetry.orbits", "Orbit": "symmetry.orbits", "neighbourhood_graph": "symmetry.orbits",
     "mirror_maps": "symmetry.mirror", "segment": "symmetry.segmentation",
-    "segment_analysis": "symmetry.segmentation", "symmetries": "symmetry.group", "Symmetries": "symmetry.group",
+    "segment_analysis": "symmetry.segmentation", "symmetries": "symmetry.symmetries",
+    "Symmetries": "symmetry.symmetries", "SymmetryParams": "symmetry.inputs",
 }
 
 #: The layers, imported as ``gisif.NAME`` on first use too.
@@ -88,7 +89,8 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`
     from .spectral.cache import SpectrumCache
     from .spectral.operators import laplace_beltrami, stiffness_and_mass
     from .spectral.spectrum import Spectrum, eigenpairs
-    from .symmetry.group import Symmetries, symmetries
+    from .symmetry.inputs import SymmetryParams
     from .symmetry.mirror import mirror_maps
     from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
     from .symmetry.segmentation import segment, segment_analysis
+    from .symmetry.symmetries import Symmetries, symmetries

@@ -14,6 +14,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import SolverError
+from ..linalg import positive_definite_solver
 from .lanczos import BLOCK_SIZE, NoConvergence, block_lanczos, lanczos_basis_cap, orthonormal_block
 
 #: ARPACK's convergence tolerance (relative, on the shift-inverted Ritz values).
@@ -55,22 +56,7 @@ def shifted_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
     >>> bool(np.allclose((L + 0.1 * sp.diags(s)) @ solve(B), B))
     True
     """
-    A = sp.csc_matrix(L - sigma * sp.diags(mass))
-    try:
-        from cholespy import CholeskySolverD, MatrixType
-
-        factor = CholeskySolverD(A.shape[0], A.indptr.astype(np.int32), A.indices.astype(np.int32),
-                                 A.data.astype(np.float64), MatrixType.CSC)
-    except (ImportError, ValueError, RuntimeError):
-        return sla.splu(A).solve
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        b = np.ascontiguousarray(b, dtype=np.float64)
-        x = np.zeros_like(b)
-        factor.solve(b, x)
-        return x
-
-    return solve
+    return positive_definite_solver(L - sigma * sp.diags(mass))
 
 
 def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
