@@ -8,7 +8,8 @@ the default analysis (``gisif.analysis.pipeline.analyze``, ``eps="auto"``, ``sel
 ``gisif.experiments.evaluate.evaluate`` with every ``--pair-step``-th ground-truth pair and
 ``--sources`` seeded orbit sources. Reported: refined and raw mirror hit rate @0.05·√area, orbit
 precision/recall, the refined map's report and whether it is a *false accept* (accepted as a mirror with a hit
-rate below 0.9: the acceptance test as a classifier under each perturbation), and the hit rate of an AGD detector (Kim et al. 2010 style,
+rate below 0.9: the acceptance test as a classifier under each perturbation), and the hit rate of an AGD
+detector (Kim et al. 2010 style,
 ``gisif.experiments.baselines.agd_images``: the closest-AGD local minimum of |AGD − AGD(p)| outside p's
 ``SOURCE_BASIN``·√area basin) over the same counted sources and radius
 (``gisif.experiments.evaluate.mirror_errors``), and of the same detector on (AGD, MGD), each divided by
@@ -19,7 +20,8 @@ becomes the perturbed mesh's vertex nearest its original position (``transfer_pa
 keeps every vertex outside its two holes in place), and ``transfer_error`` says how far that moved it.
 
 Shapes run with FAUST and TOSCA interleaved (``balanced``). Writes ``OUT/robustness.csv`` and ``.json``
-after every row (a killed run keeps its rows; ``--resume`` skips the shape × condition pairs already there), a plot (``--plot``) and prints the table of
+after every row (a killed run keeps its rows; ``--resume`` skips the shape × condition pairs already there),
+a plot (``--plot``) and prints the table of
 ``docs/experiments/robustness_symmetry.md``; nothing is asserted.
 ``python scripts/bench_robustness.py [--pair-step 20] [--sources 20] [--shapes faust_000 ...]
 [--cache DIR] [--resume] [--plot-only]``.
@@ -195,7 +197,8 @@ def balanced(paths: list[Path]) -> list[Path]:
     """The shapes with the datasets interleaved in proportion (FAUST, TOSCA, TOSCA, …), so that a run stopped
     early has covered both alike."""
     datasets = [[p for p in paths if p.stem.split("_")[0] == d] for d in sorted({p.stem.split("_")[0] for p in paths})]
-    return sorted(paths, key=lambda p: next((chosen.index(p) + 0.5) / len(chosen) for chosen in datasets if p in chosen))
+    return sorted(paths, key=lambda p: next((chosen.index(p) + 0.5) / len(chosen)
+                                            for chosen in datasets if p in chosen))
 
 
 def main() -> None:

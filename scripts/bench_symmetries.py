@@ -8,7 +8,8 @@ them (``dropped``), the table's closure error, and the seconds of ``analyze`` an
 Shared shapes (``--shared [NAME ...]``, by default the 45 FAUST/TOSCA meshes with
 ground-truth pairs under ../shared/data/symmetry, then nut and fertility): elements found,
 the name, which reverse the orientation, their residuals, which were polished by the mirror
-refinement (``origins``: how each element was found), the residuals of dropped maps, and with ground-truth pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
+refinement (``origins``: how each element was found), the residuals of dropped maps, and with ground-truth
+pairs the hit rate (``gisif.evaluate.mirror_hit_rates``)
 of the group's orientation-reversing element (``mirror_hit``; the best non-identity element's
 in ``best_element_hit``) beside ``gisif mirror``'s refined map (``gisif_mirror_hit``, and its eigenspace
 residual ``gisif_mirror_residual``).
@@ -111,8 +112,8 @@ def main() -> None:
         print(rows[-1], flush=True)
         write_rows(rows, ROOT / "benchmarks", "symmetries")
     if args.shared is not None:
-        shared_names = args.shared or [p.name[:-len(".sym.vts")] for p in sorted((SHARED / "symmetry").glob("*.sym.vts"))] \
-            + list(EXTRA)
+        truth = sorted((SHARED / "symmetry").glob("*.sym.vts"))
+        shared_names = args.shared or [p.name[:-len(".sym.vts")] for p in truth] + list(EXTRA)
         cache, shared = SpectrumCache(default_cache_dir()), []
         for name in shared_names:
             shared.append(shared_row(name, cache))

@@ -129,7 +129,8 @@ def summary(rows: list[dict]) -> list[str]:
                 f"{np.mean([r['all_pairs_mean_error'] for r in chosen]):.4f} (max "
                 f"{max(r['all_pairs_mean_error'] for r in chosen):.4f}); false accepts "
                 f"{sum(r['false_accept'] for r in chosen)}, rejected {sum(not r['refined_accepted'] for r in chosen)}; "
-                f"mirror s median {np.median([r['mirror_s'] for r in chosen]):.2f} max {max(r['mirror_s'] for r in chosen):.2f}")
+                f"mirror s median {np.median([r['mirror_s'] for r in chosen]):.2f} "
+                f"max {max(r['mirror_s'] for r in chosen):.2f}")
         if "peer_hit_rate" in chosen[0]:
             peer = np.array([r["peer_hit_rate"] for r in chosen])
             line += (f"; peer (Ren 2018 + ZoomOut) mean {peer.mean():.3f} min {peer.min():.3f}, all pairs "

@@ -69,11 +69,13 @@ def synthetic_figures(out: Path) -> list[tuple[str, str]]:
            marks=orbit_marks(s, source))
     entries.append(("fig09_star_sfd.png", "Figure 9: SFD from one vertex; red: its detected orbit (20 points)"))
     w = analyze(wheel(2).shape, params=PAPER)
-    render(w.shape, [named_field(w, "sfd", 40), named_field(w, "sfd", 700)], out / "fig10_wheel_orbits.png", size=(380, 380),
+    render(w.shape, [named_field(w, "sfd", 40), named_field(w, "sfd", 700)], out / "fig10_wheel_orbits.png",
+           size=(380, 380),
            marks=[orbit_marks(w, 40), orbit_marks(w, 700)])
     entries.append(("fig10_wheel_orbits.png", "Figure 10: orbits on the 6-spoke wheel (D6h)"))
     sources = {"tip": int(np.argmax(s.shape.V[:, 0])), "generic": source}
-    render(s.shape, [named_field(s, "sfd", v) for v in sources.values()], out / "fig11_star_orbits.png", size=(380, 380),
+    render(s.shape, [named_field(s, "sfd", v) for v in sources.values()], out / "fig11_star_orbits.png",
+           size=(380, 380),
            marks=[orbit_marks(s, v) for v in sources.values()])
     entries.append(("fig11_star_orbits.png", "Figure 11: orbits of an arm tip (5) and a generic point (20)"))
     o = analyze(octopus(2).shape, params=PAPER)

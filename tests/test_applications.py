@@ -8,8 +8,8 @@ import pytest
 from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
 from gisif.errors import ParameterError
-from gisif.experiments.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch, mirror_hit_rates,
-                            orbit_precision_recall, pair_maps, segmentation_symmetry)
+from gisif.experiments.evaluate import (evaluate, invariance_errors, isometric_distortions, local_stretch,
+                                        mirror_hit_rates, orbit_precision_recall, pair_maps, segmentation_symmetry)
 from gisif.invariants.selfmap import sfd_self_map
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts

@@ -80,7 +80,8 @@ def test_fixed_points_and_identity_first():
     on_plane = int((np.abs(s.shape.V[:, 0]) < 1e-9).sum()) if (s.perms[1] != np.arange(s.shape.n_vertices)).any() else 0
     assert 0 < found.fixed_points[1] <= max(on_plane, 1) * 3
     arrays = found.as_arrays()
-    assert {"maps", "functional_maps", "orders", "reverses", "fixed_points", "confidence", "table", "name"} <= set(arrays)
+    expected = {"maps", "functional_maps", "orders", "reverses", "fixed_points", "confidence", "table", "name"}
+    assert expected <= set(arrays)
 
 
 def test_max_order_and_errors():
@@ -132,7 +133,8 @@ def test_cli_evaluate_scores_symmetries(tmp_path, capsys):
     from .conftest import SYNTHETIC
 
     out = tmp_path / "scores.json"
-    argv = ["evaluate", str(SYNTHETIC / "rounded_box.off"), "--symmetry", str(SYNTHETIC / "rounded_box.off.symmetry.npz"),
+    box = SYNTHETIC / "rounded_box.off"
+    argv = ["evaluate", str(box), "--symmetry", str(SYNTHETIC / "rounded_box.off.symmetry.npz"),
             "--k", "40", "--sources", "3", "--refine-k", "40", "--no-cache", "--out", str(out)]
     assert main(argv) == 0
     scores = json.loads(out.read_text())["symmetries"]

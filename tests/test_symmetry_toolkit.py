@@ -182,4 +182,5 @@ def test_a_map_no_group_table_holds_is_dropped_and_a_partial_group_shrinks_to_a_
     products = {tuple(A[B]) for A in subgroup for B in subgroup}
     # D5h's largest subgroups without a 5-fold rotation have order 4 (C2v)
     assert products == {tuple(T) for T in subgroup} and len(kept) == 4
-    assert generated(composition_distances(probe, perms[:3]), np.array([0, 1]), 0.5) is None  # C5's other powers are missing
+    # C5's other powers are missing
+    assert generated(composition_distances(probe, perms[:3]), np.array([0, 1]), 0.5) is None

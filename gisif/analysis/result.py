@@ -209,11 +209,11 @@ class Analysis:
 
     def orbit(self, source: int, maps: np.ndarray | None = None, mirror: bool = True,
               params: SymmetryParams | None = None, cache=None) -> Orbit:
-        """The detected symmetry orbit of vertex ``source``, as ``gisif orbits`` finds it (``gisif.symmetry.orbits.orbit_of``):
-        the SFD minima below an exact symmetry's gap, otherwise the source and its images under ``maps``
-        (by default the refined mirror map where its report accepts it; ``mirror=False``: the SFD rule alone,
-        ``gisif orbits --no-mirror``). ``ParameterError`` for a ``source`` that is not a vertex id (negative,
-        too large, not an integer)."""
+        """The detected symmetry orbit of vertex ``source``, as ``gisif orbits`` finds it
+        (``gisif.symmetry.orbits.orbit_of``): the SFD minima below an exact symmetry's gap, otherwise the source
+        and its images under ``maps`` (by default the refined mirror map where its report accepts it;
+        ``mirror=False``: the SFD rule alone, ``gisif orbits --no-mirror``). ``ParameterError`` for a ``source``
+        that is not a vertex id (negative, too large, not an integer)."""
         source = vertex_id(source, self.shape.n_vertices)
         if maps is None and mirror:
             maps = accepted_mirror(self.mirror_maps(params, cache))

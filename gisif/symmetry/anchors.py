@@ -57,7 +57,8 @@ def initial_map(x: SymmetryInput, source: int, image: int, times: np.ndarray, wo
     return nearest(here, there, workers)
 
 
-def candidate_images(embedding: np.ndarray, graph, source: int, candidates: int) -> tuple[np.ndarray, np.ndarray, float]:
+def candidate_images(embedding: np.ndarray, graph, source: int,
+                     candidates: int) -> tuple[np.ndarray, np.ndarray, float]:
     """Local minima of SFD(``source``, ·) other than the source, by increasing SFD, split into those below and
     above the largest ratio gap among the first ``candidates`` (``gisif.symmetry.orbits.orbit_threshold``, the
     source left out: on a tessellation that is not symmetric the jump from the source's own 0 would dominate).

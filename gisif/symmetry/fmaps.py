@@ -129,7 +129,8 @@ def block_orthogonal(C: np.ndarray, groups: np.ndarray, constrained: int) -> np.
 
     Examples
     --------
-    >>> X = block_orthogonal(np.array([[0.9, 0.3, 0.0], [0.2, 1.1, 0.1], [0.0, 0.1, -0.8]]), np.array([[0, 1], [1, 3]]), 3)
+    >>> C = np.array([[0.9, 0.3, 0.0], [0.2, 1.1, 0.1], [0.0, 0.1, -0.8]])
+    >>> X = block_orthogonal(C, np.array([[0, 1], [1, 3]]), 3)
     >>> (np.round(X, 6) + 0.0)[0].tolist()
     [1.0, 0.0, 0.0]
     """

@@ -201,10 +201,10 @@ class SymmetryParams:
     --------
     >>> SymmetryParams().replace(refine_k=120).refine_k
     120
-    >>> SymmetryParams(refine_k=4)
+    >>> SymmetryParams(refine_k=4)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    gisif.errors.ParameterError: refine_k = 4 must be at least 8 (the refinement starts from signs + 1 = 7 eigenfunctions); pass a larger refine_k
+    gisif.errors.ParameterError: refine_k = 4 must be at least 8 (the refinement starts from ...); pass a ...
     """
 
     refine_k: int = 200
@@ -258,8 +258,9 @@ class SymmetryParams:
             raise ParameterError("kept must hold at least one count of eigenfunctions", arguments=("kept",))
         for name in ("refine_k", "coarse_k"):
             if getattr(self, name) < self.signs + 2:
-                raise ParameterError(f"{name} = {getattr(self, name)} must be at least {self.signs + 2} (the refinement "
-                                     f"starts from signs + 1 = {self.signs + 1} eigenfunctions); pass a larger {name}",
+                raise ParameterError(f"{name} = {getattr(self, name)} must be at least {self.signs + 2} "
+                                     f"(the refinement starts from signs + 1 = {self.signs + 1} eigenfunctions); "
+                                     f"pass a larger {name}",
                                      arguments=(name,))
 
     def replace(self, **changes) -> SymmetryParams:
@@ -293,10 +294,10 @@ def as_input(x, refine_k: int) -> SymmetryInput:
 
     Examples
     --------
-    >>> as_input(None, 200)
+    >>> as_input(None, 200)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    gisif.errors.ParameterError: x = None must be a SymmetryInput or a gisif.Analysis (which makes one: analysis.symmetry_input())
+    gisif.errors.ParameterError: x = None must be a SymmetryInput or a gisif.Analysis (which makes one: ...)
     """
     if isinstance(x, SymmetryInput):
         return x

@@ -138,7 +138,8 @@ def candidate_minima(distance: np.ndarray, graph: sp.csr_matrix, source: int, no
 
 
 def away_from(minima: np.ndarray, ids: np.ndarray, V: np.ndarray | None, basin: float) -> np.ndarray:
-    """The ``minima`` farther than ``basin`` (Euclidean) from every vertex of ``ids`` (without ``V``: not in ``ids``)."""
+    """The ``minima`` farther than ``basin`` (Euclidean) from every vertex of ``ids`` (without ``V``: not in
+    ``ids``)."""
     if V is None or basin <= 0:
         return minima[~np.isin(minima, ids)]
     gaps = np.linalg.norm(V[minima][:, None, :] - V[ids][None, :, :], axis=2)

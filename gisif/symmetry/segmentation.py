@@ -129,8 +129,8 @@ def segment_analysis(x, clusters: int, seed: int = 0, smoothing: float = SMOOTHI
     True
     """
     if not 0 <= smoothing <= MAX_SMOOTHING:
-        raise ParameterError(f"smoothing = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the square root "
-                             "of the area)", arguments=("smoothing",))
+        raise ParameterError(f"smoothing = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the "
+                             "square root of the area)", arguments=("smoothing",))
     x = as_input(x, 1)
     embedding = x.sfe
     if smoothing > 0:

@@ -143,7 +143,8 @@ def polish(search: GroupSearch, refinable, context: SymmetryContext) -> None:
     for e, element in enumerate(list(search.elements)):
         T = element.map
         if e == 0 or element.origin == "mirror" or element.residual <= params.residual_floor \
-                or map_orientation(T, x.shape.V, x.shape.F) >= 0 or search.probe.distance(compose(T, T), identity) > params.same_element:
+                or map_orientation(T, x.shape.V, x.shape.F) >= 0 \
+                or search.probe.distance(compose(T, T), identity) > params.same_element:
             continue
         context.report(f"mirror refinement of element {e}")
         P = refine_mirror(refinable(), T, params, context)
@@ -233,8 +234,10 @@ def group_of(search: GroupSearch, anchors: list, context: SymmetryContext) -> Sy
     record = {**params.to_json(), "anchors": [a for a, _ in anchors], "candidates": [int(len(i)) for _, i in anchors],
               "basis": x.basis, "accepted_residual": search.threshold(), "random_map_distortion": measure.random_map(),
               "origins": [search.elements[e].origin for e in keep],
-              "dropped_residuals": [float(search.elements[e].residual) for e in np.setdiff1d(np.arange(len(maps)), keep)],
+              "dropped_residuals": [float(search.elements[e].residual)
+                                    for e in np.setdiff1d(np.arange(len(maps)), keep)],
               "group_checked": not truncated}
     return Symmetries(maps[keep], np.array([search.elements[e].fmap for e in keep]), element_orders(table),
                       reverses[keep], fixed, np.array([search.elements[e].residual for e in keep]), distortion[keep],
-                      trust[keep], table, float(error.max()), point_group_name(table, reverses[keep], fixed > 0), record)
+                      trust[keep], table, float(error.max()), point_group_name(table, reverses[keep], fixed > 0),
+                      record)

@@ -30,7 +30,8 @@ def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def composition_distances(probe: DiffusionProbe, maps: np.ndarray) -> np.ndarray:
-    """``D[a, b, c]``: the ``probe`` distance of ``maps[a] ∘ maps[b]`` to ``maps[c]`` (the table is its argmin over c)."""
+    """``D[a, b, c]``: the ``probe`` distance of ``maps[a] ∘ maps[b]`` to ``maps[c]`` (the table is its argmin
+    over c)."""
     return np.array([[probe.distances(compose(a, b), maps) for b in maps] for a in maps])
 
 
@@ -85,7 +86,8 @@ def consistent_elements(distances: np.ndarray, reverses: np.ndarray, confidence:
     Examples
     --------
     >>> D = np.full((3, 3, 3), 1.0)
-    >>> for a, b, c in [(0, 0, 0), (0, 1, 1), (1, 0, 1), (0, 2, 2), (2, 0, 2), (1, 1, 0), (2, 2, 0), (1, 2, 2), (2, 1, 2)]:
+    >>> products = [(0, 0, 0), (0, 1, 1), (1, 0, 1), (0, 2, 2), (2, 0, 2), (1, 1, 0), (2, 2, 0), (1, 2, 2), (2, 1, 2)]
+    >>> for a, b, c in products:
     ...     D[a, b, c] = 0.1
     >>> consistent_elements(D, np.array([False, False, True]), np.array([1.0, 0.94, 0.99])).tolist()
     [0, 2]
@@ -110,7 +112,8 @@ def generated(distances: np.ndarray, elements: np.ndarray, no_match: float = NO_
     Examples
     --------
     >>> D = np.full((3, 3, 3), 1.0)
-    >>> for a, b, c in [(0, 0, 0), (0, 1, 1), (1, 0, 1), (1, 1, 2), (0, 2, 2), (2, 0, 2), (2, 2, 1), (1, 2, 0), (2, 1, 0)]:
+    >>> products = [(0, 0, 0), (0, 1, 1), (1, 0, 1), (1, 1, 2), (0, 2, 2), (2, 0, 2), (2, 2, 1), (1, 2, 0), (2, 1, 0)]
+    >>> for a, b, c in products:
     ...     D[a, b, c] = 0.0  # C3: 1 ∘ 1 = 2
     >>> generated(D, np.array([0, 1])).tolist()
     [0, 1, 2]

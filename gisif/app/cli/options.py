@@ -309,7 +309,8 @@ def params_from(args) -> Params:
 def symmetry_params(args) -> SymmetryParams:
     """The ``SymmetryParams`` of ``--refine-k`` (and ``--seed``, ``--max-order`` where the command has them),
     checked before any work is done."""
-    given = {name: getattr(args, name) for name in ("refine_k", "seed", "max_order") if getattr(args, name, None) is not None}
+    given = {name: getattr(args, name) for name in ("refine_k", "seed", "max_order")
+             if getattr(args, name, None) is not None}
     return SymmetryParams(**given)
 
 

@@ -169,11 +169,12 @@ def run_symmetries(args) -> None:
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
+    dropped = found.params['dropped_residuals']
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
           f"{found.fixed_points[e]} fixed vertices, confidence {found.confidence[e]:.3f}" for e in range(found.order)),
         *([f"  dropped {len(dropped)} map(s) that no group table holds together with these "
-           f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if (dropped := found.params['dropped_residuals']) else []),
+           f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if dropped else []),
         f"wrote {args.out}")
     finish(args, [args.out], order=int(found.order), name=found.name, closure_error=float(found.closure_error),
            dropped=len(found.params["dropped_residuals"]))
