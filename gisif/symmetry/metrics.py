@@ -289,8 +289,9 @@ def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | Non
     >>> x = gisif.analyze(c.shape, k=20).symmetry_input(20)
     >>> mirror_report(x, c.perms[1], SymmetryParams()).accepted
     True
-    >>> print(mirror_report(x, c.perms[0], SymmetryParams()).reason.replace("; it", ";\nit"))
-    it keeps the orientation (+1.00; a mirror reverses it, −1; accepted up to -0.75);
+    >>> for part in mirror_report(x, c.perms[0], SymmetryParams()).reason.split("); "):
+    ...     print(part)
+    it keeps the orientation (+1.00; a mirror reverses it, −1; accepted up to -0.75
     it fixes 100% of the area (at most 30%)
     """
     distortion = distortion or GeodesicDistortion.sampled(x.geodesics, x.spectrum.mass, params.sources, 1000,
