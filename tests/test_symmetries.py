@@ -212,7 +212,9 @@ def test_faust_mirror_element_is_as_good_as_gisif_mirror():
 
 
 @pytest.mark.slow
-def test_a_wrong_third_map_of_a_tosca_dog_is_dropped():
+def test_tosca_dog1_is_bilateral_with_no_third_map():
+    """Before issue 28 a wrong, orientation-preserving third map passed the residual bar on dog1 (0.299) and the
+    group check dropped it; whichever way the search goes, the group that comes out is Cs, checked."""
     from gisif.shapes.io import read_shape
 
     from .conftest import shared_file
@@ -220,4 +222,4 @@ def test_a_wrong_third_map_of_a_tosca_dog_is_dropped():
     a = analyze(read_shape(shared_file("meshes/tosca_dog1.off")), k=100, eps="auto", select="auto")
     found = gisif.symmetries(a)
     assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
-    assert len(found.params["dropped_residuals"]) == 1 and found.params["group_checked"]
+    assert found.params["group_checked"]

@@ -11,7 +11,7 @@ from gisif.symmetry.fmaps import (block_orthogonal, functional_map, group_blocks
 from gisif.symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input
 from gisif.symmetry.metrics import (DiffusionProbe, GeodesicDistortion, confidence, coverage, eigenspace_residual,
                                     fixed_fraction, fixed_vertices, map_orientation, mirror_report)
-from gisif.symmetry.pointmaps import KD_TREE_DIMENSIONS, nearest, nearest_rows, point_map
+from gisif.symmetry.pointmaps import EXHAUSTIVE_POINTS, KD_TREE_DIMENSIONS, nearest, nearest_rows, point_map
 from gisif.symmetry.refine import full_map, growing_schedule, refine
 from gisif.symmetry.signs import pattern_map, plausible_patterns, sign_patterns
 from gisif.symmetry.table import composition_distances, consistent_elements, generated
@@ -95,15 +95,19 @@ def test_functional_map_of_an_exact_symmetry_on_a_sample_is_the_same(mirrored):
     assert np.allclose(x.spectrum.eigenvectors[T, :x.basis], x.spectrum.eigenvectors[:, :x.basis] @ C, atol=1e-6)
 
 
-def test_nearest_neighbours_agree_in_every_dimension():
+def test_nearest_neighbours_agree_in_every_dimension_and_on_both_paths():
+    from scipy.spatial import cKDTree
+
     rng = np.random.default_rng(1)
     for d in (3, KD_TREE_DIMENSIONS + 5):
         points, queries = rng.standard_normal((800, d)), rng.standard_normal((300, d))
-        from scipy.spatial import cKDTree
-
         truth = cKDTree(points).query(queries)[1]
         assert np.array_equal(nearest(queries, points), truth)
         assert np.array_equal(nearest_rows(queries, points, block=64), truth)
+        assert np.array_equal(nearest_rows(queries, points, block=1000), truth)
+    many = rng.standard_normal((EXHAUSTIVE_POINTS + 1, 3))  # the k-d tree's path
+    queries = rng.standard_normal((50, 3))
+    assert np.array_equal(nearest(queries, many), nearest_rows(queries, many))
 
 
 def test_point_map_and_refinement_keep_an_exact_mirror(mirrored):

@@ -31,7 +31,7 @@ def is_group(perms):
 
 
 ORDERS = {"star": 20, "wheel": 24, "sphere": 120, "torus": 32, "rounded_box": 8, "cup": 2, "octopus": 16,
-          "creature": 2, "bird": 2, "cone": 32}
+          "creature": 2, "bird": 2, "cone": 32, "ribbed_cone": 6}
 
 
 @pytest.mark.parametrize("name", sorted(SHAPES))

@@ -2,8 +2,9 @@
 
 A functional map ``C`` (``Φ_K[T] ≈ Φ_K C``) gives a vertex map by sending each
 vertex ``i`` to the vertex whose spectral coordinates are nearest to ``Φ_K(i) C``.
-Up to ``KD_TREE_DIMENSIONS`` a k-d tree finds them (the weights make the coordinates' effective
-dimension low); beyond, its search becomes nearly exhaustive, which blocked matrix products do faster.
+Exhaustive blocked matrix products (``nearest_rows``) find them; a k-d tree only for many points in few
+dimensions, where the products' quadratic cost would dominate. Both are exact, so the choice changes
+the time, not the map.
 """
 
 from __future__ import annotations
@@ -13,10 +14,16 @@ from scipy.spatial import cKDTree
 
 from ..spectral.spectrum import Spectrum
 
-#: Largest dimension in which the nearest neighbours are looked up with a k-d tree (above: ``nearest_rows``). Measured
-#: on FAUST 000's weighted spectral coordinates (1000 and 2500 points, one thread): the tree is 1.4–4× faster up
-#: to 48 dimensions, level at 64, 10–20% slower at 100 (docs/experiments/symmetry_generalization.md, "Speed").
-KD_TREE_DIMENSIONS = 64
+#: A k-d tree answers only for more target points than ``EXHAUSTIVE_POINTS``, in at most ``KD_TREE_DIMENSIONS``
+#: dimensions. Up to 40000 points the blocked products were faster at every size and dimension measured (the weighted
+#: spectral coordinates of FAUST 000 and of a 40962-vertex sphere, 1000–40000 points, 8–100 dimensions, one thread:
+#: 1.2–56×; docs/experiments/symmetry_generalization.md, "Speed"); beyond, the tree's n log n is kept where its
+#: dimension is low.
+EXHAUSTIVE_POINTS = 40_000
+KD_TREE_DIMENSIONS = 16
+
+#: Bytes of ``nearest_rows``'s score buffer (a block of queries against every point).
+BLOCK_BYTES = 1 << 24
 
 
 def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
@@ -35,11 +42,11 @@ def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
     return np.sqrt(first / np.maximum(eigenvalues, first))
 
 
-def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int = 2048) -> np.ndarray:
+def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = None) -> np.ndarray:
     """Index of the nearest row of ``points`` to each row of ``queries`` (Euclidean), by blocked BLAS products.
 
-    Exhaustive, like a k-d tree in the hundreds of dimensions of a spectral embedding,
-    but in matrix products.
+    Exhaustive: ``‖p‖² − 2 q·p`` for ``block`` queries at a time (by default as many as fill ``BLOCK_BYTES``),
+    computed into one reused buffer.
 
     Examples
     --------
@@ -47,18 +54,24 @@ def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int = 2048) -> 
     >>> nearest_rows(np.array([[0.9, 0.1], [0.1, 1.5]]), P).tolist()
     [1, 2]
     """
-    squared = (points * points).sum(axis=1)
+    squared = np.einsum("ij,ij->i", points, points)
+    minus_twice = np.ascontiguousarray(-2.0 * points.T)
     result = np.empty(len(queries), dtype=np.int64)
+    block = block or max(1, BLOCK_BYTES // (8 * max(len(points), 1)))
+    buffer = np.empty((min(block, len(queries)), len(points)))
     for lo in range(0, len(queries), block):
         q = queries[lo:lo + block]
-        result[lo:lo + block] = np.argmin(squared[None, :] - 2.0 * (q @ points.T), axis=1)
+        scores = buffer[:len(q)]
+        np.matmul(q, minus_twice, out=scores)
+        scores += squared
+        result[lo:lo + block] = scores.argmin(axis=1)
     return result
 
 
 def nearest(queries: np.ndarray, points: np.ndarray, workers: int = 1) -> np.ndarray:
-    """Index of the nearest row of ``points`` to each row of ``queries``: a k-d tree (its queries on
-    ``workers`` threads, each alone: the same result on any number) up to ``KD_TREE_DIMENSIONS``
-    dimensions, ``nearest_rows`` above.
+    """Index of the nearest row of ``points`` to each row of ``queries``: ``nearest_rows``, or for more than
+    ``EXHAUSTIVE_POINTS`` points in at most ``KD_TREE_DIMENSIONS`` dimensions a k-d tree (its queries on
+    ``workers`` threads, each alone: the same result on any number).
 
     Examples
     --------
@@ -66,7 +79,7 @@ def nearest(queries: np.ndarray, points: np.ndarray, workers: int = 1) -> np.nda
     >>> nearest(np.array([[0.9, 0.1]]), P).tolist()
     [1]
     """
-    if points.shape[1] <= KD_TREE_DIMENSIONS:
+    if len(points) > EXHAUSTIVE_POINTS and points.shape[1] <= KD_TREE_DIMENSIONS:
         return cKDTree(points).query(queries, workers=workers)[1]
     return nearest_rows(queries, points)
 
