@@ -430,7 +430,7 @@ def test_cgroup_limits_are_read(tmp_path):
 
 
 def test_large_requests_print_an_estimate(capsys):
-    from gisif.app.cli.options import print_estimate
+    from gisif.app.cli.runner import print_estimate
 
     print_estimate(28_000, 5001)
     assert "GiB" in capsys.readouterr().err

@@ -164,7 +164,7 @@ def json_file_option(argv: list[str]) -> list[str]:
 
 
 def _run(args) -> int:
-    from .options import claim_summary
+    from .outputs import claim_summary
 
     try:
         with _thread_budget(args), contextlib.ExitStack() as held:
@@ -178,7 +178,7 @@ def _run(args) -> int:
     except (GisifError, OSError, MemoryError) as exc:
         if args.debug:
             raise
-        from .options import protected_names
+        from .outputs import protected_names
 
         for line in user_message(exc, protected_names(args)).splitlines() or [""]:
             print(f"gisif: error: {line}", file=sys.stderr)
@@ -187,7 +187,7 @@ def _run(args) -> int:
 
 def _flush_stdout() -> None:
     """Flush what the command printed (``write_stdout``)."""
-    from .options import write_stdout
+    from .outputs import write_stdout
 
     write_stdout("", end="")
 

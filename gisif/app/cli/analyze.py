@@ -13,8 +13,10 @@ from ...analysis.saved import output_paths, summary, write_analysis
 from ...files import file_sha256, staged, to_json, write_json, write_text
 from ...shapes.io import read_shape, write_mesh
 from .messages import for_cli
-from .options import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, analysis_of, analyzed,
-                     claim_outputs, command, finish, output_formats, params_from, require_extra, say)
+from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
+                        output_formats, params_from, require_extra)
+from .outputs import claim_outputs, finish, say
+from .runner import analyze_with_options, read_and_analyze
 
 #: Groups ``gisif analyze`` lists without ``--groups``.
 SUMMARY_GROUPS = 8
@@ -66,7 +68,7 @@ def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | No
     """Analyze and write one shape (its results claimed by ``claim_results``); its summary with the files
     written and the seconds of every stage (``before``: stages already timed, e.g. reading)."""
     formats = output_formats(args)
-    analysis = analyzed(shape, args)
+    analysis = analyze_with_options(shape, args)
     start = time.perf_counter()
     paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
     written = time.perf_counter() - start
@@ -145,7 +147,7 @@ def run_groups(args) -> None:
     cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    analysis = analysis_of(args, lambda shape: [] if args.out is None else [args.out])
+    analysis = read_and_analyze(args, lambda shape: [] if args.out is None else [args.out])
     say(args, format_groups(analysis))
     table = {"shape": str(args.shape), "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}

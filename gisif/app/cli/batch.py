@@ -5,7 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .options import add_analysis_options, command, finish, integer, params_from, require_extra, say
+from .arguments import add_analysis_options, command, integer, params_from, require_extra
+from .outputs import finish, say
 
 
 def register(commands) -> None:

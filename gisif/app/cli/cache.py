@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ...spectral.cache import SpectrumCache, default_cache_dir, max_cache_bytes
-from .options import command, finish, say
+from .arguments import command
+from .outputs import finish, say
 
 
 def register(commands) -> None:

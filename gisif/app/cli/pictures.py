@@ -10,7 +10,9 @@ from ...errors import ParameterError
 from ...shapes.io import read_shape
 from ..figures import VIEWS
 from ..viewer import UPS
-from .options import add_shape_options, analysis_of, command, finish, integer, say
+from .arguments import add_shape_options, command, integer
+from .outputs import finish, say
+from .runner import read_and_analyze
 
 #: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
 MAX_PIXELS = 8192
@@ -59,7 +61,7 @@ def run_render(args) -> None:
 
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
-    analysis = analysis_of(args, lambda shape: [args.out])
+    analysis = read_and_analyze(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
@@ -81,5 +83,5 @@ def run_view(args) -> None:
     if args.results is not None:
         view(read_analysis(args.results, read_shape(args.shape, as_points=args.as_points)))
     else:
-        view(analysis_of(args))
+        view(read_and_analyze(args))
     finish(args, [])

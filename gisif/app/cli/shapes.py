@@ -7,7 +7,8 @@ from pathlib import Path
 from ...errors import ParameterError
 from ...files import staged, write_npz
 from ...shapes.io import read_shape, write_mesh
-from .options import claim_outputs, command, finish, integer, number, require_extra, say
+from .arguments import command, integer, number, require_extra
+from .outputs import claim_outputs, finish, say
 
 #: Most points ``perturb --points`` samples, and most vertices ``synth`` builds.
 MAX_POINTS = MAX_SYNTH_VERTICES = 10_000_000

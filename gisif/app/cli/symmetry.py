@@ -10,8 +10,10 @@ from ...errors import ParameterError
 from ...analysis.field_files import write_fields_ply
 from ...files import staged, write_json, write_npz
 from ...shapes.io import read_symmetry, read_vts
-from .options import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, analysis_of,
-                     command, finish, integer, say, spectrum_cache, stages, symmetry_context, symmetry_params)
+from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, integer,
+                        symmetry_params)
+from .outputs import finish, say
+from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
 
 
 def register(commands) -> None:
@@ -85,7 +87,7 @@ def run_orbits(args) -> None:
         check_sources(args.source, shape.n_vertices)
         return [args.out or DEFAULT_OUT / f"{shape.name}.orbits.json"]
 
-    analysis = analysis_of(args, outputs, None if args.no_mirror else params.refine_k)
+    analysis = read_and_analyze(args, outputs, None if args.no_mirror else params.refine_k)
     out = outputs(analysis.shape)[0]
     maps = None
     if not args.no_mirror:
@@ -108,7 +110,8 @@ def run_segment(args) -> None:
     k-means on the symmetry-factored embedding (seeded, several restarts), after a short heat diffusion of the
     embedding (--smoothing); writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').
     """
-    analysis = analysis_of(args, lambda shape: [args.out / f"{shape.name}.segments.{ext}" for ext in ("ply", "npz")])
+    analysis = read_and_analyze(args, lambda shape: [args.out / f"{shape.name}.segments.{ext}"
+                                                     for ext in ("ply", "npz")])
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
     paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
     with staged(paths) as (ply, npz):
@@ -131,7 +134,7 @@ def run_mirror(args) -> None:
     a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
     params = symmetry_params(args)
-    analysis = analysis_of(args, lambda shape: [args.out], params.refine_k)
+    analysis = read_and_analyze(args, lambda shape: [args.out], params.refine_k)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
         found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
     reports = {name: report.as_dict() for name, report in found.reports.items()}
@@ -165,7 +168,7 @@ def run_symmetries(args) -> None:
     multiplication table and its point-group name. Writes an npz.
     """
     params = symmetry_params(args)
-    analysis = analysis_of(args, lambda shape: [args.out], params.refine_k)
+    analysis = read_and_analyze(args, lambda shape: [args.out], params.refine_k)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
@@ -231,7 +234,7 @@ def run_evaluate(args) -> None:
         truth["maps"], truth["pairs"] = _ground_truth(args, shape.n_vertices)  # checked before the analysis
         return [args.out] if args.out else []
 
-    analysis = analysis_of(args, outputs, params.refine_k)
+    analysis = read_and_analyze(args, outputs, params.refine_k)
     maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),

@@ -1,42 +1,28 @@
-"""Option blocks shared by the commands, and turning parsed options into library calls."""
+"""The commands' arguments: argument types, the option blocks several commands share, and the library parameters
+the parsed options give (``params_from``, ``symmetry_params``)."""
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import functools
 import math
-import sys
-import warnings
-from collections.abc import Callable
 from pathlib import Path
 
 from ...analysis.params import Params
-from ...analysis.pipeline import analyze, prepare
-from ...analysis.result import Analysis
 from ...analysis.saved import MESH_FORMATS
-from ...errors import GisifWarning, ParameterError, require
-from ...files import claim, to_json, write_json
+from ...errors import ParameterError, require
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
-from ...shapes.io import read_shape
-from ...shapes.shape import Shape
-from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.operators import MASS_TYPES, OPERATORS
-from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
-from ...symmetry.inputs import SymmetryContext, SymmetryParams
+from ...symmetry.inputs import SymmetryParams
 from ...symmetry.segmentation import MAX_SMOOTHING, SMOOTHING
 from .messages import for_cli
 
 DEFAULT_OUT = Path("gisif-out")
 #: The analysis options and the ``Params`` field each sets.
 ANALYSIS_FIELDS = ("k", "eps", "m", "select", "mass", "operator")
-#: Meshes at least this large show the analysis stages on stderr as they run (smaller ones take < 2 s).
-PROGRESS_VERTICES = 20_000
 #: The optional extras and the modules each one brings.
 EXTRAS = {"viewer": ("polyscope", "matplotlib"), "perturb": ("pymeshlab",), "batch": ("distributed",)}
-#: Solves estimated to take longer or need more print their estimate first.
-LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
 
 
 def _eps_argument(text: str) -> float | str:
@@ -142,92 +128,6 @@ def require_extra(args, extra: str, what: str | None = None) -> None:
         require(module, extra, f"'gisif {what or args.command}'")
 
 
-def write_stdout(text: str, end: str = "\n") -> None:
-    """Print ``text`` and flush; a failure other than a closed pipe is a ``StdoutError``. Nothing is printed
-    when the command was started with stdout closed (``>&-``)."""
-    from . import StdoutError
-
-    if sys.stdout is None:
-        return
-    try:
-        print(text, end=end, flush=True)
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
-        raise StdoutError(exc.errno, exc.strerror) from exc
-
-
-def say(args, *lines: str) -> None:
-    """Print ``lines`` on stdout unless ``--quiet`` or ``--json`` (JSON on stdout) asks for silence."""
-    if not (args.quiet or args.json):
-        for line in lines:
-            write_stdout(line)
-
-
-#: The options that name files a command reads (an output may never be one of them).
-INPUT_OPTIONS = ("shape", "pairs", "symmetry", "results", "inputs")
-
-
-def input_files(args) -> list[Path]:
-    """The files the command reads, from ``INPUT_OPTIONS``."""
-    found = []
-    for name in INPUT_OPTIONS:
-        value = getattr(args, name, None)
-        for item in value if isinstance(value, (list, tuple)) else [value]:
-            if isinstance(item, (str, Path)) and Path(item).is_file():
-                found.append(Path(item))
-    return found
-
-
-def protected_names(args) -> tuple[str, ...]:
-    """The command's paths, file names and stems that a message could misread (``messages.for_cli``'s
-    ``protect``): those holding ``=``, quotes, white space or control characters.
-
-    Examples
-    --------
-    >>> protected_names(argparse.Namespace(shape=Path("in/k=5.off"), out=Path("o"), k=3))
-    ('in/k=5.off', 'k=5', 'k=5.off')
-    """
-    names = set()
-    for value in vars(args).values():
-        for item in value if isinstance(value, (list, tuple)) else [value]:
-            if isinstance(item, Path):
-                names.update({str(item), item.name, item.stem})
-    return tuple(sorted(n for n in names if any(c in "='\"" or c.isspace() or not c.isprintable() for c in n)))
-
-
-def claim_outputs(args, paths) -> list[Path]:
-    """Claim the command's output files until it ends (``gisif.files.claim``): call it before the long work.
-
-    Refuses, in one line, an output that exists (without ``--force``), that another run is writing, that is
-    not a regular file or that is one of the command's inputs (``INPUT_OPTIONS``).
-    """
-    paths = [Path(p) for p in paths]
-    args.held.enter_context(claim(paths, force=getattr(args, "force", False), inputs=input_files(args)))
-    return paths
-
-
-def claim_summary(args) -> None:
-    """Claim the ``--json-out`` file of the command before it starts (``claim_outputs``)."""
-    if args.json_out is not None:
-        claim_outputs(args, [args.json_out])
-
-
-def finish(args, files, **keys) -> None:
-    """The command's machine-readable summary, with the same first keys for every command: ``command``, ``shape``
-    (the input path, or None), ``files`` (every file written, a flat list), then the command's own ``keys``.
-    Printed on stdout with ``--json``, written to FILE with ``--json-out FILE``.
-    """
-    shape = getattr(args, "shape", None)
-    summary = {"command": args.command, "shape": None if shape is None else str(shape),
-               "files": [str(path) for path in files], **keys}
-    if args.json and not args.quiet:
-        write_stdout(to_json(summary), end="")
-    if args.json_out is not None:
-        write_json(args.json_out, summary)
-        say(args, f"wrote {args.json_out}")
-
-
 def add_analysis_options(parser: argparse.ArgumentParser) -> None:
     """``--k --eps --m --select --mass --operator --paper --no-cache``; defaults from ``Params()``."""
     default = Params()
@@ -312,71 +212,3 @@ def symmetry_params(args) -> SymmetryParams:
     given = {name: getattr(args, name) for name in ("refine_k", "seed", "max_order")
              if getattr(args, name, None) is not None}
     return SymmetryParams(**given)
-
-
-def symmetry_context(args, progress) -> SymmetryContext:
-    """The symmetry tools' context: the command's progress callback and its thread budget."""
-    return SymmetryContext(progress=progress)  # threads: the command's budget (--threads), counted when it starts
-
-
-def spectrum_cache(args) -> SpectrumCache | None:
-    """The on-disk spectrum cache, or None with ``--no-cache``."""
-    return None if args.no_cache else SpectrumCache(default_cache_dir())
-
-
-@contextlib.contextmanager
-def stages(args, name: str, always: bool = True):
-    """A progress line on stderr (tqdm) that shows the stage running and the time spent; yields its callback.
-
-    Off with ``--quiet``, and with ``always=False`` unless the command works on a shape of at least
-    ``PROGRESS_VERTICES`` vertices (``name`` is then the shape).
-    """
-    from tqdm import tqdm
-
-    with tqdm(desc=name, bar_format="{desc} [{elapsed}]", file=sys.stderr, disable=args.quiet or not always,
-              leave=False, mininterval=0.5) as bar:
-        def report(stage: str) -> None:
-            bar.set_description_str(f"{name}: {stage}", refresh=False)
-            bar.update()
-        yield report
-
-
-def print_estimate(n: int, k: int) -> None:
-    """A note with the solve's estimated memory and time, when it is large (``LARGE_SECONDS``, ``LARGE_BYTES``)."""
-    seconds, need = estimate_solver_seconds(n, k), estimate_solver_bytes(n, k)
-    if seconds > LARGE_SECONDS or need > LARGE_BYTES:
-        have = available_memory_bytes()
-        room = "" if have is None else f" of {have / 2**30:.1f} GiB available"
-        print(f"note: k = {k} eigenpairs of {n} vertices: roughly {need / 2**30:.1f} GiB{room} and "
-              f"{seconds / 60:.0f} min (estimates); Ctrl-C stops", file=sys.stderr, flush=True)
-
-
-def analyzed(shape, args, solve_k: int | None = None) -> Analysis:
-    """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr; ``solve_k``:
-    eigenpairs to solve with the analysis's (a symmetry command's ``--refine-k``: one solve for both)."""
-    params = params_from(args)
-    print_estimate(shape.n_vertices, max(params.k + 1, solve_k or 0))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
-        warnings.simplefilter("always", CacheWarning)  # one line each (``gisif.app.cli`` shows them)
-        with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
-            analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=progress, solve_k=solve_k)
-    for warning in analysis.warnings:
-        print(f"warning: {for_cli(warning)}", file=sys.stderr)
-    return analysis
-
-
-def analysis_of(args, outputs: Callable[[Shape], list[Path]] | None = None, solve_k: int | None = None) -> Analysis:
-    """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyzed``).
-
-    ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
-    shape is read and before it is analyzed. ``solve_k``: eigenpairs solved with the analysis's (a symmetry
-    command's ``--refine-k``: one solve for both).
-    """
-    shape = read_shape(args.shape, as_points=args.as_points)
-    shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
-    if outputs is not None:
-        claim_outputs(args, outputs(shapes[0]))
-    for note in notes:
-        print(f"note: {for_cli(note)}", file=sys.stderr)
-    return analyzed(shapes[0], args, solve_k)

@@ -1,0 +1,96 @@
+"""The runner: parsed options turned into an analysis (read, prepare, analyze with the spectrum cache), with the
+commands' progress, estimates, notes and warnings on stderr."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+from ...analysis.pipeline import analyze, prepare
+from ...analysis.result import Analysis
+from ...errors import GisifWarning
+from ...shapes.io import read_shape
+from ...shapes.shape import Shape
+from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
+from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
+from ...symmetry.inputs import SymmetryContext
+from .arguments import params_from
+from .messages import for_cli
+from .outputs import claim_outputs
+
+#: Meshes at least this large show the analysis stages on stderr as they run (smaller ones take < 2 s).
+PROGRESS_VERTICES = 20_000
+#: Solves estimated to take longer or need more print their estimate first.
+LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
+
+
+def symmetry_context(args, progress) -> SymmetryContext:
+    """The symmetry tools' context: the command's progress callback and its thread budget."""
+    return SymmetryContext(progress=progress)  # threads: the command's budget (--threads), counted when it starts
+
+
+def spectrum_cache(args) -> SpectrumCache | None:
+    """The on-disk spectrum cache, or None with ``--no-cache``."""
+    return None if args.no_cache else SpectrumCache(default_cache_dir())
+
+
+@contextlib.contextmanager
+def stages(args, name: str, always: bool = True):
+    """A progress line on stderr (tqdm) that shows the stage running and the time spent; yields its callback.
+
+    Off with ``--quiet``, and with ``always=False`` unless the command works on a shape of at least
+    ``PROGRESS_VERTICES`` vertices (``name`` is then the shape).
+    """
+    from tqdm import tqdm
+
+    with tqdm(desc=name, bar_format="{desc} [{elapsed}]", file=sys.stderr, disable=args.quiet or not always,
+              leave=False, mininterval=0.5) as bar:
+        def report(stage: str) -> None:
+            bar.set_description_str(f"{name}: {stage}", refresh=False)
+            bar.update()
+        yield report
+
+
+def print_estimate(n: int, k: int) -> None:
+    """A note with the solve's estimated memory and time, when it is large (``LARGE_SECONDS``, ``LARGE_BYTES``)."""
+    seconds, need = estimate_solver_seconds(n, k), estimate_solver_bytes(n, k)
+    if seconds > LARGE_SECONDS or need > LARGE_BYTES:
+        have = available_memory_bytes()
+        room = "" if have is None else f" of {have / 2**30:.1f} GiB available"
+        print(f"note: k = {k} eigenpairs of {n} vertices: roughly {need / 2**30:.1f} GiB{room} and "
+              f"{seconds / 60:.0f} min (estimates); Ctrl-C stops", file=sys.stderr, flush=True)
+
+
+def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
+    """``analyze`` with the command's options, the spectrum cache, progress and warnings on stderr; ``solve_k``:
+    eigenpairs to solve with the analysis's (a symmetry command's ``--refine-k``: one solve for both)."""
+    params = params_from(args)
+    print_estimate(shape.n_vertices, max(params.k + 1, solve_k or 0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
+        warnings.simplefilter("always", CacheWarning)  # one line each (``gisif.app.cli`` shows them)
+        with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
+            analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=progress, solve_k=solve_k)
+    for warning in analysis.warnings:
+        print(f"warning: {for_cli(warning)}", file=sys.stderr)
+    return analysis
+
+
+def read_and_analyze(args, outputs: Callable[[Shape], list[Path]] | None = None,
+                     solve_k: int | None = None) -> Analysis:
+    """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyze_with_options``).
+
+    ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
+    shape is read and before it is analyzed. ``solve_k``: eigenpairs solved with the analysis's (a symmetry
+    command's ``--refine-k``: one solve for both).
+    """
+    shape = read_shape(args.shape, as_points=args.as_points)
+    shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
+    if outputs is not None:
+        claim_outputs(args, outputs(shapes[0]))
+    for note in notes:
+        print(f"note: {for_cli(note)}", file=sys.stderr)
+    return analyze_with_options(shapes[0], args, solve_k)
