@@ -31,18 +31,18 @@ test-core:
 	$(CORE_VENV)/bin/python -m pytest -q -p no:cacheprovider
 
 # The sdist and the wheel as a user gets them: build both (the wheel from the sdist), check what they hold, install the
-# wheel alone in a fresh virtualenv and run gisif from outside the clone (scripts/check_package.py).
+# wheel alone in a fresh virtualenv and run gisif from outside the clone (scripts/checks/check_package.py).
 package: $(STAMP)
 	rm -rf dist
 	$(BIN)/python -m pip install --quiet build
 	$(BIN)/python -m build --outdir dist .
-	$(BIN)/python scripts/check_package.py dist
+	$(BIN)/python scripts/checks/check_package.py dist
 
 # The numerics-sensitive tests again, with numpy and OpenBLAS on other kernels than this CPU's (CI runs both).
 PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_groups.py tests/test_multiplicity.py \
 	tests/test_descriptors.py tests/test_applications.py
 test-portable: $(STAMP)
-	env $$($(BIN)/python scripts/other_dispatch.py) $(BIN)/python -m pytest -q $(PORTABLE_TESTS)
+	env $$($(BIN)/python scripts/checks/other_dispatch.py) $(BIN)/python -m pytest -q $(PORTABLE_TESTS)
 
 # ruff (pyflakes, pycodestyle, 120 columns; pyproject.toml [tool.ruff]) on the package, tests, scripts and examples.
 LINT_STAMP := $(VENV)/.lint-installed
@@ -65,12 +65,14 @@ $(BENCH_STAMP): $(STAMP)
 	touch $(BENCH_STAMP)
 
 bench: $(BENCH_STAMP)
-	$(BIN)/python scripts/bench_startup.py
-	$(BIN)/python scripts/bench_end_to_end.py
-	$(BIN)/python scripts/bench_spectrum.py
-	$(BIN)/python scripts/bench_pointcloud.py
-	$(BIN)/python scripts/bench_batch.py
-	$(BIN)/python scripts/bench_multiplicity.py
-	$(BIN)/python scripts/bench_mirror.py
-	$(BIN)/python scripts/bench_robustness.py
-	$(BIN)/python scripts/check_ground_truth.py
+	$(BIN)/python scripts/bench/bench_startup.py
+	$(BIN)/python scripts/bench/bench_end_to_end.py
+	$(BIN)/python scripts/bench/bench_spectrum.py
+	$(BIN)/python scripts/bench/bench_pointcloud.py
+	$(BIN)/python scripts/bench/bench_batch.py
+	$(BIN)/python scripts/bench/bench_multiplicity.py
+	$(BIN)/python scripts/bench/bench_mirror.py
+	$(BIN)/python scripts/bench/bench_robustness.py
+	$(BIN)/python scripts/bench/bench_symmetry.py --peer
+	$(BIN)/python scripts/bench/bench_symmetries.py --remeshed --shared
+	$(BIN)/python scripts/checks/check_ground_truth.py

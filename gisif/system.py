@@ -8,7 +8,7 @@ only the command line and batch runs ask how many cores are idle before they sta
 Worker processes (spectrum slices, batch workers) must never outlive the run that started them: a run killed
 with SIGKILL cannot stop them itself, so each worker asks the kernel (Linux ``prctl(PR_SET_PDEATHSIG)``) to be
 killed when its parent dies; a run stopped by a signal terminates its workers at once instead of waiting for
-their work (``stop_pool``).
+their work (``stop_pool``); ``descendants`` and ``alive`` let a check see that none is left.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import signal
 import statistics
 import threading
 import time
+from pathlib import Path
 
 #: Linux's prctl option that sends a signal to a process when its parent dies.
 PR_SET_PDEATHSIG = 1
@@ -72,6 +73,48 @@ def stop_pool(pool) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     if manager is not None:
         manager.join(timeout=STOP_SECONDS)
+
+
+def descendants(pid: int) -> set[int]:
+    """Every live process below ``pid``.
+
+    Examples
+    --------
+    >>> import os
+    >>> os.getpid() in descendants(1) or os.getppid() == 0
+    True
+    """
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {child for child, parent in parents.items() if parent in frontier} - found
+        found |= frontier
+    return found
+
+
+def alive(pids) -> list[int]:
+    """The processes of ``pids`` that still run (zombies do not).
+
+    Examples
+    --------
+    >>> import os
+    >>> alive([os.getpid()]) == [os.getpid()]
+    True
+    """
+    running = []
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            running.append(pid)
+    return running
 
 
 @contextlib.contextmanager

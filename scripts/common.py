@@ -1,14 +1,27 @@
-"""What the experiment and benchmark scripts share: where the repository and the shared shapes are."""
+"""What the scripts share: where the repository and the shared shapes are, the subdivided FAUST meshes of the
+large-mesh benchmarks, and the tables they write.
+
+The scripts are grouped by what they do: ``bench/`` (timings and accuracy against peers and targets),
+``checks/`` (checks of the package, the solver and the constants chosen), ``experiments/`` (the paper's claims
+measured on the shared shapes), ``figures/`` (pictures); ``make_synthetic.py`` regenerates data_synthetic/.
+Each script in a group puts this folder on ``sys.path`` and imports this module, so ``python
+scripts/GROUP/NAME.py`` runs from anywhere; no script imports another or the tests.
+"""
 
 from __future__ import annotations
 
 import argparse
 import csv
 import json
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data"
+#: The large meshes of the benchmarks: FAUST 000 (5k vertices) Loop-subdivided this many times.
+SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}
+#: The mesh the large ones are subdivided from.
+FAUST_000 = SHARED / "meshes" / "faust_000.off"
 
 
 def shared_shapes() -> list[Path]:
@@ -40,3 +53,44 @@ def write_rows(rows: list[dict], out: Path, stem: str) -> None:
         writer.writerows(rows)
     (out / f"{stem}.json").write_text(json.dumps(rows, indent=1))
     print(f"wrote {out / stem}.csv and .json")
+
+
+def subdivided(size: str):
+    """``(V, F)`` of FAUST 000 Loop-subdivided for ``size`` (a key of ``SIZES``)."""
+    import igl
+
+    from gisif.shapes.io import read_shape
+
+    shape = read_shape(FAUST_000)
+    V, F = shape.V, shape.F
+    for _ in range(SIZES[size]):
+        V, F = igl.loop(V, F)
+    return V, F
+
+
+def mesh_file(size: str, work: Path) -> Path:
+    """FAUST 000 subdivided for ``size`` as an OFF file in ``work``, written once."""
+    path = work / f"faust_000_{size}.off"
+    if not path.exists():
+        from gisif.shapes.io import write_mesh
+        from gisif.shapes.shape import Shape
+
+        write_mesh(path, Shape(*subdivided(size), name=path.stem))
+    return path
+
+
+def mesh_arguments(parser: argparse.ArgumentParser, sizes: str) -> None:
+    """``--sizes`` (comma-separated, of ``SIZES``; default ``sizes``) and ``--work`` (where the meshes are kept)."""
+    parser.add_argument("--sizes", default=sizes, help=f"comma-separated, of {','.join(SIZES)} (default {sizes})")
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
+                        help="folder of the subdivided meshes, written once")
+
+
+def subdivided_operators(args):
+    """``(size, L, mass)`` for each of ``args.sizes``: the Laplace–Beltrami operator of FAUST 000 subdivided."""
+    from gisif.shapes.io import read_shape
+    from gisif.spectral.operators import laplace_beltrami
+
+    args.work.mkdir(parents=True, exist_ok=True)
+    for size in args.sizes.split(","):
+        yield (size, *laplace_beltrami(read_shape(mesh_file(size, args.work))))

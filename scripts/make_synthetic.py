@@ -11,9 +11,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from common import ROOT
 from gisif.synthetic import BUNDLED, write_symmetric_shape
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 """Fault injection: every item of issue 20 (nothing lost, nothing stale) as a test.
 
 Tiny shapes (sphere(1), star(1), k <= 20) keep this fast; the kill loop and the long
-fuzzing runs are in ``scripts/fault_injection.py`` (``docs/experiments/fault_injection.md``).
+fuzzing runs are in ``scripts/checks/fault_injection.py`` (``docs/experiments/fault_injection.md``).
 ``GISIF_FUZZ_EXAMPLES`` sets the hypothesis examples per fuzz test (default 100).
 """
 
@@ -33,9 +33,9 @@ from gisif.spectral import spectrum as spectral
 from gisif.spectral.cache import CacheWarning, SpectrumCache, entry_checksum, spectrum_key
 from gisif.spectral.operators import laplace_beltrami
 from gisif.synthetic import sphere, star
+from gisif.system import alive, descendants
 
 from .conftest import needs_viewer
-from .processes import alive, descendants
 from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 FUZZ = settings(max_examples=int(os.environ.get("GISIF_FUZZ_EXAMPLES", "100")), deadline=None,

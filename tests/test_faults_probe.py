@@ -22,8 +22,8 @@ from gisif.errors import OutputExistsError, ParameterError, ShapeFileError
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.spectral.cache import CacheWarning, SpectrumCache
 from gisif.synthetic import sphere, star
+from gisif.system import alive, descendants
 
-from .processes import alive, descendants
 from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 

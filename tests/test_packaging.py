@@ -1,5 +1,5 @@
 """The README's install section against pyproject.toml: the extras table lists what each extra brings and every
-command (the built wheel itself is checked by ``make package``, scripts/check_package.py)."""
+command (the built wheel itself is checked by ``make package``, scripts/checks/check_package.py)."""
 
 from __future__ import annotations
 

@@ -3,7 +3,7 @@
 ``python`` blocks run as they are, ``sh`` lines that are concrete ``gisif`` commands run as they are (in a
 folder that has the clone's ``data_synthetic/``); synopsis lines (``gisif analyze SHAPE [--out DIR] ...``)
 must name a command and only options it has; ``make`` lines must name a Makefile target; the install lines
-are run as written by ``make package`` (scripts/check_package.py, ``readme_install_lines``).
+are run as written by ``make package`` (scripts/checks/check_package.py, ``readme_install_lines``).
 """
 
 from __future__ import annotations
@@ -46,13 +46,13 @@ SYNOPSES = [line for line in commands() if line.startswith("gisif ") and is_syno
 
 
 def check_package():
-    spec = importlib.util.spec_from_file_location("check_package", ROOT / "scripts" / "check_package.py")
-    sys.path.insert(0, str(ROOT / "scripts"))  # it imports scripts/common.py
+    spec = importlib.util.spec_from_file_location("check_package", ROOT / "scripts" / "checks" / "check_package.py")
+    path = list(sys.path)
     try:
         module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
+        spec.loader.exec_module(module)  # it puts scripts/ on sys.path, for scripts/common.py
     finally:
-        sys.path.remove(str(ROOT / "scripts"))
+        sys.path[:] = path
     return module
 
 

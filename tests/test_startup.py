@@ -1,5 +1,6 @@
 """Start-up: ``import gisif``, ``gisif --help`` and ``--version`` load no numerical module (timed in
-scripts/bench_startup.py); every public name still imports; the placeholder commands say what their modules say."""
+scripts/bench/bench_startup.py); every public name still imports; the placeholder commands say what their modules
+say."""
 
 from __future__ import annotations
 

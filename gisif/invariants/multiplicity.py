@@ -31,7 +31,7 @@ for the invariance statistics and at a factor of two for gaps (the widest split
 measured is 0.4 Weyl spacings); a boundary takes its strongest evidence, a group
 the weakest of the decisions that shaped it.
 The constants were chosen on the synthetic benchmark
-(``scripts/bench_multiplicity.py``), which reports their success rate.
+(``scripts/bench/bench_multiplicity.py``), which reports their success rate.
 """
 
 from __future__ import annotations

@@ -25,6 +25,8 @@ import venv
 import zipfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
 from common import ROOT
 
 #: Files the sdist must hold (relative to its top folder).

@@ -25,13 +25,15 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
 import numpy as np
 
 from common import ROOT, experiment_parser, write_rows
 from gisif.analysis.saved import read_analysis
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.synthetic import sphere, star
-from tests.processes import alive, descendants
+from gisif.system import alive, descendants
 
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 RESULT_SUFFIXES = (".npz", ".ply", ".json")

@@ -1,6 +1,6 @@
 """Check: block size and shift of the block Lanczos solver with partial reorthogonalization, against ARPACK (issue 31).
 
-For FAUST 000 Loop-subdivided (``bench_end_to_end.mesh_file``) and k = 101 (what ``analyze`` asks for), on
+For FAUST 000 Loop-subdivided (``scripts/common.py``'s ``mesh_file``) and k = 101 (what ``analyze`` asks for), on
 one thread, from one factorization per shift:
 
 - ``arpack``: ``gisif.spectral.solvers.arpack_eigenpairs`` at the bottom shift (CHOLMOD);
@@ -13,19 +13,21 @@ Reported: seconds (factorization included), solves, basis size, reorthogonalizat
 the largest backward error and the largest eigenvalue difference to ARPACK relative to λ_max, and
 /proc/loadavg. Results: ``benchmarks/block_lanczos.{csv,json}``; see docs/experiments/end_to_end.md.
 
-Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python scripts/check_block_lanczos.py [--sizes 20k,80k]``.
+Run: ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python scripts/checks/check_block_lanczos.py [--sizes 20k,80k]``.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
-from bench_end_to_end import mesh_arguments, subdivided_operators
-from common import ROOT, experiment_parser, write_rows
+from common import ROOT, experiment_parser, mesh_arguments, subdivided_operators, write_rows
 
 from gisif.spectral.lanczos import block_lanczos, lanczos_basis_cap
 from gisif.spectral.solvers import arpack_eigenpairs, lanczos_shift, ldl_solver, rayleigh_ritz, shifted_solver

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
 from common import ROOT, write_rows
 
 #: What is timed: label, command line, target in seconds (None: reported only).

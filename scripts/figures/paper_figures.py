@@ -5,19 +5,23 @@ from a source (Figure 9), orbits on the wheel and the star (Figures 10–11), se
 octopus (Figure 12), the cone point cloud (Figure 3). Shared shapes when ../shared/data is present:
 FAUST GISIFs (Figure 2), chameleon cloud (Figure 3), FAUST SFD and segmentation (Figures 9, 12).
 
-``python scripts/paper_figures.py [--out DIR] [--synthetic-only]`` writes PNGs and ``index.md``
+``python scripts/figures/paper_figures.py [--out DIR] [--synthetic-only]`` writes PNGs and ``index.md``
 (default ``experiments/paper_figures``). The committed gallery is
-``python scripts/paper_figures.py --synthetic-only --out docs/gallery``: the shared shapes carry no
+``python scripts/figures/paper_figures.py --synthetic-only --out docs/gallery``: the shared shapes carry no
 licence for redistribution, so their figures are not committed.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 
+from common import ROOT, SHARED
 from gisif import Params, analyze
 from gisif.app.fields import named_field
 from gisif.app.viewer import render
@@ -28,8 +32,6 @@ from gisif.synthetic import as_point_cloud, cone, octopus, star, wheel
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.
 PAPER = Params.paper()
 
-ROOT = Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared" / "data"
 
 
 def orbit_marks(analysis, source):
@@ -119,7 +121,7 @@ def main() -> None:
     if not args.synthetic_only:
         entries += shared_figures(args.out)
     lines = ["# Gallery: the paper's figures, regenerated", "",
-             "Made by `python scripts/paper_figures.py` with `gisif render` (headless polyscope).", ""]
+             "Made by `python scripts/figures/paper_figures.py` with `gisif render` (headless polyscope).", ""]
     lines += [f"## {caption}\n\n![{caption}]({name})\n" for name, caption in entries]
     (args.out / "index.md").write_text("\n".join(lines))
     print(f"wrote {len(entries)} figures and {args.out / 'index.md'}")

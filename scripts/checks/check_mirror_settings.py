@@ -12,14 +12,18 @@ numbers on the other half, and the acceptance test as a classifier over every ma
 hit rate < 0.90 is a bad one: false accepts, false rejects). Results: ``benchmarks/mirror_settings.json``
 (each shape added when done, shapes already there skipped unless named with ``--shapes``).
 
-Run: ``python scripts/check_mirror_settings.py [--pair-step 5] [--first I --count N] [--shapes NAME ...]``,
-then ``python scripts/check_mirror_settings.py --report``.
+Run: ``python scripts/checks/check_mirror_settings.py [--pair-step 5] [--first I --count N] [--shapes NAME ...]``,
+then ``python scripts/checks/check_mirror_settings.py --report``.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 from common import ROOT, SHARED, experiment_parser, shared_shapes

@@ -23,15 +23,18 @@ Shapes run with FAUST and TOSCA interleaved (``balanced``). Writes ``OUT/robustn
 after every row (a killed run keeps its rows; ``--resume`` skips the shape × condition pairs already there),
 a plot (``--plot``) and prints the table of
 ``docs/experiments/robustness_symmetry.md``; nothing is asserted.
-``python scripts/bench_robustness.py [--pair-step 20] [--sources 20] [--shapes faust_000 ...]
+``python scripts/bench/bench_robustness.py [--pair-step 20] [--sources 20] [--shapes faust_000 ...]
 [--cache DIR] [--resume] [--plot-only]``.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 from common import ROOT, SHARED, experiment_parser, shared_shapes, write_rows
@@ -208,7 +211,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise, orbit sources and AGD samples")
     parser.add_argument("--shapes", nargs="*", default=None, help="run only these shapes (file stems)")
     parser.add_argument("--conditions", nargs="*", default=list(CONDITIONS), choices=CONDITIONS, metavar="C",
-                        help=f"run only these conditions (default all: {', '.join(CONDITIONS)})")
+                        help=f"run only these conditions (default all: {', '.join(CONDITIONS)})".replace("%", "%%"))
     parser.add_argument("--cache", type=Path, default=None, help="spectrum cache folder (default the CLI's)")
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows of OUT/robustness.json and skip the shape x condition pairs there")

@@ -14,14 +14,17 @@ pair), and the ground truth itself is measured with the same tools:
 * ``hit_rate_away_from_gt_jumps``: the refined hit rate over the other sources.
 
 Writes ``benchmarks/ground_truth.csv`` and ``.json`` and prints them; nothing is
-asserted. ``python scripts/check_ground_truth.py [--pair-step 2] [--jump 2]``.
+asserted. ``python scripts/checks/check_ground_truth.py [--pair-step 2] [--jump 2]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 

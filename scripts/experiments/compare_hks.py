@@ -5,11 +5,15 @@ the non-constant GISIFs of the first 100 eigenpairs, and the differences of
 consecutive GISIFs (g_i = f_i − f_{i+1}, Figure 7's bottom rows). For each family:
 the mean |correlation| between its functions and its effective rank (how many
 independent functions it carries). Writes ``OUT/compare_hks.csv`` and ``.md``.
-``python scripts/compare_hks.py [--out DIR]``.
+``python scripts/experiments/compare_hks.py [--out DIR]``.
 """
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 

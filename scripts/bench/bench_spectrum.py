@@ -36,11 +36,12 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared" / "data" / "meshes"
-SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
+from common import ROOT, SHARED, SIZES, subdivided
+
 METHODS = ("gisif", "gisif-single", "gisif-arpack", "scipy", "pyfm", "lapy")
 #: ``eigenpairs`` arguments of the gisif rows.
 GISIF_ROWS = {"gisif": {"workers": 2}, "gisif-single": {"workers": 1},
@@ -48,18 +49,13 @@ GISIF_ROWS = {"gisif": {"workers": 2}, "gisif-single": {"workers": 1},
 
 
 def load_mesh(name: str):
-    import igl
-
-    from gisif.shapes.io import read_shape
-
+    """``(V, F)`` of the shared bunny or of FAUST 000 subdivided (``name`` a key of ``SIZES``)."""
     if name == "bunny":
-        shape = read_shape(SHARED / "bunny.obj")
+        from gisif.shapes.io import read_shape
+
+        shape = read_shape(SHARED / "meshes" / "bunny.obj")
         return shape.V, shape.F
-    shape = read_shape(SHARED / "faust_000.off")
-    V, F = shape.V, shape.F
-    for _ in range(SIZES[name]):
-        V, F = igl.loop(V, F)
-    return V, F
+    return subdivided(name)
 
 
 def relative_residuals(L, mass, values, vectors):

@@ -4,11 +4,15 @@ For every shared FAUST/TOSCA shape and each of the first 30 non-constant GISIFs:
 the fraction of vertices where the GISIF is below 5% of its maximum, and the
 histogram of its values (normalized by the maximum). Writes ``OUT/sparsity.csv``,
 ``OUT/sparsity.md`` and ``OUT/sparsity.png`` (histograms of four GISIFs of the first
-shape and the sparsity per index over all shapes). ``python scripts/sparsity.py [--out DIR]``.
+shape and the sparsity per index over all shapes). ``python scripts/experiments/sparsity.py [--out DIR]``.
 """
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 

@@ -20,7 +20,7 @@ cache (issue 19's timing targets).
 Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
 peer). Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
 
-Run: ``python scripts/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--repeats 1]``.
+Run: ``python scripts/bench/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--repeats 1]``.
 """
 
 from __future__ import annotations
@@ -34,11 +34,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import experiment_parser, write_rows
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
-ROOT = Path(__file__).resolve().parents[1]
-MESH = ROOT.parent / "shared" / "data" / "meshes" / "faust_000.off"
-SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}  # Loop subdivisions of faust_000 (5k vertices)
+from common import FAUST_000, ROOT, SHARED, experiment_parser, mesh_arguments, mesh_file, write_rows
+
 K = 100
 
 PEERS = {
@@ -53,40 +52,6 @@ PEERS = {
              "Solver(TriaMesh.read_off(sys.argv[1]), lump=True).eigs(k=int(sys.argv[2]))\n"),
 }
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
-
-def mesh_file(size: str, work: Path) -> Path:
-    """FAUST 000 subdivided for ``size``, written once."""
-    path = work / f"faust_000_{size}.off"
-    if not path.exists():
-        import igl
-
-        from gisif.shapes.io import read_shape, write_mesh
-        from gisif.shapes.shape import Shape
-
-        shape = read_shape(MESH)
-        V, F = shape.V, shape.F
-        for _ in range(SIZES[size]):
-            V, F = igl.loop(V, F)
-        write_mesh(path, Shape(V, F, name=path.stem))
-    return path
-
-
-def mesh_arguments(parser: argparse.ArgumentParser, sizes: str) -> None:
-    """``--sizes`` (comma-separated, of ``SIZES``; default ``sizes``) and ``--work`` (where the meshes are kept)."""
-    parser.add_argument("--sizes", default=sizes, help=f"comma-separated, of {','.join(SIZES)} (default {sizes})")
-    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
-                        help="folder of the subdivided meshes, written once")
-
-
-def subdivided_operators(args):
-    """``(size, L, mass)`` for each of ``args.sizes``: the Laplace–Beltrami operator of FAUST 000 subdivided."""
-    from gisif.shapes.io import read_shape
-    from gisif.spectral.operators import laplace_beltrami
-
-    args.work.mkdir(parents=True, exist_ok=True)
-    for size in args.sizes.split(","):
-        yield (size, *laplace_beltrami(read_shape(mesh_file(size, args.work))))
 
 
 def tree_rss_mib(pid: int) -> float:
@@ -170,10 +135,9 @@ SYMMETRY_SHAPES = ("faust_000", "tosca_cat3", "tosca_victoria2")  # the FAUST re
 def symmetry_rows(mode: str, work: Path) -> list[dict]:
     """``gisif mirror`` and ``gisif evaluate --pairs`` (all pairs) as whole processes, each with an empty
     spectrum cache (both solves, k = 100 and the refinement's 200, included)."""
-    shared = MESH.parent.parent
     rows = []
     for name in SYMMETRY_SHAPES:
-        mesh, truth = shared / "meshes" / f"{name}.off", shared / "symmetry" / name
+        mesh, truth = SHARED / "meshes" / f"{name}.off", SHARED / "symmetry" / name
         commands = {"mirror": ["mirror", str(mesh), "--out", str(work / f"{name}.mirror.npz")],
                     "evaluate": ["evaluate", str(mesh), "--pairs", f"{truth}.vts", f"{truth}.sym.vts",
                                  "--out", str(work / f"{name}.scores.json")]}
@@ -209,7 +173,7 @@ def main() -> None:
                               f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f} "
                               f"(load {row['loadavg'][:14]})", flush=True)
                     write_rows(rows, args.out, "end_to_end")
-            if args.symmetry and MESH.exists():
+            if args.symmetry and FAUST_000.exists():
                 rows += symmetry_rows(mode, args.work)
                 write_rows(rows, args.out, "end_to_end")
         finally:

@@ -6,17 +6,19 @@ apply). Per size: the analysis (``--eps auto --select auto``), the mirror maps
 (raw, and refined to 200 eigenpairs: on a 6000-vertex sample beyond that size),
 and the refined hit rate over every 5th ground-truth pair, with geodesics on the
 subdivided mesh. Writes ``benchmarks/mirror_large.csv`` and ``.json``; nothing
-is asserted. ``python scripts/bench_mirror.py [--sizes 5k,20k,80k]``.
+is asserted. ``python scripts/bench/bench_mirror.py [--sizes 5k,20k,80k]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
-from bench_spectrum import SIZES, load_mesh
-from common import ROOT, SHARED, write_rows
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
+from common import FAUST_000, ROOT, SHARED, SIZES, subdivided, write_rows
 from gisif import analyze
 from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.shapes.geodesics import GeodesicDistances
@@ -28,9 +30,9 @@ from gisif.symmetry.mirror import mirror_maps
 
 def size_row(name: str, pair_step: int) -> dict:
     if name == "5k":
-        shape = read_shape(SHARED / "meshes" / "faust_000.off")
+        shape = read_shape(FAUST_000)
     else:
-        shape = Shape(*load_mesh(name), name=f"faust_000_{name}")
+        shape = Shape(*subdivided(name), name=f"faust_000_{name}")
     start = time.perf_counter()
     analysis = analyze(shape, eps="auto", select="auto", solve_k=SymmetryParams.refine_k)
     analyzed = time.perf_counter()

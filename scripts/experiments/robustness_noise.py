@@ -10,12 +10,15 @@ original GISIF is compared with its match among the noisy ones at nearby indices
 (an optimal assignment within ±3 groups).
 
 Writes ``OUT/robustness_noise.csv``, ``OUT/robustness_noise.md`` and
-``OUT/robustness_noise.png``. ``python scripts/robustness_noise.py [--out DIR]``.
+``OUT/robustness_noise.png``. ``python scripts/experiments/robustness_noise.py [--out DIR]``.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 

@@ -7,8 +7,11 @@ Points are sampled uniformly by area from the synthetic creature. Writes
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 from common import ROOT, write_rows
 from gisif.spectral.operators import point_cloud_laplacian, tufted_laplacian

@@ -6,11 +6,15 @@ of the first 20 non-constant GISIFs of the original is correlated with its
 counterpart on the new tessellation (summed groups, swap-aware matching, values
 taken at the new vertex nearest to each original vertex).
 
-Writes ``OUT/robustness_remesh.csv`` and ``.md``. ``python scripts/robustness_remesh.py [--out DIR]``.
+Writes ``OUT/robustness_remesh.csv`` and ``.md``. ``python scripts/experiments/robustness_remesh.py [--out DIR]``.
 """
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 from scipy.spatial import cKDTree
 

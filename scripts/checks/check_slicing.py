@@ -1,23 +1,25 @@
 """Check: how many spectrum slices, on how many processes, for the smallest k = 100 eigenpairs (issue 22).
 
-For FAUST 000 Loop-subdivided to 20k, 80k and 320k vertices (``bench_end_to_end.mesh_file``), the certified
+For FAUST 000 Loop-subdivided to 20k, 80k and 320k vertices (``scripts/common.py``'s ``mesh_file``), the certified
 spectrum (``gisif.spectral.spectrum.eigenpairs(..., workers=, slices=)``, the default block Lanczos solver) as one
 run on one and on two BLAS threads, as 2 and 3 slices on 2 processes and 2 slices in one process, each from a
 fresh factorization. Reported: seconds, pairs filled by the certificate, the largest
 eigenvalue difference to the single run relative to λ_max. Results: ``benchmarks/slicing.{csv,json}``.
 The defaults ``SLICE_PAIRS`` and ``SLICE_MIN_VERTICES`` were chosen from this table.
 
-Run: ``python scripts/check_slicing.py [--sizes 20k,80k,320k] [--work DIR]``.
+Run: ``python scripts/checks/check_slicing.py [--sizes 20k,80k,320k] [--work DIR]``.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
 import numpy as np
-from bench_end_to_end import mesh_arguments, subdivided_operators
-from common import ROOT, experiment_parser, write_rows
+from common import ROOT, experiment_parser, mesh_arguments, subdivided_operators, write_rows
 
 from gisif.spectral.spectrum import eigenpairs
 

@@ -12,13 +12,16 @@ nearest glued vertex). Shapes whose wrap did not change the topology (Euler
 characteristic unchanged) are reported but left out of the comparison.
 
 Writes ``OUT/robustness_topology.csv``, ``.json`` and ``.md`` (one row per shape and method).
-``python scripts/robustness_topology.py [--method glue,bridge] [--out DIR]``.
+``python scripts/experiments/robustness_topology.py [--method glue,bridge] [--out DIR]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 from common import ROOT, shared_shapes, write_rows

@@ -20,7 +20,7 @@ with an empty spectrum cache (``--no-cache``), as a user runs them.
 Writes ``benchmarks/symmetry.{csv,json}`` and ``benchmarks/symmetry_curves.json`` after every shape (``--resume``
 keeps them and skips the shapes there; ``--first``/``--count`` split the sweep) and, with every shape done, the plot
 of the mean curves; nothing is asserted.
-``python scripts/bench_symmetry.py [--pair-step 5] [--peer] [--processes] [--shapes NAME ...] [--resume]``.
+``python scripts/bench/bench_symmetry.py [--pair-step 5] [--peer] [--processes] [--shapes NAME ...] [--resume]``.
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 

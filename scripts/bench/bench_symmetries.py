@@ -18,13 +18,17 @@ Analyses use ``k = 100`` and the defaults (``eps="auto"``, ``select="auto"``), s
 refinement's eigenpairs (``solve_k = refine_k``, as the CLI does); shared shapes' spectra through the default
 spectrum cache, so ``analyze_s`` includes the solve only when it was not cached. Threads are limited to one.
 Writes ``benchmarks/symmetries.csv`` / ``symmetries_shared.csv`` (and ``.json``) after every
-row: ``python scripts/bench_symmetries.py [--no-synthetic] [--remeshed] [--shared [NAME ...]]``.
+row: ``python scripts/bench/bench_symmetries.py [--no-synthetic] [--remeshed] [--shared [NAME ...]]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 from threadpoolctl import threadpool_limits

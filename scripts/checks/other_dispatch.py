@@ -9,7 +9,7 @@ when it already runs Haswell's (an ``OPENBLAS_CORETYPE`` set before is respected
 
 Examples
 --------
-$ python scripts/other_dispatch.py
+$ python scripts/checks/other_dispatch.py
 NPY_DISABLE_CPU_FEATURES=X86_V4,AVX512_ICL,AVX512_SPR OPENBLAS_CORETYPE=Haswell
 """
 

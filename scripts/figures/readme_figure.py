@@ -2,17 +2,20 @@
 
 The groups are the paper's (``--paper``), as in the README's caption.
 
-``python scripts/readme_figure.py [--out docs/star_gisifs.png]`` (headless, polyscope EGL).
+``python scripts/figures/readme_figure.py [--out docs/star_gisifs.png]`` (headless, polyscope EGL).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+
+from common import ROOT
 from gisif.app.cli import main as gisif
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:

@@ -3,14 +3,19 @@
 For each exact-symmetry shape (three unit spheres, the bundled star, wheel, octopus, cup, torus and
 rounded box) and every k in 2…120, the certified spectrum is compared with dense LAPACK, and the
 number of pairs that the certificate had to fetch (pairs ARPACK alone missed) is recorded. Run it
-under other CPU kernels too: ``env $(python scripts/other_dispatch.py) python scripts/check_completeness.py``.
+under other CPU kernels too:
+``env $(python scripts/checks/other_dispatch.py) python scripts/checks/check_completeness.py``.
 Results: ``benchmarks/completeness.{csv,json}`` (``--stem``); see docs/experiments/certified_spectra.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
 import scipy.linalg
