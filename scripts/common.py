@@ -22,6 +22,9 @@ SHARED = ROOT.parent / "shared" / "data"
 SIZES = {"20k": 1, "80k": 2, "320k": 3, "1.3M": 4}
 #: The mesh the large ones are subdivided from.
 FAUST_000 = SHARED / "meshes" / "faust_000.off"
+#: A mirror map with a refined hit rate below this is a bad one (accepted as a mirror: a false accept); issue 19's
+#: target under 10% noise.
+GOOD_HIT_RATE = 0.90
 
 
 def shared_shapes() -> list[Path]:

@@ -37,7 +37,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import ROOT, SHARED, experiment_parser, shared_shapes, write_rows
+from common import GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, shared_shapes, write_rows
 from scipy.spatial import cKDTree
 
 from gisif.analysis.pipeline import analyze
@@ -56,9 +56,6 @@ CONDITIONS = ("clean", "noise 5%", "noise 10%", "noise 20%", "remesh", "decimate
 
 #: Area-weighted AGD samples (``gisif.experiments.baselines.agd``), as in ``gisif picture``'s agd field.
 AGD_SAMPLES = 200
-
-#: The target of issue 19: refined hit rate at least this on every shape under 10% noise.
-TARGET = 0.9
 
 
 def perturbed(shape, condition: str, seed: int):
@@ -128,7 +125,7 @@ def condition_row(path: Path, shape, condition: str, args, cache) -> dict:
            "orbit_precision": round(scores["orbit_precision"], 3), "orbit_recall": round(scores["orbit_recall"], 3),
            "refined_accepted": refined["accepted"], "refined_orientation": round(refined["orientation"], 3),
            "refined_confidence": round(refined["confidence"], 3), "refined_fixed": round(refined["fixed_fraction"], 3),
-           "false_accept": refined["accepted"] and scores["mirror_hit_rate"]["refined"] < TARGET,
+           "false_accept": refined["accepted"] and scores["mirror_hit_rate"]["refined"] < GOOD_HIT_RATE,
            "seconds_gisif": round(seconds_gisif, 1), "seconds_agd": round(time.perf_counter() - start, 1)}
     print({k: row[k] for k in ("shape", "condition", "vertices", "euler", "refined_hit_rate", "agd_hit_rate",
                                "agd_mgd_hit_rate", "orbit_recall", "seconds_gisif", "seconds_agd")}, flush=True)
@@ -152,7 +149,7 @@ def summary(rows: list[dict]) -> list[str]:
                 v = np.array([r[key] for r in chosen], dtype=float)
                 return f"{np.nanmean(v):.3f} / {np.nanmin(v):.3f}"
 
-            below = sum(r["refined_hit_rate"] < TARGET for r in chosen)
+            below = sum(r["refined_hit_rate"] < GOOD_HIT_RATE for r in chosen)
             lines.append(f"| {condition} | {dataset.upper() if dataset != 'all' else 'all'} | {len(chosen)} | "
                          f"{stat('refined_hit_rate')} | {stat('agd_hit_rate')} | {stat('agd_mgd_hit_rate')} | "
                          f"{np.mean([r['raw_hit_rate'] for r in chosen]):.3f} | {stat('orbit_recall')} | "
@@ -184,7 +181,7 @@ def plot(rows: list[dict], out: Path) -> None:
             means, mins = np.array(means), np.array(mins)
             ax.bar(x + offset, means, 0.26, color=colour, label=label,
                    yerr=[means - mins, np.zeros_like(means)], capsize=3, error_kw={"elinewidth": 1})
-        ax.axhline(TARGET, color="grey", lw=0.8, ls="--")
+        ax.axhline(GOOD_HIT_RATE, color="grey", lw=0.8, ls="--")
         ax.set_xticks(x, CONDITIONS, rotation=30, ha="right")
         ax.set_title(f"{dataset.upper()} ({max(counts)} shapes)")
         ax.set_ylim(0, 1.14)
@@ -239,8 +236,8 @@ def main() -> None:
     print(f"wrote {args.plot}")
     print("\n".join(summary(rows)))
     failing = [f"{r['shape']} {r['refined_hit_rate']:.3f}" for r in rows
-               if r["condition"] == "noise 10%" and r["refined_hit_rate"] < TARGET]
-    print(f"below {TARGET} under 10% noise: {', '.join(failing) or 'none'}")
+               if r["condition"] == "noise 10%" and r["refined_hit_rate"] < GOOD_HIT_RATE]
+    print(f"below {GOOD_HIT_RATE} under 10% noise: {', '.join(failing) or 'none'}")
 
 
 if __name__ == "__main__":

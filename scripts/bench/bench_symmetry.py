@@ -36,15 +36,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common
 
 import numpy as np
 
-from common import ROOT, SHARED, shared_shapes, write_rows
+from common import GOOD_HIT_RATE, ROOT, SHARED, shared_shapes, write_rows
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import CURVE_RADII, evaluate, mirror_scores, pair_maps
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
 from gisif.symmetry.inputs import SymmetryParams
-
-#: A map accepted as a mirror with a refined hit rate below this is a false accept.
-GOOD = 0.90
 
 
 def peer_map(V: np.ndarray, F: np.ndarray, k_fit: int = 35, k_final: int = 100) -> np.ndarray:
@@ -96,7 +93,7 @@ def shape_row(path: Path, half: int, args, cache) -> dict:
            "refined_fixed_fraction": round(report["fixed_fraction"], 3),
            "refined_orientation": round(report["orientation"], 3), "refined_distortion": round(report["distortion"], 4),
            "refined_confidence": round(report["confidence"], 3), "refined_accepted": report["accepted"],
-           "false_accept": report["accepted"] and scores["mirror_hit_rate"]["refined"] < GOOD,
+           "false_accept": report["accepted"] and scores["mirror_hit_rate"]["refined"] < GOOD_HIT_RATE,
            "reason": report["reason"], "chosen": found.chosen, "mirror_s": round(mirror_seconds, 2),
            "curve_raw": [round(v, 4) for v in scores["mirror_error_curve"]["raw"]],
            "curve_refined": [round(v, 4) for v in scores["mirror_error_curve"]["refined"]]}
@@ -126,7 +123,7 @@ def summary(rows: list[dict]) -> list[str]:
             continue
         hit = np.array([r["refined_hit_rate"] for r in chosen])
         line = (f"{name:7s} {len(chosen):2d} shapes: refined hit rate mean {hit.mean():.3f} min {hit.min():.3f}, "
-                f"{int((hit < GOOD).sum())} below {GOOD}; all pairs: hit rate mean "
+                f"{int((hit < GOOD_HIT_RATE).sum())} below {GOOD_HIT_RATE}; all pairs: hit rate mean "
                 f"{np.mean([r['all_pairs_hit_rate'] for r in chosen]):.3f}, mean error "
                 f"{np.mean([r['all_pairs_mean_error'] for r in chosen]):.4f} (max "
                 f"{max(r['all_pairs_mean_error'] for r in chosen):.4f}); false accepts "

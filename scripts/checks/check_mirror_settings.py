@@ -26,7 +26,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import ROOT, SHARED, experiment_parser, shared_shapes
+from common import GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, shared_shapes
 from threadpoolctl import threadpool_limits
 
 from gisif.analysis.pipeline import analyze, prepare
@@ -42,8 +42,6 @@ SETTINGS = {"kept 7": {"kept": (7,)}, "kept 7, 15": {"kept": (7, 15)},
             "kept 7, 15, fine 1500": {"kept": (7, 15), "fine_sample": 1500, "fine_step": 12},
             "kept 7, refine_k 100": {"kept": (7,), "refine_k": 100},
             "kept 7, 15, refine_k 100": {"kept": (7, 15), "refine_k": 100}}
-#: A map with a counted-pairs hit rate below this is a bad one.
-GOOD = 0.90
 
 
 def shape_rows(path, half: int, pair_step: int, cache) -> dict:
@@ -70,7 +68,7 @@ def shape_rows(path, half: int, pair_step: int, cache) -> dict:
 
 
 def summary(done: dict) -> list[str]:
-    """Per setting and half: mean/min hit rate, shapes below GOOD, median seconds; the choice on each half
+    """Per setting and half: mean/min hit rate, shapes below GOOD_HIT_RATE, median seconds; the choice on each half
     checked on the other; the acceptance test as a classifier."""
     lines = []
     halves = {h: [r for r in done.values() if r["half"] == h] for h in (0, 1)}
@@ -82,17 +80,17 @@ def summary(done: dict) -> list[str]:
                 continue
             seconds = np.median([r["settings"][name]["seconds"] for r in rows if name in r["settings"]])
             means[name, h] = (hit.mean(), -seconds)
-            bad = [r["shape"] for r in rows if r["settings"].get(name, {}).get("hit", 1) < GOOD]
+            bad = [r["shape"] for r in rows if r["settings"].get(name, {}).get("hit", 1) < GOOD_HIT_RATE]
             lines.append(f"{name:24s} half {h} ({len(hit)}): mean {hit.mean():.3f} min {hit.min():.3f}, "
-                         f"{len(bad)} below {GOOD} {bad}; median {seconds:.1f} s")
+                         f"{len(bad)} below {GOOD_HIT_RATE} {bad}; median {seconds:.1f} s")
     for h in (0, 1):
         chosen = max((n for n in SETTINGS if (n, h) in means), key=lambda n: means[n, h], default=None)
         if chosen is not None and (chosen, 1 - h) in means:
             lines.append(f"chosen on half {h}: {chosen}; on half {1 - h} it gives mean {means[chosen, 1 - h][0]:.3f}")
     maps = [m for r in done.values() for m in r["settings"].values()]
-    false_accepts = sum(m["accepted"] and m["hit"] < GOOD for m in maps)
-    false_rejects = sum(not m["accepted"] and m["hit"] >= GOOD for m in maps)
-    lines.append(f"acceptance over {len(maps)} maps: {sum(m['hit'] < GOOD for m in maps)} bad, "
+    false_accepts = sum(m["accepted"] and m["hit"] < GOOD_HIT_RATE for m in maps)
+    false_rejects = sum(not m["accepted"] and m["hit"] >= GOOD_HIT_RATE for m in maps)
+    lines.append(f"acceptance over {len(maps)} maps: {sum(m['hit'] < GOOD_HIT_RATE for m in maps)} bad, "
                  f"{false_accepts} accepted although bad, {false_rejects} rejected although good")
     return lines
 
