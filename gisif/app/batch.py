@@ -19,13 +19,12 @@ import tempfile
 import threading
 import time
 import traceback
-import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
-from ..errors import GisifError, GisifWarning, Interrupted, OutputExistsError, ParameterError
+from ..errors import GisifError, Interrupted, OutputExistsError, ParameterError
 from ..files import claim, write_json
 from ..system import die_with_parent, signals_deferred, stop_pool
 from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, manifest, result_paths, stale_reason,
@@ -82,39 +81,45 @@ def _tidy(paths: dict[str, Path]) -> None:
 
 
 def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dict:
-    import numpy as np
-
-    from ..analysis.pipeline import analyze, prepare
-    from ..analysis.saved import write_analysis
-    from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
-    from ..shapes.io import read_shape, read_symmetry, read_vts
-    from ..spectral.cache import SpectrumCache
+    """Analyze ``path`` into ``paths`` (``gisif.app.one_shape``, its largest component) under a claim on them and
+    its manifest; its row: size, groups, timings, notes and, with ``params.evaluate``, the ground-truth scores."""
+    from .one_shape import quiet_analysis, read_prepared, spectrum_cache_in, write_results
 
     outputs = [paths[ext] for ext in ("npz", "ply", "json", "manifest.json")]
     with claim(outputs, force=True, inputs=[path]):  # a concurrent batch on the same folder fails this shape
         paths["manifest.json"].unlink(missing_ok=True)  # the results below are not yet those it describes
-        shapes, notes, _ = prepare(read_shape(path), params.analysis.k, components="largest")
-        shape = shapes[0]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", GisifWarning)  # kept in the result's JSON
-            cache = None if params.cache is None else SpectrumCache(params.cache)
-            analysis = analyze(shape, params=params.analysis, cache=cache)
+        ready = read_prepared(path, params.analysis.k)
+        shape = ready.shapes[0]
+        # its GisifWarnings are kept in the result's JSON
+        analysis = quiet_analysis(shape, params.analysis, spectrum_cache_in(params.cache))
         row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
-               "notes": notes}
+               "notes": ready.notes}
         truth = ground_truth(path) if params.evaluate else None
         if truth is not None and shape.source_ids is None:
-            known = np.ones(shape.n_vertices, dtype=bool)
-            if "symmetry" in truth:
-                maps = read_symmetry(truth["symmetry"])["perms"]
-            else:
-                a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
-                maps, known = pair_maps(a, b, shape.n_vertices), listed_vertices(a, b, shape.n_vertices)
-            scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass * known, maps)
-            row["scores"] = {"invariance_max": scores["max"], "invariance_median": scores["median"]}
+            row["scores"] = _scores(analysis, truth)
         extra = {"input": str(path), "batch": {"parameters_hash": params.digest()}}
-        write_analysis(analysis, paths["npz"].parent, force=True, extra=extra)  # the shape is named by its stem
+        write_results(analysis, paths["npz"].parent, force=True, extra=extra)  # the shape is named by its stem
         write_json(paths["manifest.json"], manifest(path, paths, params, row))
     return row
+
+
+def _scores(analysis, truth: dict) -> dict[str, float]:
+    """The GISIFs' invariance under the ground-truth maps ``truth`` (``gisif.app.batch_files.ground_truth``):
+    the largest and median over the maps, on the vertices the truth lists."""
+    import numpy as np
+
+    from ..experiments.evaluate import invariance_scores, listed_vertices, pair_maps
+    from ..shapes.io import read_symmetry, read_vts
+
+    n = analysis.shape.n_vertices
+    known = np.ones(n, dtype=bool)
+    if "symmetry" in truth:
+        maps = read_symmetry(truth["symmetry"])["perms"]
+    else:
+        a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
+        maps, known = pair_maps(a, b, n), listed_vertices(a, b, n)
+    scores = invariance_scores(analysis.gisifs, analysis.spectrum.mass * known, maps)
+    return {"invariance_max": scores["max"], "invariance_median": scores["median"]}
 
 
 def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams = BatchParams(),

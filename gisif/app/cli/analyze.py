@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-import sys
-import time
 from collections import Counter
 from pathlib import Path
 
-from ...analysis.pipeline import COMPONENT_POLICIES, prepare
+from ...analysis.pipeline import COMPONENT_POLICIES
 from ...analysis.result import Analysis
-from ...analysis.saved import output_paths, summary, write_analysis
+from ...analysis.saved import summary
 from ...files import file_sha256, staged, to_json, write_json, write_text
 from ...shapes.io import read_shape, write_mesh
-from .messages import for_cli
+from ..one_shape import read_prepared, result_files, write_results
 from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
                         output_formats, params_from, require_extra)
 from .outputs import claim_outputs, finish, say
-from .runner import analyze_with_options, read_and_analyze
+from .runner import analyze_with_options, print_notes, read_and_analyze
 
 #: Groups ``gisif analyze`` lists without ``--groups``.
 SUMMARY_GROUPS = 8
@@ -60,18 +58,14 @@ def _add_groups_option(parser) -> None:
 
 def claim_results(args, shapes) -> None:
     """Claim the result files of every shape (``claim_outputs``), before the first is analyzed."""
-    formats = output_formats(args)["formats"]
-    claim_outputs(args, [path for shape in shapes for path in output_paths(args.out, shape.name, formats).values()])
+    claim_outputs(args, result_files(args.out, [shape.name for shape in shapes], output_formats(args)["formats"]))
 
 
 def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
     """Analyze and write one shape (its results claimed by ``claim_results``); its summary with the files
     written and the seconds of every stage (``before``: stages already timed, e.g. reading)."""
-    formats = output_formats(args)
     analysis = analyze_with_options(shape, args)
-    start = time.perf_counter()
-    paths = write_analysis(analysis, args.out, force=args.force, extra=extra, **formats)
-    written = time.perf_counter() - start
+    paths, written = write_results(analysis, args.out, force=args.force, extra=extra, **output_formats(args))
     report = format_report(analysis) if args.groups else format_summary(analysis)
     say(args, report, *(f"wrote {path}" for path in paths.values()))
     stages = {**(before or {}), **analysis.timings, "write": written}
@@ -86,16 +80,12 @@ def run_analyze(args) -> None:
     """
     if args.repair:
         require_extra(args, "perturb", "analyze --repair")
-    start = time.perf_counter()
-    shape = read_shape(args.shape, as_points=args.as_points)
-    read = time.perf_counter()
-    shapes, notes, report = prepare(shape, params_from(args).k, args.repair, args.components)
-    source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": notes, "repair": report}
-    before = {"read": read - start, "check": time.perf_counter() - read}
-    claim_results(args, shapes)
-    for note in notes:
-        print(f"note: {for_cli(note)}", file=sys.stderr)
-    summaries = [_analyze_and_write(shape, args, source, before) for shape in shapes]
+    ready = read_prepared(args.shape, params_from(args).k, args.as_points, args.repair, args.components)
+    source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": ready.notes,
+              "repair": ready.repair}
+    claim_results(args, ready.shapes)
+    print_notes(ready.notes)
+    summaries = [_analyze_and_write(shape, args, source, ready.seconds) for shape in ready.shapes]
     finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
 
 

@@ -1,22 +1,19 @@
-"""The runner: parsed options turned into an analysis (read, prepare, analyze with the spectrum cache), with the
-commands' progress, estimates, notes and warnings on stderr."""
+"""The runner: parsed options turned into an analysis (``gisif.app.one_shape``: read, prepare, analyze with the
+spectrum cache), with the commands' progress, estimates, notes and warnings on stderr."""
 
 from __future__ import annotations
 
 import contextlib
 import sys
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 
-from ...analysis.pipeline import analyze, prepare
 from ...analysis.result import Analysis
-from ...errors import GisifWarning
-from ...shapes.io import read_shape
 from ...shapes.shape import Shape
 from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
 from ...symmetry.inputs import SymmetryContext
+from ..one_shape import quiet_analysis, read_prepared, spectrum_cache_in
 from .arguments import params_from
 from .messages import for_cli
 from .outputs import claim_outputs
@@ -34,7 +31,7 @@ def symmetry_context(args, progress) -> SymmetryContext:
 
 def spectrum_cache(args) -> SpectrumCache | None:
     """The on-disk spectrum cache, or None with ``--no-cache``."""
-    return None if args.no_cache else SpectrumCache(default_cache_dir())
+    return spectrum_cache_in(None if args.no_cache else default_cache_dir())
 
 
 @contextlib.contextmanager
@@ -69,11 +66,9 @@ def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
     eigenpairs to solve with the analysis's (a symmetry command's ``--refine-k``: one solve for both)."""
     params = params_from(args)
     print_estimate(shape.n_vertices, max(params.k + 1, solve_k or 0))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GisifWarning)  # printed once, below, in the command's words
-        warnings.simplefilter("always", CacheWarning)  # one line each (``gisif.app.cli`` shows them)
-        with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
-            analysis = analyze(shape, params=params, cache=spectrum_cache(args), progress=progress, solve_k=solve_k)
+    with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
+        # GisifWarnings printed once, below, in the command's words; CacheWarnings one line each (``gisif.app.cli``)
+        analysis = quiet_analysis(shape, params, spectrum_cache(args), progress, solve_k, shown=(CacheWarning,))
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis
@@ -87,10 +82,14 @@ def read_and_analyze(args, outputs: Callable[[Shape], list[Path]] | None = None,
     shape is read and before it is analyzed. ``solve_k``: eigenpairs solved with the analysis's (a symmetry
     command's ``--refine-k``: one solve for both).
     """
-    shape = read_shape(args.shape, as_points=args.as_points)
-    shapes, notes, _ = prepare(shape, params_from(args).k, components="largest")
+    ready = read_prepared(args.shape, params_from(args).k, as_points=args.as_points)
     if outputs is not None:
-        claim_outputs(args, outputs(shapes[0]))
+        claim_outputs(args, outputs(ready.shapes[0]))
+    print_notes(ready.notes)
+    return analyze_with_options(ready.shapes[0], args, solve_k)
+
+
+def print_notes(notes: list[str]) -> None:
+    """What preparing the shape did (the notes of ``gisif.app.one_shape.Prepared``): a ``note:`` line each on stderr."""
     for note in notes:
         print(f"note: {for_cli(note)}", file=sys.stderr)
-    return analyze_with_options(shapes[0], args, solve_k)
