@@ -223,3 +223,15 @@ def test_tosca_dog1_is_bilateral_with_no_third_map():
     found = gisif.symmetries(a)
     assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
     assert found.params["group_checked"]
+
+
+@pytest.mark.slow
+def test_a_finer_exact_star_keeps_its_whole_group():
+    """At 3602 vertices the sample's fit leaves candidates a vertex spacing off the exact maps; once an exact
+    element sets the rounding-error bar they are polished on every vertex (``GroupSearch.polished``): C2v
+    (4 of 20) without it."""
+    s = star(4)
+    found = gisif.symmetries(analyze(s.shape, k=100, solve_k=200))
+    assert found.order == 20 and found.name == "D5h"
+    matched = [np.mean(found.maps == perm, axis=1).max() for perm in s.perms]
+    assert min(matched) == 1.0  # every true element vertex-exact

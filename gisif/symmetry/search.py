@@ -159,6 +159,8 @@ class GroupSearch:
         for begin in starts:
             T, C = refine_element(self.x, T0, self.ids, self.params, begin, self.workers)
             T[self.ids] = point_map(self.x.spectrum, C, self.ids, workers=self.workers)  # images among all vertices
+            if self.exact and self.residual(T, self.ids) > self.threshold():
+                T, C = self.polished(full_map(self.x.spectrum, C, self.workers))
             if self.residual(T, self.ids) <= self.threshold():
                 break
         else:
@@ -172,6 +174,16 @@ class GroupSearch:
         fmap = symmetry_functional_map(self.x.spectrum, self.x.groups, T, self.x.basis, self.params.verify_k)
         self.add(Element(T, fmap, residual, origin))
         return True
+
+    def polished(self, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``T`` refined on every vertex on the whole basis (``search_final`` iterations at most, stopping once
+        no image changes) and the last functional map.
+
+        Used once an exact element is known: the sample's fit leaves the images about a vertex spacing off
+        on a fine mesh, far above the rounding-error bar that element sets, so every later candidate would
+        fail it (the exact star at 3602 vertices came out C2v, at 5702 Cs, without this).
+        """
+        return refine_element(self.x, T, np.arange(self.x.n), self.params, self.x.basis, self.workers)
 
     def close(self) -> None:
         """Compose the elements with each other; products that match none are candidates, until closed."""
