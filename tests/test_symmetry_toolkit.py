@@ -95,6 +95,25 @@ def test_functional_map_of_an_exact_symmetry_on_a_sample_is_the_same(mirrored):
     assert np.allclose(x.spectrum.eigenvectors[T, :x.basis], x.spectrum.eigenvectors[:, :x.basis] @ C, atol=1e-6)
 
 
+def test_nearest_orthogonal_falls_back_to_the_qr_svd(monkeypatch):
+    import scipy.linalg
+
+    from gisif.symmetry import fmaps
+
+    svd, drivers = scipy.linalg.svd, []
+
+    def divide_and_conquer_fails(C, lapack_driver="gesdd"):
+        drivers.append(lapack_driver)
+        if lapack_driver == "gesdd":
+            raise np.linalg.LinAlgError("SVD did not converge")
+        return svd(C, lapack_driver=lapack_driver)
+
+    monkeypatch.setattr(scipy.linalg, "svd", divide_and_conquer_fails)
+    C = np.diag([1.0, 1e-17, 2.0])  # nearly singular, like the fits that made gesdd fail
+    Q = fmaps.nearest_orthogonal(C)
+    assert drivers == ["gesdd", "gesvd"] and np.allclose(Q @ Q.T, np.eye(3))
+
+
 def test_nearest_neighbours_agree_in_every_dimension_and_on_both_paths():
     from scipy.spatial import cKDTree
 
@@ -148,10 +167,11 @@ def test_mirror_report_says_why_a_map_is_rejected(mirrored):
     good, bad = mirror_report(x, c.perms[1], params), mirror_report(x, c.perms[0], params)
     assert good.accepted and good.reason == "" and good.orientation < -0.99 and good.confidence > 0.99
     assert not bad.accepted and "keeps the orientation" in bad.reason and "fixes 100%" in bad.reason
-    half = c.perms[1].copy()
-    left = c.shape.V[:, 1] > 0
-    half[left] = np.flatnonzero(left)  # the mirror on one side, the identity on the other
-    partial = mirror_report(x, half, params)
+    partly = c.perms[1].copy()
+    front = c.shape.V[:, 0] > np.quantile(c.shape.V[:, 0], 0.75)
+    partly[front] = np.flatnonzero(front)  # the identity on a quarter of the vertices, the mirror elsewhere
+    partial = mirror_report(x, partly, params)
+    assert -0.5 < partial.orientation < -0.1  # well inside (−0.75, 0): the decision below is no rounding's
     assert not partial.accepted and "reverses only part of" in partial.reason
     assert set(good.as_dict()) == {"fixed_fraction", "orientation", "distortion", "confidence", "accepted", "reason"}
 

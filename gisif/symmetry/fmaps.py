@@ -61,13 +61,20 @@ def sample_gram(spectrum: Spectrum, ids: np.ndarray, K: int) -> np.ndarray:
 def nearest_orthogonal(C: np.ndarray) -> np.ndarray:
     """The orthogonal matrix nearest to ``C`` (Procrustes: ``U Vᵀ`` of its SVD).
 
+    LAPACK's divide-and-conquer SVD (``gesdd``), else the QR-iteration one (``gesvd``) where the first does not
+    converge: a nearly singular fit (condition 1e17, a 70 × 70 block on the 338-vertex cone) made ``gesdd``
+    fail under OpenBLAS's Sandybridge kernels.
+
     Examples
     --------
     >>> Q = nearest_orthogonal(np.array([[2.0, 0.1], [0.0, 0.5]]))
     >>> bool(np.allclose(Q @ Q.T, np.eye(2)))
     True
     """
-    U, _, Wt = np.linalg.svd(C)
+    try:
+        U, _, Wt = scipy.linalg.svd(C, lapack_driver="gesdd")
+    except np.linalg.LinAlgError:
+        U, _, Wt = scipy.linalg.svd(C, lapack_driver="gesvd")
     return U @ Wt
 
 

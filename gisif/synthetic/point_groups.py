@@ -80,7 +80,8 @@ def vertex_permutation(V: np.ndarray, R: np.ndarray, tolerance: float) -> np.nda
 def describe(R: np.ndarray) -> str:
     """A name for an orthogonal 3×3 matrix: identity, inversion, rotation, mirror or rotoreflection.
 
-    Angles are counter-clockwise about the named axis, in [0, 360).
+    Angles are counter-clockwise about the named axis, in [0, 360); the axis's first non-zero component is
+    positive (by the largest one, a body diagonal's sign flipped with the last bits of the eigenvectors).
 
     Examples
     --------
@@ -96,7 +97,7 @@ def describe(R: np.ndarray) -> str:
     w, U = np.linalg.eig(proper)
     axis = np.real(U[:, np.argmin(abs(w - 1))])
     axis = axis / np.linalg.norm(axis)
-    axis = axis * np.sign(axis[np.argmax(abs(axis))])
+    axis = axis * np.sign(axis[np.flatnonzero(abs(axis) > 1e-6)[0]])  # its first non-zero component positive
     skew = proper - proper.T
     sine = axis @ np.array([skew[2, 1], skew[0, 2], skew[1, 0]]) / 2
     angle = np.degrees(np.arctan2(sine, (np.trace(proper) - 1) / 2)) % 360
