@@ -1,4 +1,5 @@
-"""Docstring examples that need an extra (or trimesh, pyFM) skip where it is not installed (the core-only run, ``make test-core``)."""
+"""Docstring examples that need an extra (or trimesh, pyFM) skip where it is not installed (the core-only run,
+``make test-core``)."""
 
 import importlib.util
 
@@ -7,7 +8,8 @@ import pytest
 #: Doctest ids and the module of the extra each needs.
 NEEDS = {"gisif.shapes.repair.repair": "pymeshlab", "gisif.synthetic.variants.remeshed": "pymeshlab",
          "gisif.analysis.adapters.from_trimesh": "trimesh", "gisif.analysis.adapters.to_trimesh": "trimesh",
-         "gisif.analysis.adapters.from_pyfm": "pyFM", "gisif.analysis.adapters.to_pyfm": "pyFM"}
+         "gisif.analysis.adapters.from_pyfm": "pyFM", "gisif.analysis.adapters.to_pyfm": "pyFM",
+         "gisif.app.figures.mark_colour": "matplotlib"}
 
 
 def pytest_collection_modifyitems(items):

@@ -24,6 +24,7 @@ from gisif.spectral.cache import CacheWarning, SpectrumCache
 from gisif.synthetic import sphere, star
 from gisif.system import alive, descendants
 
+from .conftest import needs
 from .runs import K, PARAMS, ROOT, claimed_elsewhere, cli, default_sigint, one_error_line
 
 
@@ -473,7 +474,8 @@ def test_a_stopped_dask_batch_keeps_what_finished_and_writes_only_inside_out(tmp
 
 @pytest.mark.parametrize("args, expected", [
     (["batch", "S", "--out", "o", "--jobs", "99999999999999999999", "--k", K], None),
-    (["batch", "S", "--out", "o", "--scheduler", "not a url"], "--scheduler 'not a url' is not an address"),
+    pytest.param(["batch", "S", "--out", "o", "--scheduler", "not a url"], "--scheduler 'not a url' is not an address",
+                 marks=needs("batch", "distributed")),
     (["segment", "S", "--clusters", 2, "--smoothing", "1e300", "--out", "o"], "[0, 1]"),
     (["synth", "sphere", "--resolution", "1000000000", "--out", "x.off"], "smaller --resolution"),
     (["synth", "star", "--resolution", "1000000000", "--out", "x.off"], "smaller --resolution"),

@@ -72,6 +72,7 @@ def test_an_exactly_symmetric_shape_keeps_the_files_axes():
     assert np.array_equal(facing(box), np.eye(3))
 
 
+@needs_viewer
 @pytest.mark.parametrize("cmap", ["viridis", "magma", "jet", "gray", "tab20", "cividis"])
 def test_marks_are_far_from_every_colour_of_the_map(cmap):
     import matplotlib
