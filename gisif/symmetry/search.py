@@ -159,7 +159,8 @@ class GroupSearch:
         for begin in starts:
             T, C = refine_element(self.x, T0, self.ids, self.params, begin, self.workers)
             T[self.ids] = point_map(self.x.spectrum, C, self.ids, workers=self.workers)  # images among all vertices
-            if self.exact and self.residual(T, self.ids) > self.threshold():
+            whole = self.exact and self.residual(T, self.ids) > self.threshold()  # polished: every vertex mapped
+            if whole:
                 T, C = self.polished(full_map(self.x.spectrum, C, self.workers))
             if self.residual(T, self.ids) <= self.threshold():
                 break
@@ -167,7 +168,8 @@ class GroupSearch:
             return False
         if self.known(T):
             return False
-        T = full_map(self.x.spectrum, C, self.workers)
+        if not whole:
+            T = full_map(self.x.spectrum, C, self.workers)
         residual = self.residual(T)
         if residual > self.threshold() or self.known(T):
             return False
@@ -181,7 +183,7 @@ class GroupSearch:
 
         Used once an exact element is known: the sample's fit leaves the images about a vertex spacing off
         on a fine mesh, far above the rounding-error bar that element sets, so every later candidate would
-        fail it (the exact star at 3602 vertices came out C2v, at 5702 Cs, without this).
+        fail it (the exact star at 3602 vertices came out C2v without this).
         """
         return refine_element(self.x, T, np.arange(self.x.n), self.params, self.x.basis, self.workers)
 
