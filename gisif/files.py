@@ -28,6 +28,7 @@ import json
 import os
 import shutil
 import socket
+import stat
 import tempfile
 import threading
 import time
@@ -171,7 +172,7 @@ def _acquire(path: Path, target: Path) -> int | None:
     import fcntl
 
     while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        fd = _open_claim(path, target)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -192,6 +193,34 @@ def _acquire(path: Path, target: Path) -> int | None:
                       .encode(), 0)
             return fd
         os.close(fd)  # its holder removed it just before we locked it: take the file that is there now
+
+
+def _open_claim(path: Path, target: Path) -> int:
+    """``path`` opened for its lock: created new (``O_EXCL``), or a dead or running run's claim that is a plain
+    file of one name; a link of any kind, a special file or a folder there is refused, and nothing is written."""
+    flags = os.O_RDWR | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK
+    try:
+        return os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666)
+    except FileExistsError:
+        pass
+    try:
+        fd = os.open(path, flags)
+    except FileNotFoundError:  # its holder released it meanwhile
+        return _open_claim(path, target)
+    except OSError as exc:
+        what = {errno.ELOOP: "a symbolic link", errno.EISDIR: "a folder"}.get(exc.errno, "a special file")
+        raise _foreign_claim(path, target, what) from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+        os.close(fd)
+        raise _foreign_claim(path, target, "a special file" if not stat.S_ISREG(info.st_mode)
+                             else f"a hard link ({info.st_nlink} names)")
+    return fd
+
+
+def _foreign_claim(path: Path, target: Path, what: str) -> OutputExistsError:
+    return OutputExistsError(f"{path}, the claim file of {target}, is {what}, not one gisif made; nothing was "
+                             "written: remove it and run again")
 
 
 def _still_named(fd: int, path: Path) -> bool:

@@ -98,3 +98,22 @@ def test_existing_scheduler_address(collection, tmp_path):
                       dashboard_address=None) as cluster:
         rows = run([str(collection / "star.off")], tmp_path, PARAMS, scheduler=cluster.scheduler_address)
     assert rows[0]["status"] == "done"
+
+
+def test_an_edited_manifest_row_is_not_reported(tmp_path):
+    """Issue 35, item 6: a manifest's row edited to other numbers is not trusted; the shape is redone."""
+    from gisif.shapes.io import write_mesh
+    from gisif.synthetic import sphere
+
+    path = tmp_path / "cat.off"
+    write_mesh(path, sphere(1).shape)
+    params = BatchParams(Params(k=12, m=4))
+    first = run([str(path)], tmp_path / "out", params, jobs=1)[0]
+    record_path = tmp_path / "out" / "cat.manifest.json"
+    record = json.loads(record_path.read_text())
+    record["row"].update(vertices=7, groups=999)
+    record_path.write_text(json.dumps(record))
+    again = run([str(path)], tmp_path / "out", params, jobs=1)[0]
+    assert again["status"] == "done" and "row" in again["redone"]
+    assert (again["vertices"], again["groups"]) == (first["vertices"], first["groups"])
+    assert run([str(path)], tmp_path / "out", params, jobs=1)[0]["status"] == "skipped"

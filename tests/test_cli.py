@@ -103,3 +103,18 @@ def test_demo(tmp_path, capsys):
     assert status == 0
     assert (tmp_path / "star.npz").is_file() and (tmp_path / "sphere.npz").is_file()
     assert "results are in" in out
+
+
+def test_refine_k_out_of_range_is_refused_before_any_solve_and_the_value_used_is_recorded(tmp_path, capsys):
+    """Issue 35, item 7: ``--refine-k`` beyond the shape was clamped silently, and no output recorded it."""
+    from .runs import cli, one_error_line
+
+    line = one_error_line(cli("mirror", SYNTHETIC / "bird.off", "--out", tmp_path / "m.npz", "--refine-k", 100000,
+                              cache=tmp_path / "c"))
+    assert "--refine-k 100000" in line and "--refine-k <=" in line
+    assert not (tmp_path / "c").exists() and not (tmp_path / "m.npz").exists()
+    assert main(["mirror", str(SYNTHETIC / "bird.off"), "--out", str(tmp_path / "m.npz"), "--refine-k", "60",
+                 "--k", "30", "--json", "--no-cache"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["parameters"]["refine_k"] == 60 and summary["parameters"]["k"] == 30
+    assert int(np.load(tmp_path / "m.npz")["refine_k"]) == 60

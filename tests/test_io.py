@@ -95,3 +95,34 @@ def test_unreadable_files_give_typed_errors(tmp_path, name, content):
         path.write_text(content)
     with pytest.raises(ShapeFileError):
         read_shape(path)
+
+
+# -- sidecars are maps of the shape they describe (issue 35, item 5) ----------------------------------------------
+
+def _sidecar_with(tmp_path, perms):
+    s = star(1)
+    path = tmp_path / "s.symmetry.npz"
+    write_symmetry(path, perms, s.matrices[:len(perms)], list(s.names[:len(perms)]))
+    return s, path
+
+
+@pytest.mark.parametrize("edit", ["a zero row", "the identity twice", "a random permutation"])
+def test_a_sidecar_that_is_not_the_shapes_symmetry_group_is_refused(tmp_path, edit):
+    s = star(1)
+    perms = s.perms.copy()
+    if edit == "a zero row":
+        perms[1] = 0
+    elif edit == "the identity twice":
+        perms[1] = perms[0]
+    else:
+        perms[1] = np.random.default_rng(0).permutation(s.shape.n_vertices)
+    _, path = _sidecar_with(tmp_path, perms)
+    match = {"a zero row": "not a permutation", "the identity twice": "twice",
+             "a random permutation": "as its matrix does"}[edit]
+    with pytest.raises(ShapeFileError, match=match):
+        read_symmetry(path, s.shape.n_vertices, s.shape)
+
+
+def test_the_true_group_is_read_and_checked_against_the_shape(tmp_path):
+    s, path = _sidecar_with(tmp_path, star(1).perms)
+    assert read_symmetry(path, s.shape.n_vertices, s.shape)["perms"].shape == s.perms.shape

@@ -9,9 +9,10 @@ gisif: these functions import them when called.
 from __future__ import annotations
 
 import importlib
+from pathlib import PurePath
 
 from ..errors import MissingExtraError, ParameterError
-from ..shapes.shape import Shape, as_shape
+from ..shapes.shape import Shape, as_shape, file_stem
 from ..spectral.operators import stiffness_and_mass
 from .result import Analysis
 
@@ -41,8 +42,10 @@ def from_trimesh(mesh, name: str | None = None) -> Shape:
     ----------
     mesh : trimesh.Trimesh or trimesh.PointCloud
     name : str, optional
-        By default the mesh's ``metadata["name"]`` (``to_trimesh`` sets it) or the stem of its
-        ``metadata["file_name"]`` (some of trimesh's loaders set it), else ``"shape"``.
+        By default the stem of the file the mesh was loaded from (``metadata["file_name"]`` or
+        ``metadata["file_path"]``, which trimesh's loaders set), else its ``metadata["name"]`` (``to_trimesh``
+        sets it) when that is a file stem (``gisif.shapes.shape.file_stem``: a name from a file's content never
+        becomes a path), else ``"shape"``.
 
     Examples
     --------
@@ -55,9 +58,29 @@ def from_trimesh(mesh, name: str | None = None) -> Shape:
         raise ParameterError(f"mesh = {type(mesh).__name__} must be a trimesh.Trimesh or trimesh.PointCloud (a "
                              "Scene holds several: pass scene.to_mesh())", arguments=("mesh",))
     if name is None:
-        name = mesh.metadata.get("name") or str(mesh.metadata.get("file_name", "shape.")).rsplit(".", 1)[0]
+        name = _name_of(mesh.metadata)
     faces = mesh.faces if isinstance(mesh, trimesh.Trimesh) else None
     return as_shape(mesh.vertices, faces, name)
+
+
+def _name_of(metadata: dict) -> str:
+    """A trimesh's name for gisif: its file's stem, else a ``name`` that is a file stem, else ``"shape"``.
+
+    Examples
+    --------
+    >>> _name_of({"file_path": "/data/cat0.off", "name": "../../x"}), _name_of({"name": "../../x"})
+    ('cat0', 'shape')
+    """
+    for key in ("file_name", "file_path"):
+        if metadata.get(key):
+            stem = PurePath(str(metadata[key])).stem
+            if stem not in ("", ".", ".."):
+                return stem
+    name = metadata.get("name")
+    try:
+        return file_stem(name)
+    except ParameterError:
+        return "shape"
 
 
 def to_trimesh(shape):

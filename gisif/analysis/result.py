@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
 from collections import Counter
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
+from ..errors import GisifWarning
 from ..invariants.descriptors import hks, wks
 from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
@@ -181,9 +183,13 @@ class Analysis:
 
     def symmetry_input(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> SymmetryInput:
         """This analysis as the symmetry tools take it (``gisif.symmetry.inputs.SymmetryInput``), with at least
-        ``refine_k`` eigenpairs (capped at the vertex count − 1): those already solved (``analyze(...,
-        solve_k=refine_k)`` solves them with the analysis), else one more solve, through ``cache`` when given."""
+        ``refine_k`` eigenpairs (capped at the vertex count − 1, with a ``GisifWarning``): those already solved
+        (``analyze(..., solve_k=refine_k)`` solves them with the analysis), else one more solve, through ``cache``
+        when given."""
         need = min(refine_k, self.shape.n_vertices - 1)
+        if need < refine_k:
+            warnings.warn(f"refine_k = {refine_k} eigenpairs need more than the shape's {self.shape.n_vertices} "
+                          f"vertices; using refine_k = {need}", GisifWarning, stacklevel=3)
         known = [self._base_input, *self.__dict__.get("_inputs", [])]
         found = next((x for x in known if x.spectrum.k >= need), None)
         if found is not None:

@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import ParameterError, ShapeFileError
 from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
 from .field_files import write_fields_ply, write_fields_vtu
-from ..shapes.shape import Shape
+from ..shapes.shape import Shape, file_stem
 from ..spectral.spectrum import Spectrum
 from ..version import versions
 from .params import Params
@@ -37,6 +37,7 @@ def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) 
     unknown = sorted(set(formats) - set(MESH_FORMATS))
     if unknown:
         raise ParameterError(f"formats {unknown} are not among {', '.join(MESH_FORMATS)}", arguments=("formats",))
+    file_stem(stem, "stem")
     return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", *formats, "json")}
 
 
@@ -119,6 +120,10 @@ SAVED_ARRAYS = {"eigenvalues": ("k",), "eigenvectors": ("n", "k"), "mass": ("n",
 #: Largest relative disagreement accepted between saved arrays that determine each other (GISIFs and
 #: eigenvectors, SFE and GISIFs, ΦᵀSΦ and I): far above the rounding of single-precision storage (~1e-6).
 SAVED_TOLERANCE = 1e-3
+#: ``read_analysis``'s bar on backward errors and on ΦᵀSΦ − I, by the eigenvectors' storage: 100× the solver's bar
+#: (1e-8) for float64 files, ~1000× float32's rounding for float32 ones; an edited eigenvalue, eigenvector or vertex
+#: gives errors of order 1e-3 and above.
+READ_TOLERANCE = {"float64": 1e-6, "float32": 1e-4}
 
 
 def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = True) -> Analysis:
@@ -190,9 +195,48 @@ def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = T
         result = _analysis(data, summary_data, shape or saved)
     except Exception as exc:  # a damaged JSON record or array fails in many ways; all mean "not a result"
         raise _not_a_result(npz_path, exc) from exc
-    if shape is not None and check and saved is not None:
-        _check_shape(shape, saved, result.spectrum, npz_path)
+    if check and saved is not None:
+        if shape is not None:
+            _check_shape(shape, saved, result.spectrum, npz_path)
+        problem = certificate_problem(saved, result, data["eigenvectors"].dtype)
+        if problem:
+            raise ShapeFileError(f"{npz_path}: not a gisif result of the mesh it holds ({problem}); analyze the shape "
+                                 "again, or pass check=False to read it unchecked", arguments=("check",))
     return result
+
+
+def certificate_problem(saved: Shape, analysis: Analysis, stored: np.dtype) -> str:
+    """Why ``analysis`` is not a certified spectrum of the ``saved`` shape's operator, or ``""``: the operator is built
+    again from the saved vertices and faces (with the recorded ``operator`` and ``mass``) and the eigenpairs checked
+    as the spectrum cache checks an entry (``gisif.spectral.cache``): the same mass, every pair's backward error, S-
+    orthonormal eigenvectors and the inertia count (no eigenvalue missing or invented), to the precision the
+    eigenvectors were ``stored`` in. The next eigenvalue must lie at or above the last one.
+
+    Examples
+    --------
+    >>> import dataclasses, gisif
+    >>> from gisif.synthetic import sphere
+    >>> a = gisif.analyze(sphere(1).shape, k=12)
+    >>> certificate_problem(a.shape, a, np.dtype(np.float64))
+    ''
+    >>> scaled = dataclasses.replace(a.spectrum, eigenvalues=10 * a.spectrum.eigenvalues)
+    >>> edited = dataclasses.replace(a, spectrum=scaled)
+    >>> certificate_problem(a.shape, edited, np.dtype(np.float64))  # doctest: +ELLIPSIS
+    'residual of pair ... > 1e-06'
+    """
+    from ..spectral.cache import certificate_mismatch
+    from ..spectral.operators import laplace_beltrami
+
+    spectrum = analysis.spectrum
+    tolerance = READ_TOLERANCE.get(np.dtype(stored).name)
+    if tolerance is None:
+        return f"eigenvectors stored as {np.dtype(stored).name}, not float64 or float32"
+    L, s = laplace_beltrami(saved, mass=analysis.params.mass, operator=analysis.params.operator)
+    problem = certificate_mismatch(spectrum, L, s, tolerance=tolerance)
+    last = spectrum.eigenvalues[-1]
+    if not problem and not (analysis.next_eigenvalue >= last - SAVED_TOLERANCE * abs(last)):
+        problem = f"next_eigenvalue {analysis.next_eigenvalue} is not a number at or above the last eigenvalue"
+    return problem
 
 
 def _saved_shape(data: dict, summary_data: dict, npz_path: Path) -> Shape | None:
@@ -256,14 +300,23 @@ def saved_problem(data: dict[str, np.ndarray], summary_data: dict) -> str:
         return "eigenvalues not in ascending order"
     if not np.all(mass > 0):
         return "zero or negative mass"
-    if not (np.issubdtype(groups.dtype, np.integer) and np.issubdtype(columns.dtype, np.integer)):
-        return "groups or sfe_columns are not integers"
+    integral = [name for name in ("groups", "sfe_columns", "faces", "source_vertex_ids")
+                if name in data and not np.issubdtype(data[name].dtype, np.integer)]
+    if integral:
+        return f"{integral[0]} are not integers"
     if len(groups) and not (groups[0, 0] == 0 and np.all(groups[:, 0] < groups[:, 1])
                             and np.all(groups[1:, 0] == groups[:-1, 1]) and groups[-1, 1] <= len(values)):
         return "groups do not tile the spectrum from 0 in increasing ranges"
     inside = not len(columns) or 0 <= columns.min() <= columns.max() < len(groups)
     if len(np.unique(columns)) != len(columns) or not inside:
         return "sfe_columns are not distinct groups"
+    means = np.array([values[a:b].mean() for a, b in groups])
+    if np.abs(data["group_values"] - means).max(initial=0) > SAVED_TOLERANCE * max(1.0, float(np.abs(means).max(
+            initial=0))):
+        return "group_values are not the means of the groups' eigenvalues"
+    table = [(row.get("start"), row.get("stop")) for row in summary_data.get("groups", [])]
+    if table and table != [tuple(int(i) for i in row) for row in groups]:
+        return "the JSON's group table is not the npz's groups"
     token = summary_data.get("output_token")
     if token is not None or "output_token" in data:
         if str(data.get("output_token", "")) != token:

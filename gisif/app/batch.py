@@ -114,7 +114,7 @@ def _scores(analysis, truth: dict) -> dict[str, float]:
     n = analysis.shape.n_vertices
     known = np.ones(n, dtype=bool)
     if "symmetry" in truth:
-        maps = read_symmetry(truth["symmetry"])["perms"]
+        maps = read_symmetry(truth["symmetry"], n, analysis.shape)["perms"]
     else:
         a, b = read_vts(truth["pairs"][0]), read_vts(truth["pairs"][1])
         maps, known = pair_maps(a, b, n), listed_vertices(a, b, n)

@@ -176,7 +176,17 @@ def stale_reason(path: Path, paths: dict[str, Path], params: BatchParams) -> tup
         return "its results are incomplete", None
     if changed:
         return f"its {', '.join(changed)} changed or are damaged", None
-    return "", record
+    if record["row"].get("vertices") != (described := described_row(paths))["vertices"] or record["row"].get(
+            "groups") != described["groups"]:
+        return "its manifest's row does not describe its results", None
+    return "", {**record, "row": {**record["row"], **described}}
+
+
+def described_row(paths: dict[str, Path]) -> dict:
+    """The size and the group count of a shape's results, read from its result JSON (which its manifest's
+    checksum ties to the manifest): a reused row reports these, never the manifest's own copy."""
+    summary = read_json(paths["json"])
+    return {"vertices": summary.get("shape", {}).get("vertices"), "groups": len(summary.get("groups", []))}
 
 
 def _valid_manifest(record: dict) -> bool:

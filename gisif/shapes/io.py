@@ -451,11 +451,50 @@ def write_symmetry(path: Path, perms: np.ndarray, matrices: np.ndarray, names: l
               atomic=atomic, compressed=True)
 
 
-def read_symmetry(path: str | os.PathLike, n: int | None = None) -> dict[str, np.ndarray]:
+def _permutations_problem(perms: np.ndarray) -> str:
+    """Why the rows of ``perms`` are not distinct permutations, or ``""``."""
+    ordered = np.sort(perms, axis=1)
+    bad = np.flatnonzero(~(ordered == np.arange(perms.shape[1])).all(axis=1))
+    if len(bad):
+        return f"map {bad[0]} is not a permutation (it sends two vertices to one)"
+    if len(np.unique(perms, axis=0)) != len(perms):
+        return "it lists a map twice"
+    return ""
+
+
+def symmetry_problem(perms: np.ndarray, matrices: np.ndarray, shape) -> str:
+    """Why the maps ``perms`` (|G|, n) are not exact symmetries of ``shape`` given by ``matrices``, or ``""``.
+
+    Each map must move every vertex to its image under its matrix (``V[p] = V Mᵀ`` to 1e-6 of the shape's
+    size) and, for a mesh, send every face to a face.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import star
+    >>> s = star(1)
+    >>> symmetry_problem(s.perms, s.matrices, s.shape)
+    ''
+    >>> symmetry_problem(s.perms[:, ::-1], s.matrices, s.shape)
+    'map 0 does not move the vertices as its matrix does'
+    """
+    V = shape.V
+    tolerance = 1e-6 * shape.diameter
+    faces = None if shape.F is None else np.unique(np.sort(shape.F, axis=1), axis=0)
+    for g, (perm, matrix) in enumerate(zip(perms, matrices)):
+        if np.abs(V[perm] - V @ matrix.T).max() > tolerance:
+            return f"map {g} does not move the vertices as its matrix does"
+        if faces is not None and not np.array_equal(np.unique(np.sort(perm[shape.F], axis=1), axis=0), faces):
+            return f"map {g} does not send the faces onto faces"
+    return ""
+
+
+def read_symmetry(path: str | os.PathLike, n: int | None = None, shape=None) -> dict[str, np.ndarray]:
     """Read a ``.symmetry.npz`` sidecar as ``{"perms", "matrices", "names"}``, checked.
 
-    ``perms`` must be an integer (|G|, n) array of vertex ids in ``[0, n)`` whose first row is the
-    identity (every group holds it; sidecars list it first), ``matrices`` (|G|, 3, 3) finite.
+    ``perms`` must be an integer (|G|, n) array of distinct permutations of ``0..n-1`` whose first row is the
+    identity (every group holds it; sidecars list it first), ``matrices`` (|G|, 3, 3) finite. With ``shape``
+    (a ``Shape`` of ``n`` vertices, or scaled by any factor) each map must also be what it describes: a
+    symmetry of that shape (``symmetry_problem``).
 
     Raises
     ------
@@ -493,6 +532,9 @@ def read_symmetry(path: str | os.PathLike, n: int | None = None) -> dict[str, np
         problem = "its first map is not the identity"
     elif not np.isfinite(data["matrices"]).all():
         problem = "matrices are not finite"
+    else:
+        problem = _permutations_problem(perms) or (shape is not None and symmetry_problem(
+            perms, data["matrices"], shape))
     if problem:
         raise ShapeFileError(f"{path}: not a symmetry sidecar of {perms.shape[1]} vertices: {problem}")
     return {**data, "perms": perms.astype(np.int64)}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +33,35 @@ def compact_repr(kind: str, **parts) -> str:
              else f"{key}={value:.4g}" if isinstance(value, float) else f"{key}={value!r}"
              for key, value in parts.items()]
     return f"<gisif.{kind}({', '.join(shown)})>"
+
+
+def file_stem(name, argument: str = "name") -> str:
+    """``name`` if it can be the stem of an output file: a non-empty string without a path separator or a NUL,
+    and not ``.`` or ``..``; otherwise ``ParameterError`` naming ``argument``.
+
+    A shape's name becomes ``OUT/NAME.npz``: a name from data (a file's content, a trimesh's metadata) must never
+    reach another folder.
+
+    Examples
+    --------
+    >>> file_stem("cat.c0")
+    'cat.c0'
+    >>> file_stem("../../escape")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: name = '../../escape' is not a file stem (it holds a path separator); pass a name \
+without '/' or '..'
+    """
+    if not isinstance(name, str):
+        raise ParameterError(f"{argument} = {name!r} must be a string (a file stem)", arguments=(argument,))
+    separators = [sep for sep in (os.sep, os.altsep) if sep]
+    problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
+               else "it holds a path separator" if any(sep in name for sep in separators)
+               else "it holds a NUL character" if "\0" in name else None)
+    if problem:
+        raise ParameterError(f"{argument} = {name!r} is not a file stem ({problem}); pass a name without "
+                             "'/' or '..'", arguments=(argument,))
+    return name
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +107,7 @@ class Shape:
     source_ids: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        file_stem(self.name)
         V = _real_array(self.V, "vertices", self.name)
         if V.ndim != 2 or V.shape[1] != 3:
             raise InvalidShapeError(f"{self.name}: vertices must be an (n, 3) array, got shape {V.shape}")

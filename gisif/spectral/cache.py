@@ -322,9 +322,8 @@ def _touch(path: Path) -> None:
 def _mismatch(spectrum: Spectrum, L, s, k) -> str:
     """Why ``spectrum`` is not a certified spectrum of the problem ``(L, s, k)``, or ``""``.
 
-    Without ``L`` and ``s`` only its shapes and its record are checked. With them, as for a fresh solve:
-    every pair's backward error, ``ΦᵀSΦ = I``, and the inertia count below ``count_shift`` equal to
-    the pairs found there (no eigenvalue missing or invented; ``eigenvalue_count``).
+    Without ``L`` and ``s`` only its shapes and its record are checked. With them, as for a fresh solve
+    (``certificate_mismatch``).
     """
     values, vectors, mass = spectrum.eigenvalues, spectrum.eigenvectors, spectrum.mass
     if spectrum.info.get("complete") is not True:
@@ -335,15 +334,37 @@ def _mismatch(spectrum: Spectrum, L, s, k) -> str:
         return f"{len(values)} eigenpairs, expected {k}"
     if s is None:
         return ""
-    if mass.shape != np.shape(s) or not np.allclose(mass, s, rtol=1e-12, atol=0):
+    return certificate_mismatch(spectrum, L, s)
+
+
+def certificate_mismatch(spectrum: Spectrum, L, s: np.ndarray, tolerance: float = MAX_BACKWARD_ERROR) -> str:
+    """Why ``spectrum`` is not a certified spectrum of ``L φ = λ diag(s) φ``, or ``""``: its mass must be ``s``, every
+    pair's backward error and ``ΦᵀSΦ − I`` at most ``tolerance`` (a fresh solve's bars by default), its eigenvalues
+    finite and ascending, and the inertia count below ``count_shift`` equal to the pairs found there (no eigenvalue
+    missing or invented; ``eigenvalue_count``).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.spectral.operators import laplace_beltrami
+    >>> L, s = laplace_beltrami(sphere(1).shape)
+    >>> spectrum = eigenpairs(L, s, 9)
+    >>> certificate_mismatch(spectrum, L, s)
+    ''
+    >>> copied = Spectrum(spectrum.eigenvalues[[0, 1, 1, 2]], spectrum.eigenvectors[:, [0, 1, 1, 2]], s)
+    >>> certificate_mismatch(copied, L, s)
+    'eigenvectors not S-orthonormal (error 1.0e+00)'
+    """
+    values, vectors, mass = spectrum.eigenvalues, np.asarray(spectrum.eigenvectors, dtype=np.float64), spectrum.mass
+    if mass.shape != np.shape(s) or not np.allclose(mass, s, rtol=max(1e-12, tolerance), atol=0):
         return "another mass matrix"
     if not (np.isfinite(values).all() and np.isfinite(vectors).all()) or np.any(np.diff(values) < 0):
         return "eigenvalues not finite and ascending"
     errors = backward_errors(L, mass, values, vectors)
-    if not errors.max() <= MAX_BACKWARD_ERROR:
-        return f"residual of pair {int(np.nanargmax(errors))} is {np.nanmax(errors):.1e} > {MAX_BACKWARD_ERROR:.0e}"
+    if not errors.max() <= tolerance:
+        return f"residual of pair {int(np.nanargmax(errors))} is {np.nanmax(errors):.1e} > {tolerance:.0e}"
     gram_error = np.abs(vectors.T @ (mass[:, None] * vectors) - np.eye(len(values))).max()
-    if not gram_error <= MAX_GRAM_ERROR:
+    if not gram_error <= max(MAX_GRAM_ERROR, tolerance):
         return f"eigenvectors not S-orthonormal (error {gram_error:.1e})"
     sigma = count_shift(values, float(mass.sum()))
     count, found = eigenvalue_count(L, mass, sigma), int(np.count_nonzero(values < sigma))

@@ -188,9 +188,33 @@ def output_formats(args) -> dict:
 
 def add_refine_option(parser: argparse.ArgumentParser) -> None:
     default = SymmetryParams.refine_k
-    parser.add_argument("--refine-k", type=integer(1), default=default,
-                        help=f"eigenpairs the mirror-map refinement grows to (default {default}; solved together "
-                             "with the analysis's, in one solve)")
+    parser.add_argument("--refine-k", type=integer(1), default=None,
+                        help=f"eigenpairs the mirror-map refinement grows to, below the vertex count (default "
+                             f"{default}, or the vertex count - 1 on smaller shapes; solved together with the "
+                             "analysis's, in one solve)")
+
+
+def refine_k_of(args, n: int) -> int:
+    """The ``--refine-k`` of a shape of ``n`` vertices: the value given, refused (``ParameterError``) unless it is
+    below ``n``; without it the default, capped at ``n - 1`` (the value used is recorded in the outputs).
+
+    Examples
+    --------
+    >>> refine_k_of(argparse.Namespace(refine_k=None), 150), refine_k_of(argparse.Namespace(refine_k=50), 150)
+    (149, 50)
+    >>> refine_k_of(argparse.Namespace(refine_k=100000), 150)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: refine_k = 100000 eigenpairs need refine_k < the shape's 150 vertices; pass \
+refine_k <= 149
+    """
+    asked = getattr(args, "refine_k", None)
+    if asked is None:
+        return min(SymmetryParams.refine_k, n - 1)
+    if asked > n - 1:
+        raise ParameterError(f"refine_k = {asked} eigenpairs need refine_k < the shape's {n} vertices; pass "
+                             f"refine_k <= {n - 1}", arguments=("refine_k",))
+    return asked
 
 
 def add_smoothing_option(parser: argparse.ArgumentParser) -> None:
@@ -206,9 +230,11 @@ def params_from(args) -> Params:
     return base.replace(**{name: getattr(args, name) for name in ANALYSIS_FIELDS if getattr(args, name) is not None})
 
 
-def symmetry_params(args) -> SymmetryParams:
+def symmetry_params(args, n: int | None = None) -> SymmetryParams:
     """The ``SymmetryParams`` of ``--refine-k`` (and ``--seed``, ``--max-order`` where the command has them),
-    checked before any work is done."""
+    checked before any work is done; with the shape's vertex count ``n``, ``refine_k`` as ``refine_k_of`` says."""
     given = {name: getattr(args, name) for name in ("refine_k", "seed", "max_order")
              if getattr(args, name, None) is not None}
+    if n is not None:
+        given["refine_k"] = refine_k_of(args, n)
     return SymmetryParams(**given)

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from .arguments import add_analysis_options, command, integer, params_from, require_extra
-from .outputs import finish, say
+from .outputs import claim_outputs, finish, refuse_repeated, say
 
 
 def register(commands) -> None:
@@ -24,10 +24,15 @@ def register(commands) -> None:
 
 
 def claim_summary_files(args) -> None:
-    """Claim the batch's summary files (rewritten by every run): a second batch on the same folder fails at once."""
-    from ...files import claim
+    """Claim the batch's summary files (rewritten by every run): a second batch on the same folder fails at once.
+    The result files of every shape are recorded as outputs too (``refuse_repeated``; the worker that writes
+    them claims them), so that no other output of the run (``--json-out``) names one of them."""
+    from ..batch_files import expand_inputs, result_paths
 
-    args.held.enter_context(claim([args.out / "summary.csv", args.out / "summary.json"], force=True))
+    claim_outputs(args, [args.out / "summary.csv", args.out / "summary.json"], force=True, role="a batch summary")
+    planned = [path for name in expand_inputs(args.inputs, args.out).values()
+               for path in result_paths(args.out, name).values()]
+    refuse_repeated(args, planned, "a result of the batch")
 
 
 def run_batch(args) -> int:

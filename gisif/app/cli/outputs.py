@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -63,21 +64,51 @@ def protected_names(args) -> tuple[str, ...]:
     return tuple(sorted(n for n in names if any(c in "='\"" or c.isspace() or not c.isprintable() for c in n)))
 
 
-def claim_outputs(args, paths) -> list[Path]:
+def claim_outputs(args, paths, force: bool | None = None, role: str = "") -> list[Path]:
     """Claim the command's output files until it ends (``gisif.files.claim``): call it before the long work.
 
-    Refuses, in one line, an output that exists (without ``--force``), that another run is writing, that is
-    not a regular file or that is one of the command's inputs (``INPUT_OPTIONS``).
+    Refuses, in one line, an output that exists (without ``--force``; ``force`` overrides it), that another run
+    is writing, that is not a regular file or that is one of the command's inputs (``INPUT_OPTIONS``), and a file
+    that the command already claimed for something else (``refuse_repeated``; ``role`` says what these are).
     """
     paths = [Path(p) for p in paths]
-    args.held.enter_context(claim(paths, force=getattr(args, "force", False), inputs=input_files(args)))
+    refuse_repeated(args, paths, role or f"an output of '{args.command}'")
+    force = getattr(args, "force", False) if force is None else force
+    args.held.enter_context(claim(paths, force=force, inputs=input_files(args)))
     return paths
+
+
+def refuse_repeated(args, paths, role: str) -> None:
+    """Record ``paths`` as the command's outputs (``role``: what they are); ``ParameterError`` for one that names
+    a file recorded already, under any spelling (``o/./a.npz``, a linked folder), so that no output of a run
+    replaces another (``--json-out o/cone.npz`` beside ``analyze --out o``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> args = argparse.Namespace(command="analyze")
+    >>> refuse_repeated(args, [Path("o/a.json")], "--json-out")
+    >>> refuse_repeated(args, [Path("o/./a.npz"), Path("o/./a.json")], "an output of 'analyze'")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: o/a.json is named twice as an output of this run: as --json-out and as an \
+output of 'analyze'; give each output its own path
+    """
+    from ...errors import ParameterError
+
+    recorded = vars(args).setdefault("claimed", {})
+    for path in paths:
+        key = os.path.join(os.path.realpath(path.parent), path.name)
+        if key in recorded:
+            raise ParameterError(f"{path} is named twice as an output of this run: as {recorded[key][1]} and as "
+                                 f"{role}; give each output its own path")
+        recorded[key] = (path, role)
 
 
 def claim_summary(args) -> None:
     """Claim the ``--json-out`` file of the command before it starts (``claim_outputs``)."""
     if args.json_out is not None:
-        claim_outputs(args, [args.json_out])
+        claim_outputs(args, [args.json_out], role="--json-out")
 
 
 def finish(args, files, **keys) -> None:

@@ -14,7 +14,7 @@ from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
 from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
 from ...symmetry.inputs import SymmetryContext
 from ..one_shape import quiet_analysis, read_prepared, spectrum_cache_in
-from .arguments import params_from
+from .arguments import params_from, refine_k_of
 from .messages import for_cli
 from .outputs import claim_outputs
 
@@ -75,18 +75,20 @@ def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
 
 
 def read_and_analyze(args, outputs: Callable[[Shape], list[Path]] | None = None,
-                     solve_k: int | None = None) -> Analysis:
+                     refine: bool = False) -> Analysis:
     """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyze_with_options``).
 
     ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
-    shape is read and before it is analyzed. ``solve_k``: eigenpairs solved with the analysis's (a symmetry
-    command's ``--refine-k``: one solve for both).
+    shape is read and before it is analyzed. ``refine``: solve the eigenpairs of ``--refine-k`` (checked against
+    the shape, ``refine_k_of``) with the analysis's, in one solve (a symmetry command's).
     """
     ready = read_prepared(args.shape, params_from(args).k, as_points=args.as_points)
+    shape = ready.shapes[0]
+    solve_k = refine_k_of(args, shape.n_vertices) if refine else None
     if outputs is not None:
-        claim_outputs(args, outputs(ready.shapes[0]))
+        claim_outputs(args, outputs(shape))
     print_notes(ready.notes)
-    return analyze_with_options(ready.shapes[0], args, solve_k)
+    return analyze_with_options(shape, args, solve_k)
 
 
 def print_notes(notes: list[str]) -> None:

@@ -87,7 +87,8 @@ def run_orbits(args) -> None:
         check_sources(args.source, shape.n_vertices)
         return [args.out or DEFAULT_OUT / f"{shape.name}.orbits.json"]
 
-    analysis = read_and_analyze(args, outputs, None if args.no_mirror else params.refine_k)
+    analysis = read_and_analyze(args, outputs, refine=not args.no_mirror)
+    params = symmetry_params(args, analysis.shape.n_vertices)
     out = outputs(analysis.shape)[0]
     maps = None
     if not args.no_mirror:
@@ -133,12 +134,13 @@ def run_mirror(args) -> None:
     fraction, orientation (+1 keeps, -1 reverses), geodesic distortion, confidence and whether it is accepted as
     a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
-    params = symmetry_params(args)
-    analysis = read_and_analyze(args, lambda shape: [args.out], params.refine_k)
+    symmetry_params(args)  # checked before any work is done
+    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
+    params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
         found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
     reports = {name: report.as_dict() for name, report in found.reports.items()}
-    write_npz(args.out, {"raw": found.raw, "refined": found.refined,
+    write_npz(args.out, {"raw": found.raw, "refined": found.refined, "refine_k": params.refine_k,
                          **{f"{name}_{key}": np.nan if value is None else value
                             for name, report in reports.items() for key, value in report.items() if key != "reason"}})
     refined = found.refined
@@ -146,7 +148,8 @@ def run_mirror(args) -> None:
     say(args, f"mirror map of {len(refined)} vertices ({involution:.1%} of the refined map is an involution, "
               f"from {found.chosen} of {len(found.candidates)} starts); {mirror_summary(found.reports['refined'])}; "
               f"wrote {args.out}")
-    finish(args, [args.out], vertices=len(refined), involution=involution, maps=reports, chosen=found.chosen)
+    finish(args, [args.out], vertices=len(refined), involution=involution, maps=reports, chosen=found.chosen,
+           parameters={**analysis.record(), "refine_k": params.refine_k})
 
 
 def mirror_summary(report) -> str:
@@ -167,8 +170,9 @@ def run_symmetries(args) -> None:
     element, its order, whether it reverses orientation, its fixed points and a confidence; the group's
     multiplication table and its point-group name. Writes an npz.
     """
-    params = symmetry_params(args)
-    analysis = read_and_analyze(args, lambda shape: [args.out], params.refine_k)
+    symmetry_params(args)  # checked before any work is done
+    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
+    params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
@@ -180,7 +184,8 @@ def run_symmetries(args) -> None:
            f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if dropped else []),
         f"wrote {args.out}")
     finish(args, [args.out], order=int(found.order), name=found.name, closure_error=float(found.closure_error),
-           dropped=len(found.params["dropped_residuals"]))
+           dropped=len(found.params["dropped_residuals"]),
+           parameters={**analysis.record(), "refine_k": params.refine_k})
 
 
 def score_lines(scores: dict, prefix: str = "") -> list[str]:
@@ -204,12 +209,13 @@ def score_lines(scores: dict, prefix: str = "") -> list[str]:
     return lines
 
 
-def _ground_truth(args, n: int):
-    """The ground-truth maps and, with ``--pairs``, the pairs themselves."""
+def _ground_truth(args, shape):
+    """The ground-truth maps of ``shape`` and, with ``--pairs``, the pairs themselves."""
     from ...experiments.evaluate import pair_maps
 
+    n = shape.n_vertices
     if not args.pairs:
-        return read_symmetry(args.symmetry, n)["perms"], None
+        return read_symmetry(args.symmetry, n, shape)["perms"], None
     pairs = (read_vts(args.pairs[0]), read_vts(args.pairs[1]))
     if max(pairs[0].max(), pairs[1].max()) >= n or len(pairs[0]) != len(pairs[1]):
         raise ParameterError(f"{args.pairs[0]} and {args.pairs[1]} must list the same number of ids, "
@@ -231,10 +237,11 @@ def run_evaluate(args) -> None:
     truth = {}
 
     def outputs(shape):
-        truth["maps"], truth["pairs"] = _ground_truth(args, shape.n_vertices)  # checked before the analysis
+        truth["maps"], truth["pairs"] = _ground_truth(args, shape)  # checked before the analysis
         return [args.out] if args.out else []
 
-    analysis = read_and_analyze(args, outputs, params.refine_k)
+    analysis = read_and_analyze(args, outputs, refine=True)
+    params = symmetry_params(args, analysis.shape.n_vertices)
     maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),

@@ -1,0 +1,54 @@
+"""gisif.app.cli.outputs: every output of a run is claimed before the work, and two of them never name one file
+(issue 35, item 1: ``--json-out`` naming a result replaced it with the JSON summary)."""
+
+import pytest
+
+from gisif.shapes.io import write_mesh
+from gisif.synthetic import sphere, write_symmetric_shape
+
+from .runs import K, cli, one_error_line
+
+#: Each command with an output that ``--json-out`` names too (``O``: the output folder, ``S``: the shape).
+COLLISIONS = [
+    (["analyze", "S", "--out", "O", "--force"], "O/s.npz"),
+    (["analyze", "S", "--out", "O", "--format", "vtu"], "O/s.vtu"),
+    (["analyze", "S", "--out", "O"], "O/./s.json"),
+    (["mirror", "S", "--out", "O/m.npz"], "O/m.npz"),
+    (["symmetries", "S", "--out", "O/m.npz"], "O/m.npz"),
+    (["segment", "S", "--clusters", 2, "--out", "O"], "O/s.segments.ply"),
+    (["orbits", "S", "--source", 0, "--out", "O/o.json"], "O/o.json"),
+    (["groups", "S", "--out", "O/g.json"], "O/g.json"),
+    (["evaluate", "S", "--symmetry", "S.symmetry.npz", "--out", "O/e.json"], "O/e.json"),
+    (["repair", "S", "--out", "O/r.off"], "O/r.off.repair.json"),
+    (["perturb", "S", "--noise", 0.01, "--out", "O/p.off"], "O/p.off"),
+    (["synth", "star", "--out", "O/y.off"], "O/y.off.symmetry.npz"),
+    (["batch", "S", "--out", "O"], "O/summary.csv"),
+    (["batch", "S", "--out", "O"], "O/s.manifest.json"),
+]
+
+
+@pytest.mark.parametrize(("command", "json_out"), COLLISIONS, ids=lambda v: v if isinstance(v, str) else v[0])
+def test_json_out_naming_an_output_of_the_run_is_refused_before_any_work(tmp_path, command, json_out):
+    write_symmetric_shape(tmp_path / "s.off", sphere(1))
+    (tmp_path / "o").mkdir()
+
+    def place(word):
+        text = str(word)
+        return text.replace("O", str(tmp_path / "o"), 1) if text.startswith("O") else (
+            text.replace("S", str(tmp_path / "s.off"), 1) if text.startswith("S") else text)
+
+    args = [place(word) for word in command]
+    needs_k = command[0] not in ("repair", "perturb", "synth")
+    result = cli(*args, *(["--k", K] if needs_k else []), "--json-out", place(json_out), cache=tmp_path / "c")
+    line = one_error_line(result)
+    assert "named twice" in line and "--json-out" in line
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == []  # nothing written, no claim left
+    assert not (tmp_path / "c").exists()  # no spectrum was computed
+
+
+def test_json_out_beside_the_outputs_is_written(tmp_path):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    result = cli("analyze", tmp_path / "s.off", "--k", K, "--out", tmp_path / "o", "--json-out",
+                 tmp_path / "o" / "run.json")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["run.json", "s.json", "s.npz", "s.ply"]
