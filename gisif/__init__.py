@@ -24,8 +24,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from .errors import (GisifError, GisifWarning, InvalidShapeError, MissingExtraError, OutputExistsError,
-                     ParameterError, ResourceError, ShapeFileError, SolverError)
+from .errors import (ArgumentTypeError, GisifError, GisifWarning, InvalidShapeError, MissingExtraError,
+                     OutputExistsError, ParameterError, ResourceError, ShapeFileError, SolverError)
 from .version import __version__
 
 #: Each public name and the module (below ``gisif``) it is imported from when first used.
@@ -55,7 +55,8 @@ _LAZY = {
 _SUBPACKAGES = ("shapes", "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic", "app")
 
 __all__ = [*_LAZY, "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError",
-           "ResourceError", "OutputExistsError", "MissingExtraError", "GisifWarning", "__version__"]
+           "ArgumentTypeError", "ResourceError", "OutputExistsError", "MissingExtraError", "GisifWarning",
+           "__version__"]
 
 
 def __getattr__(name: str):

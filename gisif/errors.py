@@ -1,6 +1,7 @@
 """One exception family for everything a user can get wrong.
 
-Every error says what was found, where, and what to do. The CLI prints
+Every error says what was found, where, and what to do. Bad arguments and files are also ``ValueError`` (and a
+wrong type a ``TypeError``), so code written for numpy's errors catches gisif's. The CLI prints
 ``str(error)`` on one line and exits with status 2; it never shows a
 traceback for these (``--debug`` does).
 """
@@ -18,11 +19,11 @@ class GisifError(Exception):
         self.arguments = tuple(arguments)
 
 
-class ShapeFileError(GisifError):
+class ShapeFileError(GisifError, ValueError):
     """A file could not be read as a shape (missing, unreadable, wrong format, truncated)."""
 
 
-class InvalidShapeError(GisifError):
+class InvalidShapeError(GisifError, ValueError):
     """The shape was read but is not a valid input for the method (NaN, bad faces, too few vertices).
 
     ``findings`` lists each problem (see ``gisif.shapes.validation.Finding``); the message has one line per problem.
@@ -37,8 +38,12 @@ class SolverError(GisifError):
     """The eigensolver failed, did not converge, or returned non-finite eigenpairs."""
 
 
-class ParameterError(GisifError):
-    """A parameter is out of range or inconsistent with the input."""
+class ParameterError(GisifError, ValueError):
+    """A parameter is out of range or inconsistent with the input (a ``ValueError``, as numpy raises)."""
+
+
+class ArgumentTypeError(ParameterError, TypeError):
+    """An argument is of the wrong type (a ``TypeError`` too, as numpy and Python raise)."""
 
 
 class ResourceError(GisifError):

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..checks import choice, instance, integer
 from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError
 from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe
@@ -210,6 +211,9 @@ def regroup(analysis: Analysis, params: Params | None = None, **changes) -> Anal
     """
     from dataclasses import replace
 
+    instance(analysis, Analysis, "analysis", "a gisif Analysis (gisif.analyze)")
+    if params is not None:
+        instance(params, Params, "params", "a Params or None")
     params = (params or analysis.params).replace(**changes)
     params = params.replace(operator=params.operator or analysis.params.operator)
     solved = ("k", "mass", "operator")
@@ -268,9 +272,9 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
     >>> [x.name for x in shapes]
     ['two.c0', 'two.c1']
     """
-    if components not in COMPONENT_POLICIES:
-        raise ParameterError(f"components = {components!r} is not one of {', '.join(COMPONENT_POLICIES)}",
-                             arguments=("components",))
+    instance(shape, Shape, "shape", "a gisif Shape (gisif.read_shape, or gisif.Shape(V, F))")
+    k = integer(k, "k", low=1)
+    components = choice(components, COMPONENT_POLICIES, "components")
     notes, report = [], None
     if repair and not shape.is_point_cloud:
         from ..shapes.repair import repair as repair_mesh

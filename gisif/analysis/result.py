@@ -15,7 +15,7 @@ from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
-from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams
+from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams, settings
 from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
 from ..symmetry.orbits import Orbit, orbit_of
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
@@ -204,10 +204,16 @@ class Analysis:
         self.__dict__.setdefault("_inputs", []).append(made)  # solved once
         return made
 
+    def symmetry_params(self) -> SymmetryParams:
+        """The default ``SymmetryParams`` for this shape: ``refine_k`` capped at the vertex count − 1 (as the
+        command line's default ``--refine-k``)."""
+        return SymmetryParams(refine_k=min(SymmetryParams.refine_k, self.shape.n_vertices - 1))
+
     def mirror_maps(self, params: SymmetryParams | None = None, cache=None,
                     context: SymmetryContext | None = None) -> MirrorMaps:
-        """The mirror maps and their reports (``gisif.mirror_maps``), computed once per ``params``."""
-        params = params or SymmetryParams()
+        """The mirror maps and their reports (``gisif.mirror_maps``), computed once per ``params`` (by default
+        ``symmetry_params()``)."""
+        params = self.symmetry_params() if params is None else settings(params, None)[0]
         memo = self.__dict__.setdefault("_mirrors", {})
         if params not in memo:
             memo[params] = mirror_maps(self.symmetry_input(params.refine_k, cache), params, context)
@@ -229,14 +235,17 @@ class Analysis:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""
         return segment_analysis(self, clusters, seed, smoothing)
 
-    def mirror(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> tuple[np.ndarray, np.ndarray]:
-        """The raw and refined mirror maps, each vertex to its partner (``gisif.mirror_maps``)."""
-        found = self.mirror_maps(SymmetryParams(refine_k=refine_k), cache)
+    def mirror(self, refine_k: int | None = None, cache=None) -> tuple[np.ndarray, np.ndarray]:
+        """The raw and refined mirror maps, each vertex to its partner (``gisif.mirror_maps``), refined to
+        ``refine_k`` eigenpairs (by default ``symmetry_params()``'s)."""
+        params = self.symmetry_params() if refine_k is None else SymmetryParams(refine_k=refine_k)
+        found = self.mirror_maps(params, cache)
         return found.raw, found.refined
 
     def symmetries(self, params: SymmetryParams | None = None, cache=None, context: SymmetryContext | None = None):
-        """Every intrinsic symmetry as a map, and their group (``gisif.symmetries``)."""
+        """Every intrinsic symmetry as a map, and their group (``gisif.symmetries``; ``params`` by default
+        ``symmetry_params()``)."""
         from ..symmetry.symmetries import symmetries
 
-        params = params or SymmetryParams()
+        params = self.symmetry_params() if params is None else settings(params, None)[0]
         return symmetries(self, params, context, mirror=lambda: self.mirror_maps(params, cache, context))

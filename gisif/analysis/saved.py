@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError, ShapeFileError
+from .. import checks
+from ..checks import flag, instance
+from ..errors import ArgumentTypeError, ParameterError, ShapeFileError
 from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
 from .field_files import write_fields_ply, write_fields_vtu
 from ..shapes.shape import Shape, file_stem
@@ -66,7 +68,11 @@ def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra
     dict
         ``{"npz": path, "ply": path, "json": path}`` (``"vtu"`` with that format)
     """
-    paths = output_paths(out_dir, analysis.shape.name, tuple(formats))
+    instance(analysis, Analysis, "analysis", "a gisif Analysis (gisif.analyze)")
+    force, float32, compressed = flag(force, "force"), flag(float32, "float32"), flag(compressed, "compressed")
+    if isinstance(formats, str):
+        formats = (formats,)
+    paths = output_paths(checks.path(out_dir, "out_dir"), analysis.shape.name, tuple(formats))
     fields = {"gisif": analysis.gisifs, "sfe": analysis.sfe}
     token = secrets.token_hex(8)
     with claim(paths.values(), force), staged(paths.values()) as files:
@@ -162,9 +168,12 @@ def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = T
     <gisif.Shape(name='star', V.shape=(182, 3), F.shape=(360, 3))>
     """
     if isinstance(npz_path, Shape):
-        raise ParameterError("read_analysis takes the npz path first: read_analysis(npz_path, shape=None)",
-                             arguments=("npz_path",))
-    npz_path = Path(npz_path)
+        raise ArgumentTypeError("read_analysis takes the npz path first: read_analysis(npz_path, shape=None)",
+                                arguments=("npz_path",))
+    npz_path = checks.path(npz_path, "npz_path")
+    if shape is not None:
+        instance(shape, Shape, "shape", "a gisif Shape (or None: the file holds its own)")
+    check = flag(check, "check")
     json_path = npz_path.with_suffix(".json")
     if not json_path.is_file():
         raise ShapeFileError(f"{npz_path}: {json_path.name} is missing beside it (an interrupted or partial result); "

@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..checks import group_ranges, instance, number, real_array
+from ..errors import ParameterError
 from ..spectral.spectrum import Spectrum
 from .groups import multiplicities
 
@@ -52,6 +54,8 @@ def gisifs(eigenvectors: np.ndarray, groups: np.ndarray) -> np.ndarray:
     >>> gisifs(Phi, np.array([[0, 2]])).ravel().tolist()
     [1.0, 1.0]
     """
+    eigenvectors = real_array(eigenvectors, "eigenvectors", 2)
+    groups = group_ranges(groups, "groups", eigenvectors.shape[1])
     return np.asarray((eigenvectors**2) @ group_indicator(groups, eigenvectors.shape[1]))
 
 
@@ -108,6 +112,15 @@ def _direct(spectrum: Spectrum, weights: np.ndarray) -> np.ndarray:
     return (spectrum.eigenvectors**2) @ weights
 
 
+def _spectrum(spectrum) -> Spectrum:
+    """``spectrum`` if it is a ``Spectrum`` of at least two eigenpairs (the descriptors' scales need λ₁)."""
+    instance(spectrum, Spectrum, "spectrum", "a gisif Spectrum (gisif.eigenpairs or Analysis.spectrum)")
+    if spectrum.k < 2:
+        raise ParameterError(f"spectrum has {spectrum.k} eigenpair; the descriptors need at least 2",
+                             arguments=("spectrum",))
+    return spectrum
+
+
 def hks(spectrum: Spectrum, times: np.ndarray | None = None) -> np.ndarray:
     """Heat kernel signature ``Σ_j exp(−λ_j t) φ_j²``, (n, T).
 
@@ -119,7 +132,8 @@ def hks(spectrum: Spectrum, times: np.ndarray | None = None) -> np.ndarray:
     >>> hks(a.spectrum).shape
     (162, 100)
     """
-    times = hks_times(spectrum.eigenvalues) if times is None else np.asarray(times, dtype=float)
+    spectrum = _spectrum(spectrum)
+    times = hks_times(spectrum.eigenvalues) if times is None else real_array(times, "times", 1, low=0, strict=True)
     return _direct(spectrum, hks_weights(spectrum.eigenvalues, times))
 
 
@@ -129,12 +143,14 @@ def hks_from_gisifs(fields: np.ndarray, values: np.ndarray, times: np.ndarray) -
 
 
 def wks(spectrum: Spectrum, energies: np.ndarray | None = None, sigma: float | None = None) -> np.ndarray:
-    """Wave kernel signature (Aubry et al. 2011), (n, E), with their defaults when not given."""
-    if energies is None:
-        energies, default_sigma = wks_energies(spectrum.eigenvalues)
-        sigma = default_sigma if sigma is None else sigma
+    """Wave kernel signature (Aubry et al. 2011), (n, E), at log-energies ``energies`` with Gaussian width
+    ``sigma`` (> 0), each by their defaults when not given."""
+    spectrum = _spectrum(spectrum)
+    default_energies, default_sigma = wks_energies(spectrum.eigenvalues)
+    energies = default_energies if energies is None else real_array(energies, "energies", 1)
+    sigma = default_sigma if sigma is None else number(sigma, "sigma", low=0, strict=True)
     counts = np.ones(spectrum.k)
-    return _direct(spectrum, wks_weights(spectrum.eigenvalues, counts, np.asarray(energies), sigma))
+    return _direct(spectrum, wks_weights(spectrum.eigenvalues, counts, energies, sigma))
 
 
 def wks_from_gisifs(fields: np.ndarray, values: np.ndarray, counts: np.ndarray, energies, sigma: float) -> np.ndarray:
@@ -143,7 +159,9 @@ def wks_from_gisifs(fields: np.ndarray, values: np.ndarray, counts: np.ndarray, 
 
 
 def adf(spectrum: Spectrum, t: float = 0.1) -> np.ndarray:
-    """Auto-diffusion function (Gebal et al. 2009) ``Σ_{j≥1} exp(−t λ_j/λ₁) φ_j²``, (n,)."""
+    """Auto-diffusion function (Gebal et al. 2009) ``Σ_{j≥1} exp(−t λ_j/λ₁) φ_j²``, (n,), at time ``t`` > 0."""
+    spectrum = _spectrum(spectrum)
+    t = number(t, "t", low=0, strict=True)
     fiedler = spectrum.eigenvalues[1]
     return _direct(spectrum, adf_weights(spectrum.eigenvalues, t, fiedler))[:, 0]
 

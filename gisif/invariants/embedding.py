@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..checks import distinct, index_array, real_array
 from ..errors import ParameterError
 from ..shapes.shape import vertex_id
 
@@ -93,8 +94,15 @@ def sfe(fields: np.ndarray, mass: np.ndarray, columns: np.ndarray) -> np.ndarray
     >>> sfe(f, np.array([0.5, 0.5]), np.array([1])).ravel().round(3).tolist()
     [0.447, 1.342]
     """
+    fields = real_array(fields, "fields", 2)
+    mass = real_array(mass, "mass", 1, rows=len(fields), low=0, strict=True)
+    columns = distinct(index_array(columns, "columns", 1, fields.shape[1]), "columns")
     chosen = fields[:, columns]
-    return chosen / l2_norms(chosen, mass)
+    norms = l2_norms(chosen, mass)
+    if not norms.all():
+        raise ParameterError(f"fields column {columns[np.flatnonzero(norms == 0)[0]]} is zero everywhere; pass "
+                             "columns of non-zero fields", arguments=("columns",))
+    return chosen / norms
 
 
 def sfd(embedding: np.ndarray, source: int) -> np.ndarray:
@@ -110,6 +118,7 @@ def sfd(embedding: np.ndarray, source: int) -> np.ndarray:
     ...
     gisif.errors.ParameterError: source = 3 is not a vertex id; pass an integer in 0..2
     """
+    embedding = real_array(embedding, "embedding", 2)
     return np.linalg.norm(embedding - embedding[vertex_id(source, len(embedding))], axis=1)
 
 

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..checks import number, real_array
+from ..errors import ArgumentTypeError, ParameterError
 
 #: The paper's threshold, in units of the Weyl mean spacing 4π/area (``gisif.Params.paper()``).
 PAPER_EPS = 0.1
@@ -80,11 +81,12 @@ def group_eigenvalues(eigenvalues: np.ndarray, eps: float, area: float) -> np.nd
     >>> group_eigenvalues(np.array([0.0, 2.0, 2.001, 2.002, 6.0]), 0.1, 4 * np.pi).tolist()
     [[0, 1], [1, 4], [4, 5]]
     """
-    eigenvalues = np.asarray(eigenvalues, dtype=np.float64)
-    if eps < 0:
-        raise ParameterError(f"eps must be >= 0, got {eps}")
-    if eigenvalues.ndim != 1 or len(eigenvalues) == 0:
-        raise ParameterError("eigenvalues must be a non-empty 1-D array")
+    eigenvalues = real_array(eigenvalues, "eigenvalues", 1)
+    if isinstance(eps, str):
+        raise ArgumentTypeError(f"eps = {eps!r} must be a number of Weyl units; eps='auto' decides from the "
+                                "eigenfunctions: gisif.auto_groups(spectrum, V)", arguments=("eps",))
+    eps = number(eps, "eps", low=0)
+    area = number(area, "area", low=0, strict=True)
     if np.any(np.diff(eigenvalues) < 0):
         raise ParameterError("eigenvalues must be sorted ascending")
     return ranges(np.flatnonzero(np.diff(eigenvalues) >= eps * weyl_spacing(area)) + 1, len(eigenvalues))

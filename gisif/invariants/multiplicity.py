@@ -38,6 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..checks import index_array, instance, real_array
+from ..errors import ArgumentTypeError, ParameterError
 from ..spectral.spectrum import Spectrum
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, ranges, weyl_spacing
@@ -126,6 +128,19 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
     return ids, sfd_self_map(embedding, V[ids], COARSE_EXCLUDE * np.sqrt(spectrum.area))
 
 
+def _checked_self_map(self_map, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``self_map`` as ``(ids, M)``: vertex ids, and for each the position in ``ids`` of its image."""
+    if not isinstance(self_map, (tuple, list)) or len(self_map) != 2:
+        raise ArgumentTypeError(f"self_map must be a pair (ids, M), not {type(self_map).__name__}",
+                                arguments=("self_map",))
+    ids = index_array(self_map[0], "self_map", 1, n)
+    images = index_array(self_map[1], "self_map", 1, len(ids))
+    if len(images) != len(ids):
+        raise ParameterError(f"self_map has {len(ids)} ids and {len(images)} images; pass one image per id",
+                             arguments=("self_map",))
+    return ids, images
+
+
 def auto_groups(spectrum: Spectrum, V: np.ndarray,
                 self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, list[dict]]:
     """Groups of repeated eigenvalues decided from eigenvalues and eigenfunctions, with evidence.
@@ -160,10 +175,12 @@ def auto_groups(spectrum: Spectrum, V: np.ndarray,
     >>> (groups[:, 1] - groups[:, 0]).tolist()
     [1, 2, 2, 1, 1, 2, 2, 1]
     """
+    instance(spectrum, Spectrum, "spectrum", "a gisif Spectrum (gisif.eigenpairs or Analysis.spectrum)")
+    V = real_array(V, "V", 2, rows=spectrum.eigenvectors.shape[0], columns=3)
     values = spectrum.eigenvalues
     gaps = np.diff(values) / weyl_spacing(spectrum.area)
     equal = np.diff(values) <= NUMERICAL * max(abs(values[-1]), 1.0)
-    self_map = coarse_self_map(spectrum, V) if self_map is None else self_map
+    self_map = coarse_self_map(spectrum, V) if self_map is None else _checked_self_map(self_map, len(V))
     if self_map is None:
         groups = group_eigenvalues(values, MAX_GAP, spectrum.area)
         return groups, _evidence(groups, gaps, equal, None, {})

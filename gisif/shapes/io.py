@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import plyfile
 
+from .. import checks
+from ..checks import flag, instance
 from ..errors import GisifWarning, InvalidShapeError, ShapeFileError
-from ..files import create, staged, write_npz
+from ..files import claim, create, staged, write_npz
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
@@ -63,7 +65,8 @@ def read_shape(path: str | os.PathLike, as_points: bool = False) -> Shape:
     >>> read_shape(p).n_vertices
     162
     """
-    path = Path(path)
+    path = checks.path(path, "path")
+    as_points = flag(as_points, "as_points")
     _check_regular_file(path)
     suffix = path.suffix.lower()
     readers = {".obj": _read_obj, ".off": _read_off, ".stl": _read_stl, ".ply": _read_ply,
@@ -407,10 +410,11 @@ def read_ply_fields(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {p.name: np.asarray(vertex[p.name]) for p in vertex.properties if p.name not in ("x", "y", "z")}
 
 
-def write_mesh(path: Path, shape: Shape, atomic: bool = True) -> None:
+def write_mesh(path: Path, shape: Shape, atomic: bool = True, force: bool = False) -> None:
     """Write a mesh as OFF, OBJ or PLY (a point cloud as PLY) with full float precision, atomically.
 
-    Full precision keeps exact symmetries exact after a round trip. ``atomic=False`` writes a new
+    Full precision keeps exact symmetries exact after a round trip. An existing file is replaced only with
+    ``force`` (``OutputExistsError`` otherwise, as ``write_analysis``). ``atomic=False`` writes a new
     file at ``path`` itself (a temporary path inside ``gisif.files.staged``).
 
     Examples
@@ -422,7 +426,16 @@ def write_mesh(path: Path, shape: Shape, atomic: bool = True) -> None:
     >>> bool(np.array_equal(read_shape(path).V, star(1).shape.V))
     True
     """
-    path = Path(path)
+    path = checks.path(path, "path")
+    instance(shape, Shape, "shape", "a gisif Shape")
+    if flag(atomic, "atomic"):
+        with claim([path], flag(force, "force")):
+            _write_mesh(path, shape, atomic=True)
+    else:
+        _write_mesh(path, shape, atomic=False)
+
+
+def _write_mesh(path: Path, shape: Shape, atomic: bool) -> None:
     suffix = path.suffix.lower()
     if suffix == ".ply":
         write_ply(path, shape, {}, atomic=atomic)
@@ -433,7 +446,7 @@ def write_mesh(path: Path, shape: Shape, atomic: bool = True) -> None:
         raise ShapeFileError(f"{path}: a point cloud is written as .ply")
     if atomic:
         with staged([path]) as (tmp,):
-            write_mesh(tmp, shape, atomic=False)
+            _write_mesh(tmp, shape, atomic=False)
         return
     with io.TextIOWrapper(create(path)) as fh:
         if suffix == ".off":

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InvalidShapeError, ParameterError
+from ..errors import ArgumentTypeError, InvalidShapeError, ParameterError
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
 MAX_COORDINATE = 1e50
@@ -53,7 +53,7 @@ def file_stem(name, argument: str = "name") -> str:
 without '/' or '..'
     """
     if not isinstance(name, str):
-        raise ParameterError(f"{argument} = {name!r} must be a string (a file stem)", arguments=(argument,))
+        raise ArgumentTypeError(f"{argument} = {name!r} must be a string (a file stem)", arguments=(argument,))
     separators = [sep for sep in (os.sep, os.altsep) if sep]
     problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
                else "it holds a path separator" if any(sep in name for sep in separators)
@@ -212,8 +212,8 @@ def as_shape(shape, F=None, name: str | None = None) -> Shape:
                                  arguments=("F",))
         return shape if name in (None, shape.name) else Shape(shape.V, shape.F, name, shape.normals, shape.source_ids)
     if shape is None or isinstance(shape, (str, bytes)):
-        raise ParameterError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a mesh); "
-                             "read a file with gisif.read_shape", arguments=("shape",))
+        raise ArgumentTypeError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a "
+                                "mesh); read a file with gisif.read_shape", arguments=("shape",))
     return Shape(shape, F, name or "shape")
 
 

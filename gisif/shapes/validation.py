@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import instance, integer
 from ..errors import InvalidShapeError
 from .shape import Shape, unit_scaled
 from .topology import directed_edges, edge_face_counts, mesh_components, unique_rows
@@ -69,6 +70,8 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
     >>> validate(sphere(1).shape)
     []
     """
+    instance(shape, Shape, "shape", "a gisif Shape (gisif.read_shape, or gisif.Shape(V, F))")
+    k = None if k is None else integer(k, "k", low=1)
     name = shape.name
     found = []
     if k is not None and shape.n_vertices <= k + 1:

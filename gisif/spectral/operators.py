@@ -11,6 +11,7 @@ import igl
 import numpy as np
 import scipy.sparse as sp
 
+from ..checks import choice
 from ..errors import InvalidShapeError, ParameterError
 from ..shapes.shape import Shape, as_shape
 
@@ -103,9 +104,8 @@ def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
     ((162, 162), (162,))
     """
     shape = as_shape(shape, F)
-    operator = operator or default_operator(shape)
-    if operator not in OPERATORS:
-        raise ParameterError(f"operator = {operator!r} is not one of {', '.join(OPERATORS)}", arguments=("operator",))
+    operator = default_operator(shape) if operator is None else choice(operator, OPERATORS, "operator")
+    mass = choice(mass, tuple(MASS_TYPES), "mass")
     if operator == "cotangent":
         if shape.is_point_cloud:
             raise ParameterError(f"{shape.name}: a point cloud has no faces; pass operator='pbmh' or operator='tufted'",

@@ -9,7 +9,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from ..errors import ParameterError, ResourceError, SolverError
+from ..checks import choice, integer, real_array
+from ..errors import ArgumentTypeError, ParameterError, ResourceError, SolverError
 from ..system import available_memory_bytes
 from ..shapes.shape import compact_repr
 from ..threads import blas_threads, budget
@@ -246,13 +247,13 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     >>> spec.info["complete"], spec.info["count"]  # all 21 below the top eigenvalue (19.51, ×4)
     (True, 21)
     """
+    L, mass, k = _checked_problem(L, mass, k)
     n = L.shape[0]
-    _check_problem(L, mass, k)
     method = _checked_method(method, n)
     check_memory(n, k)
-    workers = budget() if workers is None else max(1, int(workers))
+    workers = budget() if workers is None else integer(workers, "workers", low=1)
     start = time.perf_counter()
-    slices = 1 if slices is None else max(1, int(slices))
+    slices = 1 if slices is None else integer(slices, "slices", low=1)
     pieces = None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
@@ -287,10 +288,8 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
 def _checked_method(method: str, n: int) -> str:
     """``method`` with ``"auto"`` resolved for ``n`` vertices (``LANCZOS_MIN_VERTICES``); an unknown one is a
     ``ParameterError``."""
-    if method == "auto":
+    if choice(method, ("auto", *METHODS), "method") == "auto":
         return "lanczos" if n >= LANCZOS_MIN_VERTICES else "arpack"
-    if method not in METHODS:
-        raise ParameterError(f"method = {method!r} is not one of auto, {', '.join(METHODS)}", arguments=("method",))
     return method
 
 
@@ -393,6 +392,22 @@ def deflated_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, found: np.ndarr
     gram = vectors.T @ (mass[:, None] * vectors)
     vectors = vectors @ np.linalg.inv(np.linalg.cholesky(gram)).T
     return values, vectors
+
+
+def _checked_problem(L, mass, k) -> tuple[sp.spmatrix, np.ndarray, int]:
+    """The problem ``(L, mass, k)`` as the solvers take it; bad types, sizes and values are refused."""
+    if not sp.issparse(L) or L.ndim != 2 or L.shape[0] != L.shape[1]:
+        raise ArgumentTypeError(f"L must be a square scipy.sparse matrix, not {type(L).__name__}"
+                                f"{' of shape ' + str(np.shape(L)) if hasattr(L, 'shape') else ''}; pass the "
+                                "stiffness of gisif.laplace_beltrami (or scipy.sparse.csc_matrix(L))",
+                                arguments=("L",))
+    n = L.shape[0]
+    if L.dtype.kind not in "biuf":
+        raise ArgumentTypeError(f"L must hold real numbers, not {L.dtype}", arguments=("L",))
+    mass = real_array(mass, "mass", 1, rows=n)
+    k = integer(k, "k")
+    _check_problem(L, mass, k)
+    return L, mass, k
 
 
 def _check_problem(L: sp.spmatrix, mass: np.ndarray, k: int) -> None:

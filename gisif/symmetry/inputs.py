@@ -18,6 +18,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..checks import instance
 from ..errors import ParameterError
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
@@ -286,6 +287,25 @@ def _check_number(name: str, value, low: float = 0.0, open_low: bool = False) ->
     if bad:
         raise ParameterError(f"{name} = {value!r} must be a number {'>' if open_low else '>='} {low:g}",
                              arguments=(name,))
+
+
+def settings(params, context) -> tuple[SymmetryParams, SymmetryContext]:
+    """``params`` and ``context`` as given, or the defaults for None; another type is an ``ArgumentTypeError``.
+
+    Examples
+    --------
+    >>> settings(None, None)[0] == SymmetryParams()
+    True
+    >>> settings("x", None)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ArgumentTypeError: params = 'x' must be a SymmetryParams or None, not str
+    """
+    params = SymmetryParams() if params is None else instance(params, SymmetryParams, "params",
+                                                               "a SymmetryParams or None")
+    context = SymmetryContext() if context is None else instance(context, SymmetryContext, "context",
+                                                                  "a SymmetryContext or None")
+    return params, context
 
 
 def as_input(x, refine_k: int) -> SymmetryInput:

@@ -28,7 +28,7 @@ import numpy as np
 from ..invariants.selfmap import EXCLUDE, sample_vertices, sfd_self_map
 from ..shapes.shape import compact_repr
 from .fmaps import blockwise, group_blocks, nearest_involution
-from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input
+from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input, settings
 from .metrics import GeodesicDistortion, coverage, fixed_fraction, map_orientation, mirror_report
 from .refine import Projection, full_map, refine
 from .signs import pattern_map, plausible_patterns
@@ -198,7 +198,7 @@ def refine_mirror(x: SymmetryInput, T: np.ndarray, params: SymmetryParams | None
     >>> bool(np.mean(refine_mirror(x, c.perms[1], SymmetryParams(refine_k=60)) == c.perms[1]) > 0.95)
     True
     """
-    params, context = params or SymmetryParams(), context or SymmetryContext()
+    params, context = settings(params, context)
     first, stop = span or (coarse_spectrum(x, params).k, x.eigenpairs(params.refine_k).k)
     spectrum, workers = x.eigenpairs(stop), context.threads()
     ids = sample_vertices(spectrum.mass, params.fine_sample, params.seed)
@@ -234,7 +234,7 @@ def mirror_maps(x: SymmetryInput, params: SymmetryParams | None = None,
     >>> bool(np.mean(found.refined == c.perms[1]) > 0.95), found.reports["refined"].accepted
     (True, True)
     """
-    params, context = params or SymmetryParams(), context or SymmetryContext()
+    params, context = settings(params, context)
     x = as_input(x, params.refine_k)
     context.report("raw mirror map")
     raw = raw_mirror(x)

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..checks import index_array, instance, integer, number, real_array
+from ..errors import ArgumentTypeError, ParameterError
 from ..invariants.embedding import sfd
 from ..shapes.shape import Shape
 from ..shapes.topology import directed_edges
@@ -40,7 +42,9 @@ class Orbit:
 
 
 def neighbourhood_graph(shape: Shape, k: int = 8) -> sp.csr_matrix:
-    """Vertex adjacency: mesh edges, or the symmetric k-nearest-neighbour graph of a point cloud."""
+    """Vertex adjacency: mesh edges, or the symmetric ``k``-nearest-neighbour graph of a point cloud."""
+    instance(shape, Shape, "shape", "a gisif Shape")
+    k = integer(k, "k", low=1, high=max(1, shape.n_vertices - 1))
     n = shape.n_vertices
     if shape.F is not None:
         rows, cols = directed_edges(shape.F).T
@@ -51,6 +55,15 @@ def neighbourhood_graph(shape: Shape, k: int = 8) -> sp.csr_matrix:
         rows, cols = np.repeat(np.arange(n), k), nn[:, 1:].ravel()
     A = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
     return ((A + A.T) > 0).astype(np.int8).tocsr()
+
+
+def _checked_graph(graph, n: int) -> sp.csr_matrix:
+    """``graph`` if it is an (n, n) sparse adjacency (``neighbourhood_graph``)."""
+    if not sp.issparse(graph) or graph.shape != (n, n):
+        raise ArgumentTypeError(f"graph must be an ({n}, {n}) scipy.sparse adjacency, not {type(graph).__name__}"
+                                f"{' of shape ' + str(graph.shape) if hasattr(graph, 'shape') else ''}; pass "
+                                "gisif.neighbourhood_graph(shape)", arguments=("graph",))
+    return graph
 
 
 def local_minima(values: np.ndarray, graph: sp.csr_matrix) -> np.ndarray:
@@ -190,8 +203,20 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     >>> len(symmetry_orbit(a.sfe, neighbourhood_graph(s.shape), tip).ids)  # the five arm tips
     5
     """
+    embedding = real_array(embedding, "embedding", 2)
+    graph = _checked_graph(graph, len(embedding))
     distance = sfd(embedding, source)
-    noise = 1e-7 * float(np.sqrt((embedding**2).sum(axis=1)).mean()) if noise is None else noise
+    noise = 1e-7 * float(np.sqrt((embedding**2).sum(axis=1)).mean()) if noise is None else number(
+        noise, "noise", low=0, strict=True)
+    candidates = integer(candidates, "candidates", low=1)
+    basin = number(basin, "basin", low=0)
+    if basin > 0:
+        V = real_array(V, "V", 2, rows=len(embedding), columns=3)
+    if maps is not None:
+        maps = index_array(maps, "maps", 2, len(embedding))
+        if maps.shape[1] != len(embedding):
+            raise ParameterError(f"maps has shape {maps.shape}; pass (s, {len(embedding)}) vertex maps",
+                                 arguments=("maps",))
     minima = candidate_minima(distance, graph, source, noise, V, basin)[:candidates]
     if maps is None or is_exact(distance[minima], noise):
         threshold = orbit_threshold(distance[minima], noise)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..checks import integer, number, real_array
 from ..errors import ParameterError
 from ..threads import blas_threads
 from ..spectral.operators import laplace_beltrami
@@ -28,10 +29,13 @@ def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int =
     >>> bool(labels[0] == labels[1] != labels[2] == labels[3])
     True
     """
+    embedding = real_array(embedding, "embedding", (1, 2))
+    clusters = integer(clusters, "clusters")
     if not 1 <= clusters <= len(embedding):
         raise ParameterError(f"clusters = {clusters} must be between 1 and the number of vertices ({len(embedding)})",
                              arguments=("clusters",))
-    return kmeans(np.asarray(embedding, dtype=np.float64), clusters, seed, restarts)[0]
+    seed, restarts = integer(seed, "seed", low=0), integer(restarts, "restarts", low=1)
+    return kmeans(embedding.reshape(len(embedding), -1), clusters, seed, restarts)[0]
 
 
 def kmeans(X: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10,
@@ -128,9 +132,11 @@ def segment_analysis(x, clusters: int, seed: int = 0, smoothing: float = SMOOTHI
     >>> bool(all(np.array_equal(labels, labels[p]) for p in s.perms))
     True
     """
+    smoothing = number(smoothing, "smoothing")
     if not 0 <= smoothing <= MAX_SMOOTHING:
         raise ParameterError(f"smoothing = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the "
                              "square root of the area)", arguments=("smoothing",))
+    clusters, seed = integer(clusters, "clusters", low=1), integer(seed, "seed", low=0)
     x = as_input(x, 1)
     embedding = x.sfe
     if smoothing > 0:

@@ -31,7 +31,7 @@ from ..shapes.shape import compact_repr
 from .anchors import choose_anchors, initial_map
 from .fmaps import symmetry_functional_map
 from .group_names import element_orders, point_group_name
-from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input
+from .inputs import SymmetryContext, SymmetryInput, SymmetryParams, as_input, settings
 from .metrics import GeodesicDistortion, confidence, fixed_vertices, half_edge, map_orientation
 from .mirror import MirrorMaps, mirror_maps, refine_mirror
 from .search import Element, GroupSearch
@@ -191,7 +191,7 @@ def symmetries(x: SymmetryInput, params: SymmetryParams | None = None, context: 
     >>> found.order, found.name
     (8, 'D2h')
     """
-    params, context = params or SymmetryParams(), context or SymmetryContext()
+    params, context = settings(params, context)
     given, x = x, as_input(x, 1)  # the search needs the groups' eigenpairs; more are solved only when needed
 
     def refinable() -> SymmetryInput:

@@ -1,0 +1,233 @@
+"""Arguments checked where they enter the library: each function here returns the value as the library uses it, or
+raises a ``ParameterError`` (a ``ValueError``) or an ``ArgumentTypeError`` (a ``TypeError``) that names the Python
+argument, says what was found and what to pass. Nothing deeper then meets an ``AttributeError`` or a numpy error.
+
+Examples
+--------
+>>> integer(5, "k", low=1)
+5
+>>> integer(2.5, "k", low=1)
+Traceback (most recent call last):
+...
+gisif.errors.ArgumentTypeError: k = 2.5 must be an integer
+>>> number(-1.0, "t", low=0, strict=True)
+Traceback (most recent call last):
+...
+gisif.errors.ParameterError: t = -1.0 must be > 0
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from .errors import ArgumentTypeError, ParameterError
+
+
+def _shown(value) -> str:
+    """``value`` for a message: short reprs as they are, arrays by their shape and dtype."""
+    if isinstance(value, np.ndarray) and value.ndim:
+        return f"an array of shape {value.shape} ({value.dtype})"
+    text = repr(value)
+    return text if len(text) <= 40 else f"a {type(value).__name__}"
+
+
+def instance(value, kinds, argument: str, what: str):
+    """``value`` if it is one of ``kinds``; otherwise ``ArgumentTypeError`` saying it must be ``what``.
+
+    Examples
+    --------
+    >>> instance("x", dict, "params", "a Params")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ArgumentTypeError: params = 'x' must be a Params, not str
+    """
+    if not isinstance(value, kinds):
+        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be {what}, not {type(value).__name__}",
+                                arguments=(argument,))
+    return value
+
+
+def integer(value, argument: str, low: int | None = None, high: int | None = None) -> int:
+    """``value`` as an ``int`` (a Python or numpy integer, not a bool) within ``[low, high]``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
+        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be an integer", arguments=(argument,))
+    value = int(value)
+    _within(value, argument, low, high, strict=False)
+    return value
+
+
+def number(value, argument: str, low: float | None = None, high: float | None = None, strict: bool = False) -> float:
+    """``value`` as a finite ``float`` within ``[low, high]`` (``(low, high)`` when ``strict``)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be a real number", arguments=(argument,))
+    value = float(value)
+    if not np.isfinite(value):
+        raise ParameterError(f"{argument} = {value} must be a finite number", arguments=(argument,))
+    _within(value, argument, low, high, strict)
+    return value
+
+
+def _within(value, argument: str, low, high, strict: bool) -> None:
+    below = low is not None and (value <= low if strict else value < low)
+    above = high is not None and (value >= high if strict else value > high)
+    if below or above:
+        bound = f"{'>' if strict else '>='} {low}" if below else f"{'<' if strict else '<='} {high}"
+        raise ParameterError(f"{argument} = {value} must be {bound}", arguments=(argument,))
+
+
+def real_array(value, argument: str, ndim: int | tuple[int, ...], rows: int | None = None, columns: int | None = None,
+               low: float | None = None, strict: bool = False, empty: bool = False) -> np.ndarray:
+    """``value`` as a float64 array of ``ndim`` dimensions (one of them, for a tuple), finite, with ``rows`` rows and
+    ``columns`` columns where given, every entry ``>= low`` (``> low`` when ``strict``), not empty unless ``empty``.
+
+    Examples
+    --------
+    >>> real_array([1.0, 2.0], "times", 1, low=0, strict=True).tolist()
+    [1.0, 2.0]
+    >>> real_array([1.0, np.nan], "times", 1)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: times has 1 NaN or infinite entries; pass finite numbers
+    """
+    array = _array(value, argument, "biuf", "real numbers")
+    _dimensions(array, argument, ndim, rows, columns, empty)
+    array = np.asarray(array, dtype=np.float64)
+    bad = int(np.count_nonzero(~np.isfinite(array)))
+    if bad:
+        raise ParameterError(f"{argument} has {bad} NaN or infinite entries; pass finite numbers",
+                             arguments=(argument,))
+    if low is not None and array.size and (array.min() <= low if strict else array.min() < low):
+        raise ParameterError(f"{argument} has entries {'<=' if strict else '<'} {low} (the smallest is "
+                             f"{array.min():.3g}); pass values {'>' if strict else '>='} {low}", arguments=(argument,))
+    return array
+
+
+def index_array(value, argument: str, ndim: int, size: int, columns: int | None = None,
+                empty: bool = False) -> np.ndarray:
+    """``value`` as an int64 array of ``ndim`` dimensions whose entries are ids in ``0..size-1``.
+
+    Examples
+    --------
+    >>> index_array([[0, 3]], "groups", 2, 4, columns=2).tolist()
+    [[0, 3]]
+    >>> index_array([-1], "columns", 1, 4)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: columns holds ids outside 0..3 (-1); pass ids in that range
+    """
+    array = _array(value, argument, "biu", "integers")
+    _dimensions(array, argument, ndim, None, columns, empty)
+    if array.dtype.kind == "b":
+        raise ArgumentTypeError(f"{argument} must be integer ids, not booleans", arguments=(argument,))
+    outside = (array < 0) | (array >= size)
+    if outside.any():
+        raise ParameterError(f"{argument} holds ids outside 0..{size - 1} ({array[outside].flat[0]}); pass ids in "
+                             "that range", arguments=(argument,))
+    return array.astype(np.int64)
+
+
+def group_ranges(value, argument: str, size: int) -> np.ndarray:
+    """``value`` as (g, 2) half-open ranges ``[start, stop)`` into ``size`` eigenpairs: each non-empty, in increasing
+    order, none overlapping another (``ParameterError`` otherwise).
+
+    Examples
+    --------
+    >>> group_ranges([[0, 1], [1, 4]], "groups", 4).tolist()
+    [[0, 1], [1, 4]]
+    >>> group_ranges([[0, 2], [1, 3]], "groups", 4)
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: groups: range 1 [1, 3) starts before range 0 ends; pass increasing, non-overlapping \
+ranges [start, stop)
+    """
+    ranges = index_array(value, argument, 2, size + 1, columns=2)
+    empty = np.flatnonzero(ranges[:, 0] >= ranges[:, 1])
+    if len(empty):
+        g = empty[0]
+        raise ParameterError(f"{argument}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) is empty or reversed; pass "
+                             "ranges [start, stop) with start < stop", arguments=(argument,))
+    overlap = np.flatnonzero(ranges[1:, 0] < ranges[:-1, 1])
+    if len(overlap):
+        g = overlap[0] + 1
+        raise ParameterError(f"{argument}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) starts before range {g - 1} "
+                             "ends; pass increasing, non-overlapping ranges [start, stop)", arguments=(argument,))
+    return ranges
+
+
+def distinct(array: np.ndarray, argument: str) -> np.ndarray:
+    """``array`` if its entries are distinct; ``ParameterError`` naming the first repeat otherwise."""
+    values, counts = np.unique(array, return_counts=True)
+    if (counts > 1).any():
+        raise ParameterError(f"{argument} lists {values[counts > 1][0]} twice; pass each once", arguments=(argument,))
+    return array
+
+
+def _array(value, argument: str, kinds: str, what: str) -> np.ndarray:
+    if value is None or isinstance(value, (str, bytes, dict, set)):
+        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be an array of {what}", arguments=(argument,))
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested lists
+        raise ArgumentTypeError(f"{argument} must be an array of {what} ({exc})", arguments=(argument,)) from None
+    if array.dtype.kind not in kinds:
+        raise ArgumentTypeError(f"{argument} must be an array of {what}, got {array.dtype}", arguments=(argument,))
+    return array
+
+
+def _dimensions(array: np.ndarray, argument: str, ndim, rows, columns, empty: bool) -> None:
+    allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+    if array.ndim not in allowed:
+        raise ParameterError(f"{argument} must have {' or '.join(map(str, allowed))} dimension(s), got shape "
+                             f"{array.shape}", arguments=(argument,))
+    if rows is not None and array.shape[0] != rows:
+        raise ParameterError(f"{argument} has {array.shape[0]} rows, expected {rows}", arguments=(argument,))
+    if columns is not None and array.ndim > 1 and array.shape[1] != columns:
+        raise ParameterError(f"{argument} has {array.shape[1]} columns, expected {columns}", arguments=(argument,))
+    if not empty and array.size == 0:
+        raise ParameterError(f"{argument} is empty", arguments=(argument,))
+
+
+def choice(value, choices: tuple[str, ...], argument: str) -> str:
+    """``value`` if it is one of the strings ``choices``; ``ParameterError`` listing them otherwise.
+
+    Examples
+    --------
+    >>> choice("pbmh", ("cotangent", "pbmh"), "operator")
+    'pbmh'
+    >>> choice(3, ("cotangent", "pbmh"), "operator")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ArgumentTypeError: operator = 3 must be one of 'cotangent', 'pbmh'
+    """
+    if not isinstance(value, str):
+        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be one of {', '.join(map(repr, choices))}",
+                                arguments=(argument,))
+    if value not in choices:
+        raise ParameterError(f"{argument} = {value!r} is not one of {', '.join(map(repr, choices))}",
+                             arguments=(argument,))
+    return value
+
+
+def path(value, argument: str):
+    """``value`` as a ``pathlib.Path`` (from a string or an ``os.PathLike``).
+
+    Examples
+    --------
+    >>> path("out/a.npz", "path").name
+    'a.npz'
+    >>> path(3, "path")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ArgumentTypeError: path = 3 must be a file path (a str or os.PathLike), not int
+    """
+    import os
+    from pathlib import Path
+
+    return Path(instance(value, (str, os.PathLike), argument, "a file path (a str or os.PathLike)"))
+
+
+def flag(value, argument: str) -> bool:
+    """``value`` if it is a bool (or numpy bool), as a bool."""
+    return bool(instance(value, (bool, np.bool_), argument, "True or False"))
