@@ -1,6 +1,7 @@
 """gisif.app.cli.outputs: every output of a run is claimed before the work, and two of them never name one file
 (issue 35, item 1: ``--json-out`` naming a result replaced it with the JSON summary)."""
 
+import numpy as np
 import pytest
 
 from gisif.shapes.io import write_mesh
@@ -52,3 +53,44 @@ def test_json_out_beside_the_outputs_is_written(tmp_path):
                  tmp_path / "o" / "run.json")
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["run.json", "s.json", "s.npz", "s.ply"]
+
+
+# -- the small holes of issue 35, item 10 ---------------------------------------------------------------------------
+
+def test_out_dash_is_refused_not_written_as_a_file_named_dash(tmp_path):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    line = one_error_line(cli("analyze", tmp_path / "s.off", "--k", K, "--out", "-", cwd=tmp_path))
+    assert "'-' names no file" in line and "--json" in line
+    assert not (tmp_path / "-").exists()
+
+
+def test_a_mesh_output_of_an_unwritable_format_is_refused_by_its_own_name(tmp_path):
+    line = one_error_line(cli("synth", "star", "--out", tmp_path / "s.xyz"))
+    assert f"{tmp_path / 's.xyz'}: can write .off, .obj or .ply" in line and ".stage" not in line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_k_beyond_the_shape_is_refused_without_an_estimate_first(tmp_path):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    result = cli("analyze", tmp_path / "s.off", "--k", 1000000, "--out", tmp_path / "o")
+    assert "--k <=" in one_error_line(result) and "note:" not in result.stderr
+
+
+def test_a_library_advice_is_said_as_the_option_that_follows_it(tmp_path):
+    from gisif.shapes.shape import Shape
+
+    ball = sphere(1).shape
+    write_mesh(tmp_path / "d.off", Shape(ball.V, np.vstack([ball.F, ball.F[:1]])))
+    result = cli("analyze", tmp_path / "d.off", "--k", K, "--out", tmp_path / "o")
+    assert result.returncode == 2 and "pass --repair" in result.stderr and "repair=True" not in result.stderr
+
+
+def test_batch_says_what_it_left_out(tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    write_mesh(folder / "cat.off", sphere(1).shape)
+    write_mesh(folder / ".draft.off", sphere(1).shape)
+    result = cli("batch", folder, "--k", K, "--out", tmp_path / "out", "--jobs", 1)
+    assert result.returncode == 0 and "left out 1 hidden shape file" in result.stderr
+    line = one_error_line(cli("batch", folder, "--k", K, "--out", folder, "--jobs", 1))
+    assert "inside the output folder" in line

@@ -126,3 +126,10 @@ def test_a_sidecar_that_is_not_the_shapes_symmetry_group_is_refused(tmp_path, ed
 def test_the_true_group_is_read_and_checked_against_the_shape(tmp_path):
     s, path = _sidecar_with(tmp_path, star(1).perms)
     assert read_symmetry(path, s.shape.n_vertices, s.shape)["perms"].shape == s.perms.shape
+
+
+def test_a_truncated_binary_stl_is_called_truncated(tmp_path):
+    path = tmp_path / "t.stl"
+    path.write_bytes(bytes(80) + (12).to_bytes(4, "little") + bytes(200))
+    with pytest.raises(ShapeFileError, match="announces 12 triangles .* truncated or damaged"):
+        read_shape(path)

@@ -27,8 +27,8 @@ from pathlib import Path
 from ..errors import GisifError, Interrupted, OutputExistsError, ParameterError
 from ..files import claim, write_json
 from ..system import die_with_parent, signals_deferred, stop_pool
-from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, manifest, result_paths, stale_reason,
-                          write_summary)
+from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, left_out, manifest, result_paths,
+                          stale_reason, write_summary)
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -159,7 +159,10 @@ def run(inputs: Iterable[str], out_dir: str | os.PathLike, params: BatchParams =
     _check_workers(jobs=jobs, dask_workers=dask_workers, threads=params.threads)
     named = expand_inputs(inputs, out_dir)
     if not named:
-        raise ParameterError("no shape files found in the inputs")
+        inside = left_out(inputs, out_dir)["inside the output folder"]
+        raise ParameterError(f"every shape file in the inputs ({inside}) lies inside the output folder {out_dir}, "
+                             "which holds the batch's own results; pass an output folder outside the inputs"
+                             if inside else "no shape files found in the inputs")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     report = progress or (lambda row: None)

@@ -69,15 +69,13 @@ def expand_inputs(inputs: Iterable[str], out_dir: str | os.PathLike | None = Non
     >>> sorted(expand_inputs([str(d)]).values())
     ['a/cat', 'cat']
     """
-    suffixes = MESH_SUFFIXES + POINT_SUFFIXES
     results = None if out_dir is None else Path(out_dir).resolve()
     found: dict[Path, str] = {}
     for item in inputs:
         path = Path(item)
         if path.is_dir():
-            named = {p: p.relative_to(path).with_suffix("").as_posix() for p in path.rglob("*")
-                     if p.is_file() and p.suffix.lower() in suffixes and not _hidden(p.relative_to(path))
-                     and not _inside(p, results)}
+            named = {p: p.relative_to(path).with_suffix("").as_posix() for p in _shape_files(path)
+                     if not _hidden(p.relative_to(path)) and not _inside(p, results)}
         elif path.is_file():
             named = {path: path.stem}
         else:
@@ -88,6 +86,35 @@ def expand_inputs(inputs: Iterable[str], out_dir: str | os.PathLike | None = Non
         for p, name in named.items():
             found.setdefault(p, name)
     return _refuse_collisions(dict(sorted(found.items())))
+
+
+def _shape_files(folder: Path) -> list[Path]:
+    """The files in ``folder`` (recursively) whose suffix is a shape format's."""
+    suffixes = MESH_SUFFIXES + POINT_SUFFIXES
+    return [p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in suffixes]
+
+
+def left_out(inputs: Iterable[str], out_dir: str | os.PathLike) -> dict[str, int]:
+    """How many shape files in the input folders ``expand_inputs`` leaves out, and why: ``"hidden"`` (a name part
+    starting with ``.``) and ``"inside the output folder"`` (the batch's own results).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / ".cat.off").write_text(""); _ = (d / "cat.off").write_text("")
+    >>> left_out([str(d)], d / "out")
+    {'hidden': 1, 'inside the output folder': 0}
+    """
+    results = Path(out_dir).resolve()
+    counts = {"hidden": 0, "inside the output folder": 0}
+    for folder in (Path(item) for item in inputs if Path(item).is_dir()):
+        for p in _shape_files(folder):
+            if _inside(p, results):
+                counts["inside the output folder"] += 1
+            elif _hidden(p.relative_to(folder)):
+                counts["hidden"] += 1
+    return counts
 
 
 def _hidden(relative: Path) -> bool:

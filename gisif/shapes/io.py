@@ -268,10 +268,12 @@ def _read_stl(path: Path):
                                                       ("attribute", "<u2")]), offset=84)
         corners = records["corners"].astype(np.float64).reshape(-1, 3)
     else:
+        if not data.lstrip()[:5].lower() == b"solid" or b"\x00" in data:
+            announced = (f"its header announces {int.from_bytes(data[80:84], 'little')} triangles "
+                         f"({binary_size} bytes), the file has {len(data)} bytes: truncated or damaged"
+                         if binary_size > 0 else f"{len(data)} bytes, shorter than a binary STL header")
+            raise ShapeFileError(f"{path}: neither binary STL ({announced}) nor ASCII STL")
         text = _read_text(path)
-        if not text.lstrip().lower().startswith("solid"):
-            raise ShapeFileError(f"{path}: neither binary STL (size does not match the triangle count) "
-                                 "nor ASCII STL")
         rows = [ln.split()[1:4] for ln in text.splitlines() if ln.strip().lower().startswith("vertex")]
         corners = np.array([_floats(r, f"{path}, vertex {i}") for i, r in enumerate(rows)]).reshape(-1, 3)
         if len(corners) % 3:
@@ -428,6 +430,7 @@ def write_mesh(path: Path, shape: Shape, atomic: bool = True, force: bool = Fals
     """
     path = checks.path(path, "path")
     instance(shape, Shape, "shape", "a gisif Shape")
+    check_mesh_path(path, shape.is_point_cloud)
     if flag(atomic, "atomic"):
         with claim([path], flag(force, "force")):
             _write_mesh(path, shape, atomic=True)
@@ -435,15 +438,35 @@ def write_mesh(path: Path, shape: Shape, atomic: bool = True, force: bool = Fals
         _write_mesh(path, shape, atomic=False)
 
 
+def check_mesh_path(path: Path, point_cloud: bool = False) -> Path:
+    """``path`` if ``write_mesh`` can write a mesh (a ``point_cloud``) there: ``.off``, ``.obj`` or ``.ply``
+    (``.ply`` only for a point cloud); ``ShapeFileError`` naming it otherwise, before anything is claimed or staged.
+
+    Examples
+    --------
+    >>> check_mesh_path(Path("s.xyz"))
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ShapeFileError: s.xyz: can write .off, .obj or .ply, not '.xyz'
+    """
+    suffix = path.suffix.lower()
+    if suffix not in WRITE_SUFFIXES:
+        raise ShapeFileError(f"{path}: can write {', '.join(WRITE_SUFFIXES[:-1])} or {WRITE_SUFFIXES[-1]}, "
+                             f"not '{suffix}'")
+    if point_cloud and suffix != ".ply":
+        raise ShapeFileError(f"{path}: a point cloud is written as .ply")
+    return path
+
+
+#: What ``write_mesh`` writes.
+WRITE_SUFFIXES = (".off", ".obj", ".ply")
+
+
 def _write_mesh(path: Path, shape: Shape, atomic: bool) -> None:
     suffix = path.suffix.lower()
     if suffix == ".ply":
         write_ply(path, shape, {}, atomic=atomic)
         return
-    if suffix not in (".off", ".obj"):
-        raise ShapeFileError(f"{path}: can write .off, .obj or .ply, not '{suffix}'")
-    if shape.is_point_cloud:
-        raise ShapeFileError(f"{path}: a point cloud is written as .ply")
     if atomic:
         with staged([path]) as (tmp,):
             _write_mesh(tmp, shape, atomic=False)

@@ -46,7 +46,7 @@ def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
         return None
     first = ", ".join(str(int(i)) for i in ids[:5])
     return Finding(code, severity, int(len(ids)), tuple(int(i) for i in ids[:5]),
-                   f"{name}: {len(ids)} {what} (first: {first}); {advice}")
+                   f"{name}: {len(ids)} {what} (first: {first}); {advice}", ("repair",) if REPAIR in advice else ())
 
 
 REPAIR = "pass repair=True to gisif.prepare to fix it"
@@ -128,7 +128,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
         pairs = ", ".join(f"{a}-{b}" for a, b in over[:5])
         found.append(Finding("non_manifold_edge", "error", len(over), tuple(int(v) for v in over[:5, 0]),
                              f"{name}: {len(over)} non-manifold edges shared by more than two faces "
-                             f"(first between vertices {pairs}); {REPAIR}"))
+                             f"(first between vertices {pairs}); {REPAIR}", ("repair",)))
     repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
     area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
     found.append(_finding("degenerate_face", "error", repeated | (area <= 1e-14 * shape.diameter**2),

@@ -2,7 +2,8 @@
 kill-at-random-moments loop.
 
 1. Probe: the reproductions of ``tests/test_faults_probe.py`` and the claim tests of ``tests/test_faults.py``
-   (issue 32), slow ones included, counted per class of defect (``PROBE_CLASSES``).
+   (issue 32) and of issue 35's (``PROBE_TESTS``), slow ones included, counted per class of defect
+   (``PROBE_CLASSES``).
 2. Fuzzing: the hypothesis tests of ``tests/test_faults.py`` (readers, parameters, cache damage)
    with ``--examples`` cases each (default 400, three tests: 1200 cases).
 3. Kills: ``--kills`` runs (default 20) of ``gisif analyze`` and ``gisif batch --jobs 2``, alternating,
@@ -162,7 +163,30 @@ PROBE_CLASSES = {
                                        "test_names_that_look", "test_a_solve_that_cannot_fit"),
     "wrong results accepted silently": ("test_a_tampered_result", "test_a_zip_bomb", "test_evaluate_refuses",
                                         "test_points_on_a_line", "test_a_complex_npy", "test_ply_face_ids"),
+    # issue 35
+    "--json-out naming another output of the run": ("test_json_out_",),
+    "claims taken through planted links": ("test_a_planted_claim_file", "test_a_dead_runs_claim",
+                                           "test_writes_through_the_cache"),
+    "names from data that became paths": ("test_a_shape_name", "test_write_analysis_writes_only",
+                                          "test_from_trimesh_takes_no_path"),
+    "consistently tampered results read as results": ("test_an_edit_that_keeps", "test_a_next_eigenvalue",
+                                                      "test_float_faces", "test_reversed_group_values",
+                                                      "test_a_json_group_table", "test_check_false",
+                                                      "test_an_unedited"),
+    "sidecars and manifest rows trusted": ("test_a_sidecar_that_is_not", "test_the_true_group_is_read",
+                                           "test_an_edited_manifest_row"),
+    "parameters clamped silently": ("test_refine_k_out_of_range",),
+    "numpy and Python errors from inside the library": ("test_bad_arguments_raise", "test_every_public_name",
+                                                        "test_a_parameter_error_names"),
+    "bad values accepted": ("test_values_once_accepted",),
+    "small holes (names, formats, notes, estimates)": ("test_out_dash", "test_a_mesh_output_of_an_unwritable",
+                                                       "test_k_beyond_the_shape", "test_a_library_advice",
+                                                       "test_batch_says_what", "test_a_truncated_binary_stl"),
 }
+#: The test modules of the probe's classes, and single tests of other modules.
+PROBE_TESTS = ("test_faults_probe.py", "test_faults.py", "test_cli_outputs.py", "test_files.py", "test_saved.py",
+               "test_api_arguments.py", "test_io.py", "test_batch.py::test_an_edited_manifest_row_is_not_reported",
+               "test_cli.py::test_refine_k_out_of_range_is_refused_before_any_solve_and_the_value_used_is_recorded")
 
 
 class _Outcomes:
@@ -181,8 +205,8 @@ def probe() -> list[dict]:
     import pytest
 
     outcomes = _Outcomes()
-    pytest.main(["-q", "-p", "no:cacheprovider", str(ROOT / "tests" / "test_faults_probe.py"),
-                 str(ROOT / "tests" / "test_faults.py"), "-k", "not fuzz"], plugins=[outcomes])
+    pytest.main(["-q", "-p", "no:cacheprovider", *(str(ROOT / "tests" / name) for name in PROBE_TESTS),
+                 "-k", "not fuzz"], plugins=[outcomes])
     rows = []
     named = {node.split("::", 1)[1]: outcome for node, outcome in outcomes.outcomes.items()}
     for name, prefixes in PROBE_CLASSES.items():

@@ -9,7 +9,7 @@ from ...analysis.pipeline import COMPONENT_POLICIES
 from ...analysis.result import Analysis
 from ...analysis.saved import summary
 from ...files import file_sha256, staged, to_json, write_json, write_text
-from ...shapes.io import read_shape, write_mesh
+from ...shapes.io import check_mesh_path, read_shape, write_mesh
 from ..one_shape import read_prepared, result_files, write_results
 from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
                         output_formats, params_from, require_extra)
@@ -98,6 +98,7 @@ def run_repair(args) -> None:
     """
     from ...shapes.repair import repair
 
+    check_mesh_path(args.out)
     shape = read_shape(args.shape)
     report_path = args.out.with_name(args.out.name + ".repair.json")
     claim_outputs(args, [args.out, report_path])

@@ -50,6 +50,7 @@ def run_batch(args) -> int:
     from ...spectral.cache import default_cache_dir
     from ...system import machine_cores
     from ..batch import BatchParams, run
+    from ..batch_files import left_out
 
     if args.scheduler or args.dask_workers:
         require_extra(args, "batch", "batch --scheduler/--dask-workers")
@@ -62,6 +63,10 @@ def run_batch(args) -> int:
     cache = None if args.no_cache else str(default_cache_dir())
     params = BatchParams(params_from(args), evaluate=args.evaluate, threads=min(args.threads or 1, cores), cache=cache)
     claim_summary_files(args)
+    hidden = left_out(args.inputs, args.out)["hidden"]
+    if hidden:
+        print(f"note: left out {hidden} hidden shape file(s) (a name or folder starting with '.'); rename them to "
+              "analyze them", file=sys.stderr)
     bars = []  # made when the first shape is done, so that an error before it stays one line
     failures = 0
 

@@ -72,6 +72,11 @@ def claim_outputs(args, paths, force: bool | None = None, role: str = "") -> lis
     that the command already claimed for something else (``refuse_repeated``; ``role`` says what these are).
     """
     paths = [Path(p) for p in paths]
+    if any("-" in path.parts for path in paths):
+        from ...errors import ParameterError
+
+        raise ParameterError(f"{next(p for p in paths if '-' in p.parts)}: '-' names no file here (gisif writes "
+                             "files, not standard output); pass a path, and --json for the summary on stdout")
     refuse_repeated(args, paths, role or f"an output of '{args.command}'")
     force = getattr(args, "force", False) if force is None else force
     args.held.enter_context(claim(paths, force=force, inputs=input_files(args)))

@@ -52,7 +52,10 @@ def stages(args, name: str, always: bool = True):
 
 
 def print_estimate(n: int, k: int) -> None:
-    """A note with the solve's estimated memory and time, when it is large (``LARGE_SECONDS``, ``LARGE_BYTES``)."""
+    """A note with the solve's estimated memory and time, when it is large (``LARGE_SECONDS``, ``LARGE_BYTES``);
+    none for a ``k`` the analysis refuses (``k >= n``)."""
+    if k >= n:
+        return
     seconds, need = estimate_solver_seconds(n, k), estimate_solver_bytes(n, k)
     if seconds > LARGE_SECONDS or need > LARGE_BYTES:
         have = available_memory_bytes()

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ...files import staged, write_npz
-from ...shapes.io import read_shape, write_mesh
+from ...shapes.io import check_mesh_path, read_shape, write_mesh
 from .arguments import command, integer, number, require_extra
 from .outputs import claim_outputs, finish, say
 
@@ -76,6 +76,7 @@ def run_perturb(args) -> None:
     """
     if not (args.noise is not None or args.points):
         require_extra(args, "perturb", f"perturb {_how(args)}")
+    check_mesh_path(args.out, bool(args.points))
     map_path = args.out.with_name(args.out.name + ".map.npz")
     claim_outputs(args, [args.out, map_path])
     shape = read_shape(args.shape)
@@ -133,6 +134,7 @@ def run_synth(args) -> None:
     make = SHAPES[args.name]
     if args.resolution is not None:
         check_resolution(args.name, args.resolution)
+    check_mesh_path(args.out, args.points)
     sidecar = claim_outputs(args, [args.out, args.out.with_name(args.out.name + ".symmetry.npz")])[1]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
