@@ -13,7 +13,7 @@ gisif.errors.ArgumentTypeError: k = 2.5 must be an integer
 >>> number(-1.0, "t", low=0, strict=True)
 Traceback (most recent call last):
 ...
-gisif.errors.ParameterError: t = -1.0 must be > 0
+gisif.errors.ParameterError: t = -1.0 must be > 0; pass a larger t
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def integer(value, argument: str, low: int | None = None, high: int | None = Non
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
         raise ArgumentTypeError(f"{argument} = {_shown(value)} must be an integer", arguments=(argument,))
     value = int(value)
-    _within(value, argument, low, high, strict=False)
+    _within(value, argument, low, high, strict=False, noun="an integer ")
     return value
 
 
@@ -69,12 +69,40 @@ def number(value, argument: str, low: float | None = None, high: float | None = 
     return value
 
 
-def _within(value, argument: str, low, high, strict: bool) -> None:
+def _within(value, argument: str, low, high, strict: bool, noun: str = "") -> None:
     below = low is not None and (value <= low if strict else value < low)
     above = high is not None and (value >= high if strict else value > high)
     if below or above:
-        bound = f"{'>' if strict else '>='} {low}" if below else f"{'<' if strict else '<='} {high}"
-        raise ParameterError(f"{argument} = {value} must be {bound}", arguments=(argument,))
+        bound = f"{'>' if strict else '>='} {low:g}" if below else f"{'<' if strict else '<='} {high:g}"
+        raise ParameterError(f"{argument} = {value!r} must be {noun}{bound}; pass a {'larger' if below else 'smaller'} "
+                             f"{argument}", arguments=(argument,))
+
+
+def replaced(value, changes: dict, what: str):
+    """A copy of the frozen dataclass ``value`` with ``changes`` (validated again by its ``__post_init__``); an
+    unknown field is a ``ParameterError`` naming it and listing ``what``'s fields.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class P:
+    ...     k: int = 1
+    >>> replaced(P(), {"k": 2}, "example").k
+    2
+    >>> replaced(P(), {"kk": 2}, "example")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: unknown example parameter(s) kk; use k
+    """
+    import dataclasses
+
+    fields = [f.name for f in dataclasses.fields(value)]
+    unknown = sorted(set(changes) - set(fields))
+    if unknown:
+        raise ParameterError(f"unknown {what} parameter(s) {', '.join(unknown)}; use {', '.join(fields)}",
+                             arguments=tuple(unknown))
+    return dataclasses.replace(value, **changes)
 
 
 def real_array(value, argument: str, ndim: int | tuple[int, ...], rows: int | None = None, columns: int | None = None,

@@ -9,10 +9,9 @@ docs/grouping.md, "Defaults"), ``Params.paper()`` the paper's fixed ε = 0.1 and
 from __future__ import annotations
 
 import dataclasses
-import numbers
 from dataclasses import dataclass
 
-from ..errors import ParameterError
+from ..checks import choice, integer, replaced
 from ..invariants.embedding import DEFAULT_M, SELECTIONS
 from ..invariants.groups import AUTO, PAPER_EPS, parse_eps
 from ..spectral.operators import MASS_TYPES, OPERATORS
@@ -65,12 +64,12 @@ class Params:
 
     def __post_init__(self):
         for name in ("k", "m"):
-            object.__setattr__(self, name, _checked_count(name, getattr(self, name)))
+            object.__setattr__(self, name, integer(getattr(self, name), name, low=1))
         object.__setattr__(self, "eps", parse_eps(self.eps))
-        _check_choice("select", self.select, SELECTIONS)
-        _check_choice("mass", self.mass, tuple(MASS_TYPES))
+        choice(self.select, SELECTIONS, "select")
+        choice(self.mass, tuple(MASS_TYPES), "mass")
         if self.operator is not None:
-            _check_choice("operator", self.operator, OPERATORS)
+            choice(self.operator, tuple(OPERATORS), "operator")
 
     @classmethod
     def paper(cls, **changes) -> Params:
@@ -79,11 +78,7 @@ class Params:
 
     def replace(self, **changes) -> Params:
         """A copy with some fields changed (validated again)."""
-        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
-        if unknown:
-            raise ParameterError(f"unknown analysis parameter(s) {', '.join(unknown)}; use "
-                                 f"{', '.join(f.name for f in dataclasses.fields(self))}", arguments=tuple(unknown))
-        return dataclasses.replace(self, **changes)
+        return replaced(self, changes, "analysis")
 
     def to_json(self) -> dict:
         """The fields as a JSON-ready dict."""
@@ -93,18 +88,3 @@ class Params:
     def from_json(cls, data: dict) -> Params:
         """The parameters stored in a result's JSON (other keys, such as results, are ignored)."""
         return cls(**{f.name: data[f.name] for f in dataclasses.fields(cls) if f.name in data})
-
-
-def _checked_count(name: str, value) -> int:
-    """``value`` as a plain int (``np.int64`` included); a bool, float, string or ``< 1`` is refused."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ParameterError(f"{name} = {value!r} must be an integer >= 1, not {type(value).__name__}",
-                             arguments=(name,))
-    if value < 1:
-        raise ParameterError(f"{name} = {value!r} must be an integer >= 1; pass a larger {name}", arguments=(name,))
-    return int(value)
-
-
-def _check_choice(name: str, value, options: tuple) -> None:
-    if value not in options:
-        raise ParameterError(f"{name} = {value!r} is not one of {', '.join(options)}", arguments=(name,))

@@ -7,6 +7,9 @@ The generalized eigenproblem is ``L φ = λ S φ``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import igl
 import numpy as np
 import scipy.sparse as sp
@@ -62,8 +65,6 @@ def lumped_mass(V: np.ndarray, F: np.ndarray, kind: str = "voronoi") -> np.ndarr
     return np.asarray(igl.massmatrix(V, F, MASS_TYPES[kind]).diagonal(), dtype=np.float64)
 
 
-#: Operators by name; ``None`` picks cotangent for meshes and pbmh for point clouds.
-OPERATORS = ("cotangent", "pbmh", "tufted")
 
 
 def default_operator(shape: Shape) -> str:
@@ -104,21 +105,46 @@ def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
     ((162, 162), (162,))
     """
     shape = as_shape(shape, F)
-    operator = default_operator(shape) if operator is None else choice(operator, OPERATORS, "operator")
+    operator = default_operator(shape) if operator is None else choice(operator, tuple(OPERATORS), "operator")
     mass = choice(mass, tuple(MASS_TYPES), "mass")
-    if operator == "cotangent":
-        if shape.is_point_cloud:
-            raise ParameterError(f"{shape.name}: a point cloud has no faces; pass operator='pbmh' or operator='tufted'",
-                                 arguments=("operator",))
-        return cotangent_stiffness(shape.V, shape.F), lumped_mass(shape.V, shape.F, mass)
-    if operator == "tufted" and not shape.is_point_cloud:
-        import robust_laplacian
+    return OPERATORS[operator].build(shape, mass)
 
-        L, M = robust_laplacian.mesh_laplacian(shape.V, shape.F)
-        return sp.csc_matrix(L), np.asarray(M.diagonal(), dtype=np.float64)
-    if operator == "tufted":
-        return tufted_laplacian(shape.V)
+
+def _cotangent(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
+    if shape.is_point_cloud:
+        raise ParameterError(f"{shape.name}: a point cloud has no faces; pass operator='pbmh' or operator='tufted'",
+                             arguments=("operator",))
+    return cotangent_stiffness(shape.V, shape.F), lumped_mass(shape.V, shape.F, mass)
+
+
+def _pbmh(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
     return point_cloud_laplacian(shape.V, name=shape.name)
+
+
+def _tufted(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
+    if shape.is_point_cloud:
+        return tufted_laplacian(shape.V)
+    import robust_laplacian
+
+    L, M = robust_laplacian.mesh_laplacian(shape.V, shape.F)
+    return sp.csc_matrix(L), np.asarray(M.diagonal(), dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Operator:
+    """A Laplace–Beltrami operator: ``build(shape, mass)`` gives ``(L, s)`` (``mass``: a ``MASS_TYPES`` name, for the
+    operators that lump one), and one line about it for ``--help``."""
+
+    build: Callable[[Shape, str], tuple[sp.csc_matrix, np.ndarray]]
+    about: str
+
+
+#: The operators by name (a new one is a function and a line here); ``None`` picks ``default_operator``.
+OPERATORS = {
+    "cotangent": Operator(_cotangent, "cotangent stiffness and lumped mass (meshes, the default)"),
+    "pbmh": Operator(_pbmh, "point-based manifold harmonics, Liu et al. 2012 (the default for point clouds)"),
+    "tufted": Operator(_tufted, "the tufted robust Laplacian, Sharp & Crane 2020 (meshes and point clouds)"),
+}
 
 
 def stiffness_and_mass(shape, F=None, *, mass: str = "voronoi",

@@ -87,11 +87,12 @@ def ldl_solver(L: sp.spmatrix, mass: np.ndarray, sigma: float):
     return solve, int(np.count_nonzero(pivots < 0))
 
 
-def lanczos_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, below: int = 0,
+def lanczos_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, below: int = 0,
                        seed: int = 0) -> tuple[np.ndarray, np.ndarray, dict] | None:
     """The ``k`` eigenpairs of ``L φ = λ S φ`` nearest ``σ`` by block Lanczos on ``S^½ (L − σS)⁻¹ S^½``, or None
     where it does not converge within ``lanczos_basis_cap``.
 
+    ``solve`` applies ``(L − σS)⁻¹`` at the shift σ it was factored for (``shifted_solver``).
     ``below`` eigenvalues lie under ``σ`` (0 for a shift below the spectrum; the inertia of an
     interior shift's LDLᵀ otherwise): those and the ``k − below`` nearest above are wanted.
     The Ritz vectors are made S-orthonormal to working precision by a Rayleigh–Ritz step on
@@ -163,7 +164,7 @@ def shift_invert_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sig
     """The ``k`` eigenpairs nearest ``σ`` by ``method`` from one factorization ``solve``, and the method that gave
     them (``lanczos`` falls back to ``arpack`` where its basis would pass its cap)."""
     if method == "lanczos":
-        found = lanczos_eigenpairs(solve, L, mass, k, sigma, below, seed)
+        found = lanczos_eigenpairs(solve, L, mass, k, below, seed)
         if found is not None:
             return found[0], found[1], "lanczos"
     values, vectors = arpack_eigenpairs(solve, L, mass, k, sigma, seed)

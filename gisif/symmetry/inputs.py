@@ -11,14 +11,13 @@ graph, the geodesic distance solver) are built once, when first asked for.
 from __future__ import annotations
 
 import dataclasses
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from ..checks import instance
+from ..checks import instance, integer, number, replaced
 from ..errors import ParameterError
 from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
@@ -244,17 +243,17 @@ class SymmetryParams:
         for name in ("refine_k", "signs", "candidates", "coarse_k", "coarse_step", "sample", "fine_step",
                      "fine_sample", "sources", "max_order", "anchors", "anchor_candidates", "orbit_candidates",
                      "max_misses", "search_sample", "search_coarse", "search_final", "verify_k", "probe_sample"):
-            _check_count(name, getattr(self, name))
-        _check_count("seed", self.seed, low=0)
+            object.__setattr__(self, name, integer(getattr(self, name), name, low=1))
+        object.__setattr__(self, "seed", integer(self.seed, "seed", low=0))
         for name in ("max_fixed", "fixed_band", "residual_ratio", "residual_floor", "max_residual",
                      "probe_time", "same_element"):
-            _check_number(name, getattr(self, name))
-        _check_number("max_orientation", self.max_orientation, low=-1.0)
-        _check_number("search_growth", self.search_growth, low=1.0, open_low=True)
-        object.__setattr__(self, "heat_times", tuple(float(t) for t in self.heat_times))
-        object.__setattr__(self, "kept", tuple(self.kept))
-        for value in self.kept:
-            _check_count("kept", value)
+            number(getattr(self, name), name, low=0)
+        number(self.max_orientation, "max_orientation", low=-1.0)
+        number(self.search_growth, "search_growth", low=1.0, strict=True)
+        for name, each in (("heat_times", lambda t: number(t, "heat_times", low=0, strict=True)),
+                           ("kept", lambda count: integer(count, "kept", low=1))):
+            values = instance(getattr(self, name), (tuple, list), name, "a tuple of numbers")
+            object.__setattr__(self, name, tuple(each(value) for value in values))
         if not self.kept:
             raise ParameterError("kept must hold at least one count of eigenfunctions", arguments=("kept",))
         for name in ("refine_k", "coarse_k"):
@@ -266,27 +265,11 @@ class SymmetryParams:
 
     def replace(self, **changes) -> SymmetryParams:
         """A copy with some fields changed (validated again)."""
-        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
-        if unknown:
-            raise ParameterError(f"unknown symmetry parameter(s) {', '.join(unknown)}", arguments=tuple(unknown))
-        return dataclasses.replace(self, **changes)
+        return replaced(self, changes, "symmetry")
 
     def to_json(self) -> dict:
         """The fields as a JSON-ready dict."""
         return {**dataclasses.asdict(self), "heat_times": list(self.heat_times), "kept": list(self.kept)}
-
-
-def _check_count(name: str, value, low: int = 1) -> None:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ParameterError(f"{name} = {value!r} must be an integer >= {low}", arguments=(name,))
-
-
-def _check_number(name: str, value, low: float = 0.0, open_low: bool = False) -> None:
-    bad = isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value) \
-        or value < low or (open_low and value == low)
-    if bad:
-        raise ParameterError(f"{name} = {value!r} must be a number {'>' if open_low else '>='} {low:g}",
-                             arguments=(name,))
 
 
 def settings(params, context) -> tuple[SymmetryParams, SymmetryContext]:

@@ -272,8 +272,7 @@ class MapReport:
 
 
 #: What to try when a mirror map is rejected (printed by the CLI with the options' names).
-ADVICE = ("a larger refine_k, repair=True for a mesh with defects, or another operator "
-          "(operator='pbmh' or 'tufted')")
+ADVICE = "a larger refine_k, repair=True (a mesh with defects) or operator='pbmh'"
 
 
 def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | None = None) -> MapReport:

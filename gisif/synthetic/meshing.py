@@ -77,11 +77,6 @@ def uv_grid(n_theta: int, n_phi: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return theta, phi, np.concatenate(faces).astype(np.int64)
 
 
-def spherical_to_xyz(theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """Points of the unit sphere for longitude θ and colatitude φ."""
-    return np.column_stack([np.sin(phi) * np.cos(theta), np.sin(phi) * np.sin(theta), np.cos(phi)])
-
-
 def torus_grid(n_u: int, n_v: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A doubly periodic tessellation of the torus's parameter domain [0, 2π)².
 

@@ -148,9 +148,9 @@ def add_analysis_options(parser: argparse.ArgumentParser) -> None:
                              "--select still wins)")
     parser.add_argument("--mass", choices=tuple(MASS_TYPES), default=None,
                         help=f"lumped mass matrix (default {default.mass})")
-    parser.add_argument("--operator", choices=OPERATORS, default=None,
-                        help="Laplace-Beltrami operator: cotangent (meshes, default), pbmh (point-based "
-                             "manifold harmonics, default for point clouds) or tufted (robust Laplacian)")
+    parser.add_argument("--operator", choices=tuple(OPERATORS), default=None,
+                        help="Laplace-Beltrami operator: " + "; ".join(f"{name}: {operator.about}"
+                                                                      for name, operator in OPERATORS.items()))
     parser.add_argument("--no-cache", action="store_true",
                         help="do not reuse or store spectra in the cache ($GISIF_CACHE_DIR, default "
                              "~/.cache/gisif/spectra)")

@@ -24,7 +24,7 @@ PROGRESS_VERTICES = 20_000
 LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
 
 
-def symmetry_context(args, progress) -> SymmetryContext:
+def symmetry_context(progress) -> SymmetryContext:
     """The symmetry tools' context: the command's progress callback and its thread budget."""
     return SymmetryContext(progress=progress)  # threads: the command's budget (--threads), counted when it starts
 

@@ -10,8 +10,10 @@ from ...errors import ParameterError
 from ...analysis.field_files import write_fields_ply
 from ...files import staged, write_json, write_npz
 from ...shapes.io import read_symmetry, read_vts
+from ...symmetry.metrics import ADVICE
 from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, integer,
                         symmetry_params)
+from .messages import for_cli
 from .outputs import finish, say
 from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
 
@@ -93,7 +95,7 @@ def run_orbits(args) -> None:
     maps = None
     if not args.no_mirror:
         with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-            found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
+            found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(progress))
         maps = accepted_mirror(found)
     orbits = [analysis.orbit(s, maps, mirror=False) for s in args.source]
     result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
@@ -138,7 +140,7 @@ def run_mirror(args) -> None:
     analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
-        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
+        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(progress))
     reports = {name: report.as_dict() for name, report in found.reports.items()}
     write_npz(args.out, {"raw": found.raw, "refined": found.refined, "refine_k": params.refine_k,
                          **{f"{name}_{key}": np.nan if value is None else value
@@ -159,8 +161,7 @@ def mirror_summary(report) -> str:
             f"{report.distortion:.4f}*sqrt(area), confidence {report.confidence:.2f}")
     if report.accepted:
         return f"{line}, accepted as a mirror"
-    return (f"{line}, REJECTED as a mirror: {report.reason}; try a larger --refine-k, --repair (a mesh with "
-            "defects) or --operator pbmh")
+    return f"{line}, REJECTED as a mirror: {report.reason}; try {for_cli(ADVICE, ('refine_k', 'repair', 'operator'))}"
 
 
 def run_symmetries(args) -> None:
@@ -174,7 +175,7 @@ def run_symmetries(args) -> None:
     analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
-        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
+        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
     write_npz(args.out, found.as_arrays())
     dropped = found.params['dropped_residuals']
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
@@ -249,7 +250,7 @@ def run_evaluate(args) -> None:
         if args.symmetry:
             from ...experiments.evaluate import symmetry_scores
 
-            found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
+            found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
     say(args, *score_lines(scores))
     if args.out:
