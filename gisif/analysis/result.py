@@ -5,7 +5,6 @@ from __future__ import annotations
 import warnings
 from collections import Counter
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
@@ -54,6 +53,16 @@ def with_head(solved: Spectrum, own: Spectrum, basis: int) -> Spectrum:
     vectors = np.hstack([head, solved.eigenvectors[:, basis:]])
     values = np.concatenate([own.eigenvalues[:basis], solved.eigenvalues[basis:]])
     return Spectrum(values, vectors, solved.mass, {**solved.info, "head_from_analysis": basis})
+
+
+@dataclass(eq=False)
+class Memo:
+    """What an ``Analysis`` computed once and keeps (it is not part of the result: a copy starts without it):
+    ``inputs``, its ``SymmetryInput`` first and then one per further solve (by eigenpairs), and ``mirrors``, the
+    mirror maps by ``SymmetryParams``."""
+
+    inputs: list = field(default_factory=list)
+    mirrors: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -116,6 +125,7 @@ class Analysis:
     warnings: tuple = ()
     version: str = __version__
     extended: Spectrum | None = field(default=None, compare=False)
+    memo: Memo = field(default_factory=lambda: Memo(), init=False, repr=False, compare=False)
 
     def __repr__(self) -> str:
         counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(self.multiplicities.tolist()).items()))
@@ -176,10 +186,13 @@ class Analysis:
         """Vertex adjacency (mesh edges or a k-NN graph), built once for the orbit searches."""
         return self._base_input.graph
 
-    @cached_property
+    @property
     def _base_input(self) -> SymmetryInput:
-        return SymmetryInput(self.shape, self.extended or self.spectrum, self.groups, self.sfe, self.params.operator,
-                             self.params.mass)
+        """The analysis as the symmetry tools take it, with the eigenpairs solved with it (made once)."""
+        if not self.memo.inputs:
+            self.memo.inputs.append(SymmetryInput(self.shape, self.extended or self.spectrum, self.groups, self.sfe,
+                                                  self.params.operator, self.params.mass))
+        return self.memo.inputs[0]
 
     def symmetry_input(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> SymmetryInput:
         """This analysis as the symmetry tools take it (``gisif.symmetry.inputs.SymmetryInput``), with at least
@@ -190,8 +203,7 @@ class Analysis:
         if need < refine_k:
             warnings.warn(f"refine_k = {refine_k} eigenpairs need more than the shape's {self.shape.n_vertices} "
                           f"vertices; using refine_k = {need}", GisifWarning, stacklevel=3)
-        known = [self._base_input, *self.__dict__.get("_inputs", [])]
-        found = next((x for x in known if x.spectrum.k >= need), None)
+        found = next((x for x in [self._base_input, *self.memo.inputs] if x.spectrum.k >= need), None)
         if found is not None:
             return found
         from ..spectral.cache import cached_eigenpairs
@@ -201,7 +213,7 @@ class Analysis:
         solved = with_head(cached_eigenpairs(self.shape, L, s, need, self.params.operator, self.params.mass, cache),
                            self.spectrum, int(self.groups[-1, 1]))
         made = SymmetryInput(self.shape, solved, self.groups, self.sfe, self.params.operator, self.params.mass)
-        self.__dict__.setdefault("_inputs", []).append(made)  # solved once
+        self.memo.inputs.append(made)  # solved once
         return made
 
     def symmetry_params(self) -> SymmetryParams:
@@ -214,10 +226,10 @@ class Analysis:
         """The mirror maps and their reports (``gisif.mirror_maps``), computed once per ``params`` (by default
         ``symmetry_params()``)."""
         params = self.symmetry_params() if params is None else settings(params, None)[0]
-        memo = self.__dict__.setdefault("_mirrors", {})
-        if params not in memo:
-            memo[params] = mirror_maps(self.symmetry_input(params.refine_k, cache), params, context)
-        return memo[params]
+        mirrors = self.memo.mirrors
+        if params not in mirrors:
+            mirrors[params] = mirror_maps(self.symmetry_input(params.refine_k, cache), params, context)
+        return mirrors[params]
 
     def orbit(self, source: int, maps: np.ndarray | None = None, mirror: bool = True,
               params: SymmetryParams | None = None, cache=None) -> Orbit:
