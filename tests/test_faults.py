@@ -80,7 +80,7 @@ def test_resume_redoes_stale_or_damaged_results(shapes_dir, tmp_path, damage):
     assert run(inputs, out, PARAMS, jobs=1)[0]["status"] == "done"
     assert run(inputs, out, PARAMS, jobs=1)[0]["status"] == "skipped"
     if damage == "replace input":
-        write_mesh(shapes_dir / "b" / "cat.off", star(1).shape)
+        write_mesh(shapes_dir / "b" / "cat.off", star(1).shape, force=True)
     elif damage == "truncate npz":
         data = (out / "cat.npz").read_bytes()
         (out / "cat.npz").write_bytes(data[: len(data) // 2])
@@ -98,7 +98,7 @@ def test_cli_batch_says_what_it_redoes(shapes_dir, tmp_path):
     out = tmp_path / "out"
     args = ["batch", str(shapes_dir / "b"), "--k", K, "--m", 4, "--out", out, "--jobs", 1]
     assert cli(*args).returncode == 0
-    write_mesh(shapes_dir / "b" / "cat.off", star(1).shape)
+    write_mesh(shapes_dir / "b" / "cat.off", star(1).shape, force=True)
     result = cli(*args)
     assert result.returncode == 0 and "redone:" in result.stderr and "the input changed" in result.stderr
 

@@ -59,7 +59,7 @@ def make_inputs(work: Path) -> None:
     (work / "in").mkdir(parents=True, exist_ok=True)
     shapes = {"s4": sphere(4), "s2": sphere(2), "s3": sphere(3), "t1": star(1), "t2": star(2), "s1": sphere(1)}
     for name, symmetric in shapes.items():
-        write_mesh(work / "in" / f"{name}.off", symmetric.shape)
+        write_mesh(work / "in" / f"{name}.off", symmetric.shape, force=True)
 
 
 def result_problems(out: Path, inputs: Path, incomplete_allowed: bool = True) -> list[str]:
