@@ -18,9 +18,9 @@ from gisif.synthetic import star
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
-    """A written analysis of the exact star (k = 24): its npz's arrays and JSON."""
+    """A written analysis of the exact star (k = 30): its npz's arrays and JSON."""
     folder = tmp_path_factory.mktemp("saved")
-    paths = write_analysis(gisif.analyze(star(1).shape, k=24), folder)
+    paths = write_analysis(gisif.analyze(star(1).shape, k=30), folder)
     with np.load(paths["npz"]) as data:
         arrays = dict(data)
     return arrays, json.loads(paths["json"].read_text())
@@ -59,8 +59,12 @@ def _set_value(arrays, index, value):
 
 
 def _swapped(arrays):
+    """The closest two distinct adjacent eigenvalues swapped (on the star at k = 30, 0.07 apart: less than the
+    1e-3·max|λ| that an order check with a tolerance lets through)."""
     values = arrays["eigenvalues"].copy()
-    values[[5, 6]] = values[[6, 5]]
+    gaps = np.diff(values)
+    i = int(np.argmin(np.where(gaps > 1e-6 * np.abs(values).max(), gaps, np.inf)))
+    values[[i, i + 1]] = values[[i + 1, i]]
     return {**arrays, "eigenvalues": values}
 
 
