@@ -51,8 +51,9 @@ _LAZY = {
     "Symmetries": "symmetry.symmetries", "SymmetryParams": "symmetry.inputs",
 }
 
-#: The layers, imported as ``gisif.NAME`` on first use too.
-_SUBPACKAGES = ("shapes", "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic", "app")
+#: The layers (and ``threads``, the core budget), imported as ``gisif.NAME`` on first use too.
+_SUBPACKAGES = ("threads", "shapes", "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic",
+                "app")
 
 __all__ = [*_LAZY, "GisifError", "ShapeFileError", "InvalidShapeError", "SolverError", "ParameterError",
            "ArgumentTypeError", "ResourceError", "OutputExistsError", "MissingExtraError", "GisifWarning",

@@ -94,3 +94,19 @@ def test_batch_says_what_it_left_out(tmp_path):
     assert result.returncode == 0 and "left out 1 hidden shape file" in result.stderr
     line = one_error_line(cli("batch", folder, "--k", K, "--out", folder, "--jobs", 1))
     assert "inside the output folder" in line
+
+
+@pytest.mark.parametrize("command", [["analyze"], ["segment", "--clusters", 2], ["batch"]])
+def test_a_folder_output_named_like_a_file_is_refused(tmp_path, command):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    line = one_error_line(cli(command[0], tmp_path / "s.off", *command[1:], "--k", K, "--out",
+                              tmp_path / "o" / "star_result.npz"))
+    assert "named like a file" in line and "--out" in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_unknown_field_is_refused_before_the_analysis(tmp_path):
+    write_mesh(tmp_path / "s.off", sphere(1).shape)
+    line = one_error_line(cli("render", tmp_path / "s.off", "--k", K, "--field", "gisf:1", "--out",
+                              tmp_path / "r.png", cache=tmp_path / "c"))
+    assert "unknown field 'gisf:1'" in line and not (tmp_path / "c").exists()

@@ -90,3 +90,11 @@ def test_point_maps_do_not_depend_on_the_budget(monkeypatch):
         monkeypatch.setattr(threads, "_budget", count)
         maps.append(point_map(spectrum, C, workers=threads.budget()))  # the k-d tree's queries on 1 and 2 threads
     assert np.array_equal(*maps)
+
+
+def test_the_threads_module_is_reached_from_the_package_as_the_readme_shows():
+    import subprocess
+    import sys
+
+    code = "import gisif; gisif.threads.set_budget(1); print(gisif.threads.budget())"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "1"

@@ -45,6 +45,32 @@ def field_names(analysis) -> list[str]:
             [f"hks:{SCALES // 2}", f"wks:{SCALES // 2}", "labels:6", "agd", "mgd", "x", "y", "z"])
 
 
+#: Field kinds with an index (``gisif:G``) and without (``sfd``).
+INDEXED, PLAIN = ("gisif", "sfe", "hks", "wks", "labels"), ("sfd", "agd", "mgd", "x", "y", "z")
+
+
+def check_field_name(name: str) -> str:
+    """``name`` if it names a field kind as ``named_field`` takes it (an index where the kind has one), so that a
+    typo is refused before the analysis; the index's range is checked by ``named_field``.
+
+    Examples
+    --------
+    >>> check_field_name("gisif:1")
+    'gisif:1'
+    >>> check_field_name("gisf:1")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: unknown field 'gisf:1'; use gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, \
+x, y or z
+    """
+    kind, colon, index = name.partition(":")
+    known = (kind in INDEXED and colon and index.lstrip("-").isdigit()) or (kind in PLAIN and not colon)
+    if not known:
+        raise ParameterError(f"unknown field '{name}'; use gisif:G, sfe:J, hks:T, wks:E, labels:K, sfd, agd, mgd, x, y "
+                             "or z")
+    return name
+
+
 def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -> Field:
     """The field called ``name`` (see the module docstring).
 

@@ -10,6 +10,7 @@ from ...analysis.result import Analysis
 from ...analysis.saved import summary
 from ...files import file_sha256, staged, to_json, write_json, write_text
 from ...shapes.io import check_mesh_path, read_shape, write_mesh
+from ...spectral.operators import default_operator
 from ..one_shape import read_prepared, result_files, write_results
 from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
                         output_formats, params_from, require_extra)
@@ -190,7 +191,12 @@ def format_summary(analysis: Analysis) -> str:
     left = len(rows) - SUMMARY_GROUPS
     more = f", ... ({left} more; --groups lists every group)" if left > 0 else ""
     times = ", ".join(f"{stage} {seconds:.2f} s" for stage, seconds in analysis.timings.items())
-    return "\n".join([f"{shape.name}: {shape.n_vertices} vertices, k = {analysis.spectrum.k}, {len(rows)} groups "
+    size = f"{shape.n_vertices} {'points' if shape.is_point_cloud else 'vertices'}"
+    if analysis.params.operator != default_operator(shape):
+        size += f" ({analysis.params.operator} operator)"
+    elif shape.is_point_cloud:
+        size += f" ({analysis.params.operator} operator, the default for point clouds)"
+    return "\n".join([f"{shape.name}: {size}, k = {analysis.spectrum.k}, {len(rows)} groups "
                       f"(multiplicity {counts}), SFE of {len(analysis.sfe_columns)} GISIFs",
                       f"groups: {shown}{more}", f"timings: {times}"])
 

@@ -32,6 +32,31 @@ def _eps_argument(text: str) -> float | str:
         raise argparse.ArgumentTypeError(for_cli(str(exc), exc.arguments)) from None
 
 
+#: Suffixes of the files gisif writes: an ``--out`` folder named like one is a file name given by mistake.
+FILE_SUFFIXES = (".npz", ".json", ".ply", ".vtu", ".csv", ".png", ".off", ".obj", ".stl")
+
+
+def folder(text: str) -> Path:
+    """An argparse type: an output folder, refused when it is named like a file gisif writes (``out/a.npz``):
+    the command writes several files into it.
+
+    Examples
+    --------
+    >>> folder("out").name
+    'out'
+    >>> folder("out/star_result.npz")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 'out/star_result.npz' is named like a file; this command writes several files \
+(STEM.npz, STEM.json, ...) into a folder: pass a folder
+    """
+    path = Path(text)
+    if path.suffix.lower() in FILE_SUFFIXES:
+        raise argparse.ArgumentTypeError(f"{text!r} is named like a file; this command writes several files "
+                                         "(STEM.npz, STEM.json, ...) into a folder: pass a folder")
+    return path
+
+
 def integer(low: int, high: int | None = None):
     """An argparse type: an integer in ``[low, high]``, refused with the range in the message.
 
@@ -167,7 +192,7 @@ def add_shape_options(parser: argparse.ArgumentParser) -> None:
 
 def add_output_options(parser: argparse.ArgumentParser, default_out: Path) -> None:
     """``--out DIR --force --format --float32 --compress``: where and how ``write_analysis`` writes."""
-    parser.add_argument("--out", type=Path, default=default_out, help=f"output folder (default ./{default_out})")
+    parser.add_argument("--out", type=folder, default=default_out, help=f"output folder (default ./{default_out})")
     parser.add_argument("--force", action="store_true", help="overwrite existing results")
     parser.add_argument("--format", dest="formats", action="append", choices=MESH_FORMATS, default=None,
                         help="mesh file of the fields: ply (MeshLab; the first non-constant GISIF also as 'quality' "

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-from .arguments import add_analysis_options, command, integer, params_from, require_extra
+from .arguments import add_analysis_options, command, folder, integer, params_from, require_extra
 from .outputs import claim_outputs, finish, refuse_repeated, say
 
 
@@ -13,7 +12,7 @@ def register(commands) -> None:
     p = command(commands, run_batch)
     p.add_argument("inputs", nargs="+", help="shape files, folders (searched recursively) or glob patterns")
     add_analysis_options(p)
-    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--out", type=folder, required=True, help="output folder")
     p.add_argument("--jobs", type=integer(1), default=None, help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, tcp://host:port")
     p.add_argument("--dask-workers", type=integer(1), default=None, help="start a local Dask cluster with N workers")

@@ -56,11 +56,13 @@ def run_render(args) -> None:
     Render one or more fields of a shape headlessly (polyscope's EGL backend) to a PNG. FIELD names: gisif:G,
     sfe:J, hks:T, wks:E (T, E index the 100 default scales), labels:K, sfd (with --source), agd, mgd, x, y, z.
     """
-    from ..fields import named_field
+    from ..fields import check_field_name, named_field
     from ..viewer import render
 
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
+    for name in args.field:
+        check_field_name(name)
     analysis = read_and_analyze(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
     marks = None if args.source is None else analysis.orbit(args.source).ids

@@ -11,8 +11,8 @@ from ...analysis.field_files import write_fields_ply
 from ...files import staged, write_json, write_npz
 from ...shapes.io import read_symmetry, read_vts
 from ...symmetry.metrics import ADVICE
-from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, integer,
-                        symmetry_params)
+from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, folder,
+                        integer, symmetry_params)
 from .messages import for_cli
 from .outputs import finish, say
 from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
@@ -33,7 +33,7 @@ def register(commands) -> None:
     p.add_argument("--clusters", type=integer(1), required=True, help="number of segments K")
     p.add_argument("--seed", type=integer(0), default=0, help="random seed of the k-means restarts (default 0)")
     add_smoothing_option(p)
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT,
+    p.add_argument("--out", type=folder, default=DEFAULT_OUT,
                    help=f"output folder for STEM.segments.ply and .npz (default ./{DEFAULT_OUT})")
 
     p = command(commands, run_mirror)
