@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -37,18 +38,34 @@ def spectrum_cache(args) -> SpectrumCache | None:
 @contextlib.contextmanager
 def stages(args, name: str, always: bool = True):
     """A progress line on stderr (tqdm) that shows the stage running and the time spent; yields its callback.
+    Where stderr is not a terminal (a log file, a pipe), one line per stage with the seconds since the start, so
+    that a log reads as a list of stages and not as one line of carriage returns.
 
     Off with ``--quiet``, and with ``always=False`` unless the command works on a shape of at least
     ``PROGRESS_VERTICES`` vertices (``name`` is then the shape).
     """
     from tqdm import tqdm
 
+    if not (args.quiet or not always) and not _is_terminal(sys.stderr):
+        start = time.perf_counter()
+
+        def logged(stage: str) -> None:
+            print(f"{name}: {stage} ({time.perf_counter() - start:.1f} s)", file=sys.stderr, flush=True)
+        yield logged
+        return
     with tqdm(desc=name, bar_format="{desc} [{elapsed}]", file=sys.stderr, disable=args.quiet or not always,
               leave=False, mininterval=0.5) as bar:
         def report(stage: str) -> None:
             bar.set_description_str(f"{name}: {stage}", refresh=False)
             bar.update()
         yield report
+
+
+def _is_terminal(stream) -> bool:
+    try:
+        return stream is not None and stream.isatty()
+    except (AttributeError, ValueError):  # a replaced or closed stream
+        return False
 
 
 def print_estimate(n: int, k: int) -> None:
