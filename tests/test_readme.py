@@ -87,16 +87,17 @@ def test_synopsis_lines_name_real_options(line):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("line", CONCRETE, ids=lambda line: line.split()[1])
-def test_concrete_commands_run_as_written(line, tmp_path, monkeypatch, capsys):
+def test_concrete_commands_run_as_written_twice(line, tmp_path, monkeypatch, capsys):
     if line.split()[1] in ("render", "view") and importlib.util.find_spec("polyscope") is None:
         pytest.skip("needs the viewer extra")
     monkeypatch.chdir(tmp_path)
     (tmp_path / "data_synthetic").symlink_to(ROOT / "data_synthetic")
-    status = main(shlex.split(line)[1:])
-    err = capsys.readouterr().err
-    if status == 2 and "EGL" in err:
-        pytest.skip("no EGL")
-    assert status == 0, err
+    for run in ("first", "again"):  # as a reader runs them after make demo, or twice
+        status = main(shlex.split(line)[1:])
+        err = capsys.readouterr().err
+        if status == 2 and "EGL" in err:
+            pytest.skip("no EGL")
+        assert status == 0, f"{run}: {err}"
 
 
 @pytest.mark.slow
