@@ -118,3 +118,13 @@ def test_refine_k_out_of_range_is_refused_before_any_solve_and_the_value_used_is
     summary = json.loads(capsys.readouterr().out)
     assert summary["parameters"]["refine_k"] == 60 and summary["parameters"]["k"] == 30
     assert int(np.load(tmp_path / "m.npz")["refine_k"]) == 60
+
+
+def test_evaluate_prints_a_headline_then_one_line_per_section(tmp_path, capsys):
+    """Issue 38: a headline, sections in words, no empty values; the raw map is reported as the start."""
+    status = main(["evaluate", str(SYNTHETIC / "bird.off"), "--symmetry", str(SYNTHETIC / "bird.off.symmetry.npz"),
+                   "--k", "40", "--no-cache"])
+    lines = capsys.readouterr().out.splitlines()
+    assert status == 0 and lines[0].startswith("bird: refined mirror accepted; orbits precision")
+    assert any(line.startswith("mirror, the start (raw SFD match):") for line in lines)
+    assert all(line.strip() and not line.rstrip().endswith(":") for line in lines)

@@ -189,25 +189,65 @@ def run_symmetries(args) -> None:
            parameters={**analysis.record(), "refine_k": params.refine_k})
 
 
-def score_lines(scores: dict, prefix: str = "") -> list[str]:
-    """One ``name: value`` line per number of ``scores`` (nested names joined by dots; curves and lists left to
-    the JSON).
+def score_report(scores: dict, name: str) -> list[str]:
+    """What ``gisif evaluate`` prints: a headline with the numbers a reader looks for first (the refined mirror's
+    hit rate and all-pairs error with ``--pairs``, whether the refined map is accepted, orbit precision/recall),
+    then one line per section, in words; the raw map is reported as the start the refinement begins from.
 
     Examples
     --------
-    >>> score_lines({"invariance": {"max": 0.0123456, "median": 1e-5}, "curve": [1, 2], "ok": True})
-    ['invariance.max: 0.01235', 'invariance.median: 1e-05', 'ok: True']
+    >>> report = {"accepted": True, "reason": "", "fixed_fraction": 0.1, "orientation": -1.0, "distortion": 1e-6,
+    ...           "confidence": 1.0}
+    >>> lines = score_report({"invariance": {"max": 1e-12, "median": 3e-14, "per_gisif": [0.0]},
+    ...                       "orbit_precision": 1.0, "orbit_recall": 0.5, "segmentation_symmetry": 1.0,
+    ...                       "mirror_maps": {"raw": {**report, "accepted": False, "reason": "it is a start"},
+    ...                                       "refined": report}}, "bird")
+    >>> print("\n".join(lines))
+    bird: refined mirror accepted; orbits precision 1.000, recall 0.500
+    invariance of the GISIFs under the true maps: max 1e-12, median 3e-14
+    orbits: precision 1.000, recall 0.500; segmentation symmetry 1.000
+    mirror, the start (raw SFD match): fixed 0.0%, orientation -1.00, distortion 1e-06*sqrt(area), confidence 1.00
+    mirror, refined: fixed 10.0%, orientation -1.00, distortion 1e-06*sqrt(area), confidence 1.00, accepted
     """
-    lines = []
-    for key, value in scores.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            lines += score_lines(value, f"{name}.")
-        elif isinstance(value, float):
-            lines.append(f"{name}: {value:.4g}")
-        elif isinstance(value, (int, str, bool, np.integer)) or value is None:
-            lines.append(f"{name}: {value}")
+    maps = scores.get("mirror_maps", {})
+    refined = maps.get("refined", {})
+    head = []
+    if "mirror_hit_rate" in scores:
+        head.append(f"refined mirror hit rate {scores['mirror_hit_rate']['refined']:.3f}, all-pairs error "
+                    f"{scores['mirror_all_pairs']['refined']['mean_error']:.4f}*sqrt(area)")
+    if refined:
+        head.append("refined mirror " + ("accepted" if refined["accepted"] else f"REJECTED ({refined['reason']})"))
+    head.append(f"orbits precision {scores['orbit_precision']:.3f}, recall {scores['orbit_recall']:.3f}")
+    lines = [f"{name}: {'; '.join(head)}",
+             f"invariance of the GISIFs under the true maps: max {scores['invariance']['max']:.3g}, median "
+             f"{scores['invariance']['median']:.3g}",
+             f"orbits: precision {scores['orbit_precision']:.3f}, recall {scores['orbit_recall']:.3f}; segmentation "
+             f"symmetry {scores['segmentation_symmetry']:.3f}"]
+    for key, what in (("raw", "the start (raw SFD match)"), ("refined", "refined")):
+        if key in maps:
+            lines.append(f"mirror, {what}: {_map_line(maps[key], verdict=key == 'refined')}")
+    if "mirror_all_pairs" in scores:
+        for key in ("raw", "refined"):
+            pairs = scores["mirror_all_pairs"][key]
+            lines.append(f"mirror, {key}, over the true pairs: hit rate {scores['mirror_hit_rate'][key]:.3f} (pairs "
+                         f"apart), {pairs['hit_rate']:.3f} (all), mean error {pairs['mean_error']:.4f}*sqrt(area)")
+    if "mirror_distortion" in scores:
+        shown = ", ".join(f"{key} {value:.4f}" for key, value in scores["mirror_distortion"].items())
+        lines.append(f"mirror maps' geodesic distortion (*sqrt(area)): {shown}")
+    if "symmetries" in scores:
+        found = scores["symmetries"]
+        lines.append(f"symmetries: {found['recovered']} of {found['true']} true elements recovered, {found['found']} "
+                     f"found, group {found['name']}, table {'right' if found['table_correct'] else 'wrong'}")
     return lines
+
+
+def _map_line(report: dict, verdict: bool) -> str:
+    orientation = "n/a" if report["orientation"] is None else f"{report['orientation']:+.2f}"
+    line = (f"fixed {report['fixed_fraction']:.1%}, orientation {orientation}, distortion "
+            f"{report['distortion']:.3g}*sqrt(area), confidence {report['confidence']:.2f}")
+    if not verdict:
+        return line
+    return f"{line}, {'accepted' if report['accepted'] else 'rejected: ' + report['reason']}"
 
 
 def _ground_truth(args, shape):
@@ -252,7 +292,7 @@ def run_evaluate(args) -> None:
 
             found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
-    say(args, *score_lines(scores))
+    say(args, *score_report(scores, analysis.shape.name))
     if args.out:
         write_json(args.out, scores)
         say(args, f"wrote {args.out}")
