@@ -76,13 +76,15 @@ def test_k_beyond_the_shape_is_refused_without_an_estimate_first(tmp_path):
     assert "--k <=" in one_error_line(result) and "note:" not in result.stderr
 
 
-def test_a_library_advice_is_said_as_the_option_that_follows_it(tmp_path):
+def test_a_library_advice_is_said_as_the_option_that_follows_it_on_one_line(tmp_path):
     from gisif.shapes.shape import Shape
 
     ball = sphere(1).shape
-    write_mesh(tmp_path / "d.off", Shape(ball.V, np.vstack([ball.F, ball.F[:1]])))
-    result = cli("analyze", tmp_path / "d.off", "--k", K, "--out", tmp_path / "o")
-    assert result.returncode == 2 and "pass --repair" in result.stderr and "repair=True" not in result.stderr
+    # two findings: a duplicate face and a degenerate one
+    write_mesh(tmp_path / "d.off", Shape(ball.V, np.vstack([ball.F, ball.F[:1], [[0, 0, 1]]])))
+    line = one_error_line(cli("analyze", tmp_path / "d.off", "--k", K, "--out", tmp_path / "o"))
+    assert line.endswith("pass --repair to fix it") and line.count("--repair") == 1 and "repair=True" not in line
+    assert "repeat another face" in line and "degenerate" in line
 
 
 def test_batch_says_what_it_left_out(tmp_path):

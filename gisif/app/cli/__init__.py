@@ -20,7 +20,7 @@ import warnings
 
 from ...errors import GisifError, GisifWarning, Interrupted
 from ...version import __version__
-from .messages import for_cli, os_error_message
+from .messages import for_cli, one_line, os_error_message
 
 #: Every command in the order ``gisif --help`` lists them: the module (a command group, ``gisif.app.cli.MODULE``)
 #: that registers it, and its line in ``gisif --help`` (the first line of that module's ``run_NAME`` docstring,
@@ -180,8 +180,7 @@ def _run(args) -> int:
             raise
         from .outputs import protected_names
 
-        for line in user_message(exc, protected_names(args)).splitlines() or [""]:
-            print(f"gisif: error: {line}", file=sys.stderr)
+        print(f"gisif: error: {one_line(user_message(exc, protected_names(args)))}", file=sys.stderr)
         return 2
 
 

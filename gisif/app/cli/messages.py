@@ -70,3 +70,27 @@ def os_error_message(exc: OSError) -> str:
     if getattr(exc, "errno", None) == 28:
         hint = "free disk space or choose another output folder (--out)"
     return f"{where}{what}{'; ' + hint if hint else ''}"
+
+
+def one_line(message: str) -> str:
+    """A message of several lines (one per finding of a shape) as the one line the command prints: the shape's
+    name said once, and an advice that every finding ends with said once, at the end.
+
+    Examples
+    --------
+    >>> one_line("s: 1 edge (first: 3); pass --repair to fix it\\ns: 2 faces (first: 4); pass --repair to fix it")
+    's: 1 edge (first: 3); 2 faces (first: 4); pass --repair to fix it'
+    >>> one_line("a problem")
+    'a problem'
+    """
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    if len(lines) <= 1:
+        return message.strip()
+    name = lines[0].split(": ", 1)[0] + ": "
+    if all(line.startswith(name) for line in lines):
+        lines = [lines[0], *(line.removeprefix(name) for line in lines[1:])]
+    advice = {line.rsplit("; ", 1)[-1] if "; " in line else None for line in lines}
+    shared = advice.pop() if len(advice) == 1 else None
+    if shared:
+        lines = [line.removesuffix(f"; {shared}") for line in lines]
+    return "; ".join(lines) + (f"; {shared}" if shared else "")
