@@ -55,6 +55,29 @@ def test_render_command_grid_with_colour_bars(tmp_path, capsys, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.png"]  # no imgui.ini or .polyscope.ini
 
 
+def test_render_titles_given_or_none(tmp_path, capsys):
+    """Issue 38: ``--title`` replaces a panel's title, ``--no-title`` leaves the room for titles out; default titles
+    are in words."""
+    import matplotlib.pyplot as plt
+
+    heights, summaries = {}, {}
+    for how in ([], ["--title", "First GISIF"], ["--no-title"]):
+        out = tmp_path / f"{len(how)}{how[-1:] == ['--no-title']}.png"
+        status = main(["render", str(SYNTHETIC / "star.off"), "--k", "30", "--field", "gisif:1", *how, "--width",
+                       "300", "--height", "300", "--out", str(out), "--json"])
+        captured = capsys.readouterr()
+        if status == 2 and "EGL" in captured.err:
+            pytest.skip("no EGL")
+        assert status == 0, captured.err
+        heights[tuple(how)] = plt.imread(out).shape[0]
+        summaries[tuple(how)] = captured.out
+    assert '"GISIF 1 (' in summaries[()] and '"First GISIF"' in summaries[("--title", "First GISIF")]
+    assert heights[("--no-title",)] < heights[("--title", "First GISIF")] <= heights[()]
+    status = main(["render", str(SYNTHETIC / "star.off"), "--field", "gisif:1", "--field", "x", "--title", "one",
+                   "--out", str(tmp_path / "x.png")])
+    assert status == 2 and "one title per field" in capsys.readouterr().err
+
+
 def test_fields_and_colours(star_result):
     names = field_names(star_result)
     assert "gisif:0" in names and "sfe:14" in names and "labels:6" in names

@@ -29,13 +29,30 @@ class Field:
     quantity: str = "value"
 
 
+#: A grouping confidence from which a title leaves it out (it would say 1.00).
+SURE = 0.995
+#: Multiplicities in words, for titles.
+MULTIPLICITY_WORDS = {1: "simple", 2: "double", 3: "triple"}
+
+
 def gisif_label(analysis, g: int) -> str:
-    """``f[a,b) λ=… ×m`` for group ``g``, as in the paper's f_{a,b}; with ``conf …`` when grouped automatically."""
+    """A title in words for the GISIF of group ``g``: ``GISIF 1 (λ = 7.90, simple)``, the multiplicity as a word up
+    to three (``×9`` beyond), with the grouping's confidence where automatic grouping was in doubt (below ``SURE``).
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> from gisif.analysis.pipeline import analyze
+    >>> gisif_label(analyze(sphere(2).shape, k=10, eps=0.1, select="first", m=2), 1)
+    'GISIF 1 (λ = 2.00, triple)'
+    """
     a, b = analysis.groups[g]
-    span = f"f[{a}]" if b - a == 1 else f"f[{a},{b})"
     evidence = analysis.evidence[g] if g < len(analysis.evidence) else {}
-    confidence = f" conf {evidence['confidence']:.2f}" if "confidence" in evidence else ""
-    return f"{span} λ={analysis.group_values[g]:.4g} ×{b - a}{confidence}"
+    shown = evidence.get("confidence", 1.0) < SURE  # a title says the grouping's confidence only where it is in doubt
+    confidence = f", grouping confidence {evidence['confidence']:.2f}" if shown else ""
+    values = analysis.group_values
+    value = 0.0 if abs(values[g]) <= 1e-8 * np.abs(values).max() else values[g]  # λ₀ is 0 to the solver's accuracy
+    return f"GISIF {g} (λ = {value:#.3g}, {MULTIPLICITY_WORDS.get(b - a, f'×{b - a}')}{confidence})"
 
 
 def field_names(analysis) -> list[str]:
@@ -79,8 +96,8 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
     >>> from gisif.synthetic import star
     >>> from gisif.analysis.pipeline import analyze
     >>> a = analyze(star(1).shape, k=20, m=4)
-    >>> named_field(a, "gisif:1").label.startswith("f[1,3)")
-    True
+    >>> named_field(a, "gisif:1").label
+    'GISIF 1 (λ = 3.49, double)'
     """
     kind, _, index = name.partition(":")
     try:
@@ -91,14 +108,14 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
     if kind == "gisif" and i is not None and 0 <= i < len(analysis.groups):
         return Field(analysis.gisifs[:, i], gisif_label(analysis, i), quantity="GISIF value")
     if kind == "sfe" and i is not None and 0 <= i < analysis.sfe.shape[1]:
-        return Field(analysis.sfe[:, i], f"SFE {i} ({gisif_label(analysis, analysis.sfe_columns[i])})",
+        return Field(analysis.sfe[:, i], f"SFE component {i}: {gisif_label(analysis, analysis.sfe_columns[i])}",
                      quantity="SFE component")
     if kind == "hks" and i is not None and 0 <= i < SCALES:
         t = hks_times(spectrum.eigenvalues)[i]
-        return Field(hks(spectrum, np.array([t]))[:, 0], f"HKS t={t:.3g}", quantity="HKS")
+        return Field(hks(spectrum, np.array([t]))[:, 0], f"HKS at time {t:.3g}", quantity="HKS")
     if kind == "wks" and i is not None and 0 <= i < SCALES:
         energies, sigma = wks_energies(spectrum.eigenvalues)
-        return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS log e={energies[i]:.3g}",
+        return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS at log energy {energies[i]:.3g}",
                      quantity="WKS")
     if kind == "labels" and i is not None and i >= 1:
         from ..symmetry.segmentation import segment_analysis

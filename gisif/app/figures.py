@@ -231,8 +231,8 @@ class Layout:
         width = max(width, round(MIN_PANEL_EMS * em))
         self.picture_size, self.panels = (width, height), len(titles)
         self.titles = ["\n".join(textwrap.wrap(t, max(8, int(width / (0.6 * em))))) for t in titles]
-        lines = max(t.count("\n") + 1 for t in self.titles)
-        self.gap, self.top = round(0.5 * em), round((1.25 * lines + 1.0) * em)
+        lines = max((t.count("\n") + 1) if t else 0 for t in self.titles)  # no titles: no room for them
+        self.gap, self.top = round(0.5 * em), round((1.25 * lines + 1.0) * em) if lines else round(0.5 * em)
         self.bar_height = round(0.9 * em) if colorbar else 0
         self.bottom = round(3.6 * em) if colorbar else round(0.5 * em)
         self.width = self.panels * width + (self.panels + 1) * self.gap

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 from ...analysis.saved import read_analysis
@@ -37,6 +38,10 @@ def register(commands) -> None:
     p.add_argument("--colorbar", action=argparse.BooleanOptionalAction, default=True,
                    help="a colour bar under each panel with the field's quantity and its minimum, middle and maximum "
                         "(default on; --no-colorbar leaves it out)")
+    titles = p.add_mutually_exclusive_group()
+    titles.add_argument("--title", action="append", default=None,
+                        help="the title of a panel instead of the field's own (repeatable: one per --field, in order)")
+    titles.add_argument("--no-title", action="store_true", help="no titles above the panels")
     p.add_argument("--grid", action="store_true",
                    help="put all --field panels side by side in one figure (implied by several --field)")
     p.add_argument("--width", type=integer(16, MAX_PIXELS), default=800,
@@ -63,8 +68,13 @@ def run_render(args) -> None:
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
     for name in args.field:
         check_field_name(name)
+    if args.title is not None and len(args.title) != len(args.field):
+        raise ParameterError(f"{len(args.title)} --title for {len(args.field)} --field; give one title per field")
     analysis = read_and_analyze(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
+    if args.title is not None or args.no_title:
+        fields = [dataclasses.replace(f, label="" if args.no_title else title)
+                  for f, title in zip(fields, args.title or [""] * len(fields))]
     marks = None if args.source is None else analysis.orbit(args.source).ids
     render(analysis.shape, fields, args.out, args.view, (args.width, args.height), args.cmap, args.colorbar, marks,
            args.up)
