@@ -144,8 +144,9 @@ def project(V: np.ndarray, root: np.ndarray, look: np.ndarray, up: np.ndarray, a
     return (Q @ right) / (depth * aspect * half_y), (Q @ up) / (depth * half_y)
 
 
-def mark_colour(cmap: str) -> tuple[float, float, float]:
-    """The colour of ``MARK_COLOURS`` perceptually farthest (CIE76 ΔE in CIELAB) from every colour of ``cmap``.
+def mark_colour(cmap: str, rank: int = 0) -> tuple[float, float, float]:
+    """The colour of ``MARK_COLOURS`` perceptually farthest (CIE76 ΔE in CIELAB) from every colour of ``cmap``
+    (``rank`` 1: the next farthest, for a second kind of mark).
 
     Examples
     --------
@@ -156,7 +157,7 @@ def mark_colour(cmap: str) -> tuple[float, float, float]:
 
     samples = cielab(matplotlib.colormaps[cmap](np.linspace(0, 1, 256))[:, :3])
     gaps = {name: float(np.min(np.linalg.norm(samples - cielab(rgb), axis=-1))) for name, rgb in MARK_COLOURS.items()}
-    return MARK_COLOURS[max(gaps, key=gaps.get)]
+    return MARK_COLOURS[sorted(gaps, key=gaps.get, reverse=True)[rank]]
 
 
 def cielab(rgb) -> np.ndarray:

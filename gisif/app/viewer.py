@@ -145,7 +145,9 @@ def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800)
                marks: np.ndarray | None = None) -> None:
     """Render one field headlessly to a PNG of ``size`` pixels, the whole shape in the picture (``fit_camera``).
 
-    Orbit points ``marks`` are drawn as spheres in the colour farthest from ``cmap`` (``mark_colour``).
+    ``marks`` are an orbit's vertex ids, its source first: the source is drawn as a larger sphere in the second
+    farthest colour from ``cmap``, its images as spheres in the farthest (``mark_colour``), so that the two are told
+    apart.
     """
     import polyscope as ps
 
@@ -154,8 +156,10 @@ def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800)
     structure = _register(shape)
     structure.add_color_quantity("field", colors(f, cmap), enabled=True)
     if marks is not None and len(marks):
-        points = ps.register_point_cloud("marks", shape.V[marks], radius=0.012)
-        points.set_color(mark_colour("tab20" if f.categorical else cmap))
+        palette = "tab20" if f.categorical else cmap
+        for name, ids, radius, rank in (("source", marks[:1], 0.02, 1), ("images", marks[1:], 0.012, 0)):
+            if len(ids):
+                ps.register_point_cloud(name, shape.V[ids], radius=radius).set_color(mark_colour(palette, rank))
     aspect = size[0] / size[1]
     root, look, up = fit_camera(shape.V, view, aspect)
     ps.set_view_camera_parameters(ps.CameraParameters(ps.CameraIntrinsics(fov_vertical_deg=FOV_DEGREES, aspect=aspect),
@@ -325,7 +329,11 @@ class ViewerState:
         return fixed_vertices(T, self.analysis.shape.V, half_edge(self.analysis.shape))
 
     def group_table(self) -> list[str]:
-        return [gisif_label(self.analysis, g) for g in range(len(self.analysis.groups))]
+        """A line per group for the side panel: its title and, where grouping was automatic, its confidence."""
+        evidence = self.analysis.evidence
+        return [gisif_label(self.analysis, g) + (f" conf {evidence[g]['confidence']:.2f}"
+                                                 if g < len(evidence) and "confidence" in evidence[g] else "")
+                for g in range(len(self.analysis.groups))]
 
     def save(self, folder: Path) -> list[Path]:
         """Screenshot ``STEM_view.png`` and ``STEM_view.ply`` with the selected field, GISIFs and SFE."""

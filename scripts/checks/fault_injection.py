@@ -200,6 +200,13 @@ class _Outcomes:
             self.outcomes[report.nodeid] = report.outcome
 
 
+def _class_of(test: str) -> str | None:
+    """The class whose longest prefix ``test`` starts with (``test_json_out_`` is not ``test_json_``'s)."""
+    matches = [(len(prefix), name) for name, prefixes in PROBE_CLASSES.items() for prefix in prefixes
+               if test.startswith(prefix)]
+    return max(matches)[1] if matches else None
+
+
 def probe() -> list[dict]:
     """Run the probe's reproductions (slow ones too) and count passed and failed tests per class."""
     import pytest
@@ -209,8 +216,9 @@ def probe() -> list[dict]:
                  "-k", "not fuzz"], plugins=[outcomes])
     rows = []
     named = {node.split("::", 1)[1]: outcome for node, outcome in outcomes.outcomes.items()}
-    for name, prefixes in PROBE_CLASSES.items():
-        tests = {t: o for t, o in named.items() if t.startswith(prefixes)}
+    owner = {test: _class_of(test) for test in named}
+    for name in PROBE_CLASSES:
+        tests = {t: o for t, o in named.items() if owner[t] == name}
         rows.append({"class": name, "tests": len(tests), "passed": sum(o == "passed" for o in tests.values()),
                      "failed": sorted(t for t, o in tests.items() if o != "passed")})
     prefixes = tuple(p for group in PROBE_CLASSES.values() for p in group)
