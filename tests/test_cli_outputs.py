@@ -7,6 +7,7 @@ import pytest
 from gisif.shapes.io import write_mesh
 from gisif.synthetic import sphere, write_symmetric_shape
 
+from .conftest import needs_perturb, needs_viewer
 from .runs import K, cli, one_error_line
 
 #: Each command with an output that ``--json-out`` names too (``O``: the output folder, ``S``: the shape).
@@ -20,7 +21,7 @@ COLLISIONS = [
     (["orbits", "S", "--source", 0, "--out", "O/o.json"], "O/o.json"),
     (["groups", "S", "--out", "O/g.json"], "O/g.json"),
     (["evaluate", "S", "--symmetry", "S.symmetry.npz", "--out", "O/e.json"], "O/e.json"),
-    (["repair", "S", "--out", "O/r.off"], "O/r.off.repair.json"),
+    pytest.param(["repair", "S", "--out", "O/r.off"], "O/r.off.repair.json", marks=needs_perturb),
     (["perturb", "S", "--noise", 0.01, "--out", "O/p.off"], "O/p.off"),
     (["synth", "star", "--out", "O/y.off"], "O/y.off.symmetry.npz"),
     (["batch", "S", "--out", "O"], "O/summary.csv"),
@@ -107,6 +108,7 @@ def test_a_folder_output_named_like_a_file_is_refused(tmp_path, command):
     assert not (tmp_path / "o").exists()
 
 
+@needs_viewer
 def test_an_unknown_field_is_refused_before_the_analysis(tmp_path):
     write_mesh(tmp_path / "s.off", sphere(1).shape)
     line = one_error_line(cli("render", tmp_path / "s.off", "--k", K, "--field", "gisf:1", "--out",
