@@ -75,7 +75,44 @@ def test_render_titles_given_or_none(tmp_path, capsys):
     assert heights[("--no-title",)] < heights[("--title", "First GISIF")] <= heights[()]
     status = main(["render", str(SYNTHETIC / "star.off"), "--field", "gisif:1", "--field", "x", "--title", "one",
                    "--out", str(tmp_path / "x.png")])
-    assert status == 2 and "one title per field" in capsys.readouterr().err
+    assert status == 2 and "one title per panel" in capsys.readouterr().err
+
+
+def test_render_a_mirror_map_and_a_symmetry_as_colour_transfers(tmp_path, capsys):
+    """Issue 38: ``render --map`` draws a field beside the same field pulled back through each map; on the bird's
+    exact mirror the pulled-back y coordinate is −y, so the second panel shows the first one's colours swapped."""
+    import matplotlib.pyplot as plt
+
+    from gisif.app.fields import pulled_back, read_maps
+    from gisif.shapes.io import read_shape, read_symmetry
+
+    bird = SYNTHETIC / "bird.off"
+    assert main(["mirror", str(bird), "--k", "40", "--refine-k", "60", "--out", str(tmp_path / "m.npz"), "--quiet",
+                 "--no-cache"]) == 0
+    shape = read_shape(bird)
+    ((T, what),) = read_maps(tmp_path / "m.npz", shape.n_vertices)
+    y = named_field(analyze(shape, k=20), "y")
+    exact = read_symmetry(str(bird) + ".symmetry.npz", shape.n_vertices)["perms"][1]
+    assert what == "the mirror map" and np.mean(T == exact) > 0.95
+    assert np.abs(pulled_back(y, exact, what).values + y.values).max() < 1e-9 * np.abs(y.values).max()
+    out = tmp_path / "mirror.png"
+    status = main(["render", str(bird), "--k", "20", "--field", "y", "--map", str(tmp_path / "m.npz"), "--view", "top",
+                   "--width", "300", "--height", "300", "--out", str(out), "--json"])
+    captured = capsys.readouterr()
+    if status == 2 and "EGL" in captured.err:
+        pytest.skip("no EGL")
+    assert status == 0, captured.err
+    assert '"y through the mirror map"' in captured.out
+    image = plt.imread(out)[..., :3]
+    left, right = image[:, : image.shape[1] // 2], image[:, image.shape[1] // 2:]
+    shape_pixels = [(half < 0.97).any(axis=2) for half in (left, right)]
+    assert all(0.05 < mask.mean() < 0.9 for mask in shape_pixels)  # framed: the shape and a margin in each panel
+    assert np.abs(left.mean(axis=(0, 1)) - right.mean(axis=(0, 1))).max() > 0.02  # the colours moved
+    star = SYNTHETIC / "star.off"
+    assert main(["symmetries", str(star), "--k", "40", "--out", str(tmp_path / "s.npz"), "--quiet", "--no-cache"]) == 0
+    assert main(["render", str(star), "--k", "20", "--field", "x", "--map", str(tmp_path / "s.npz"), "--element", "1",
+                 "--width", "200", "--height", "200", "--out", str(tmp_path / "s.png")]) == 0
+    assert plt.imread(tmp_path / "s.png").shape[1] > 2 * 150  # the field and its transfer through element 1
 
 
 def test_fields_and_colours(star_result):

@@ -144,6 +144,46 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
                          "mgd, x, y or z")
 
 
+def pulled_back(f: Field, T: np.ndarray, what: str) -> Field:
+    """``f`` carried through the vertex map ``T``: ``f(T(x))`` at every ``x``, titled ``… through WHAT``. Beside ``f``
+    it shows the map as a colour transfer: where the map is right, each point takes its partner's colour.
+
+    Examples
+    --------
+    >>> pulled_back(Field(np.array([0.0, 1.0, 2.0]), "x"), np.array([2, 1, 0]), "the mirror map").values.tolist()
+    [2.0, 1.0, 0.0]
+    """
+    return Field(f.values[T], f"{f.label} through {what}", f.categorical, f.quantity)
+
+
+def read_maps(path, n: int) -> list[tuple[np.ndarray, str]]:
+    """The vertex maps of a ``gisif mirror`` npz (its refined map) or a ``gisif symmetries`` npz (every element), each
+    with its name for a title; checked to be maps of ``n`` vertices (``ShapeFileError`` otherwise).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.npz"
+    >>> np.savez(path, raw=np.array([1, 0]), refined=np.array([1, 0]))
+    >>> [(T.tolist(), name) for T, name in read_maps(path, 2)]
+    [([1, 0], 'the mirror map')]
+    """
+    from ..errors import ShapeFileError
+    from ..files import npz_headers, read_npz
+
+    headers = npz_headers(path)
+    if "refined" in headers:
+        maps, names = read_npz(path, {"refined": (n,)})["refined"][None], ["the mirror map"]
+    elif "maps" in headers:
+        maps = read_npz(path, {"maps": (None, n)})["maps"]
+        names = [f"symmetry {e}" for e in range(len(maps))]
+    else:
+        raise ShapeFileError(f"{path}: neither a 'gisif mirror' npz (refined) nor a 'gisif symmetries' npz (maps)")
+    if not np.issubdtype(maps.dtype, np.integer) or maps.size and (maps.min() < 0 or maps.max() >= n):
+        raise ShapeFileError(f"{path}: its maps are not vertex ids of a {n}-vertex shape")
+    return list(zip(maps.astype(np.int64), names))
+
+
 def colors(f: Field, cmap: str = "viridis") -> np.ndarray:
     """(n, 3) RGB colours of a field through a matplotlib colour map (categorical fields: tab20)."""
     import matplotlib

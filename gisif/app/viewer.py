@@ -20,7 +20,7 @@ from ..analysis.pipeline import regroup
 from ..errors import GisifError, ParameterError
 from ..invariants.descriptors import SCALES
 from ..invariants.groups import AUTO, PAPER_EPS
-from .fields import Field, colors, field_names, gisif_label, named_field
+from .fields import Field, colors, field_names, gisif_label, named_field, pulled_back
 from .figures import (DEFAULT_CMAP, FOV_DEGREES, compose, facing, fit_camera, font_points, mark_colour,
                       picture_size)
 
@@ -317,9 +317,8 @@ class ViewerState:
 
     def transferred(self) -> Field:
         """The field ``transfer`` pulled back through the selected symmetry ``T``: ``f(T(x))`` at ``x``."""
-        f = named_field(self.analysis, self.transfer)
         T = self.symmetries().maps[self.symmetry or 0]
-        return Field(f.values[T], f"{f.label} through symmetry {self.symmetry or 0}", f.categorical, f.quantity)
+        return pulled_back(named_field(self.analysis, self.transfer), T, f"symmetry {self.symmetry or 0}")
 
     def fixed_points(self) -> np.ndarray:
         """Vertices the selected symmetry maps within half a mean edge length of themselves."""

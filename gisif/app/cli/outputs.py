@@ -32,7 +32,7 @@ def say(args, *lines: str) -> None:
 
 
 #: The options that name files a command reads (an output may never be one of them).
-INPUT_OPTIONS = ("shape", "pairs", "symmetry", "results", "inputs")
+INPUT_OPTIONS = ("shape", "pairs", "symmetry", "results", "inputs", "map")
 
 
 def input_files(args) -> list[Path]:

@@ -38,6 +38,11 @@ def register(commands) -> None:
     p.add_argument("--colorbar", action=argparse.BooleanOptionalAction, default=True,
                    help="a colour bar under each panel with the field's quantity and its minimum, middle and maximum "
                         "(default on; --no-colorbar leaves it out)")
+    p.add_argument("--map", type=Path, default=None, metavar="FILE.npz",
+                   help="draw a map of 'gisif mirror' or 'gisif symmetries' (its npz) as a colour transfer: the "
+                        "--field (one) beside the same field pulled back through the map, one panel per element")
+    p.add_argument("--element", type=integer(0), default=None,
+                   help="with --map of 'gisif symmetries': only this element (default every element)")
     titles = p.add_mutually_exclusive_group()
     titles.add_argument("--title", action="append", default=None,
                         help="the title of a panel instead of the field's own (repeatable: one per --field, in order)")
@@ -61,17 +66,25 @@ def run_render(args) -> None:
     Render one or more fields of a shape headlessly (polyscope's EGL backend) to a PNG. FIELD names: gisif:G,
     sfe:J, hks:T, wks:E (T, E index the 100 default scales), labels:K, sfd (with --source), agd, mgd, x, y, z.
     """
-    from ..fields import check_field_name, named_field
+    from ..fields import check_field_name, named_field, pulled_back
     from ..viewer import render
 
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
     for name in args.field:
         check_field_name(name)
-    if args.title is not None and len(args.title) != len(args.field):
-        raise ParameterError(f"{len(args.title)} --title for {len(args.field)} --field; give one title per field")
+    if args.map is not None and len(args.field) != 1:
+        raise ParameterError(f"--map draws one --field and its transfer through the map; {len(args.field)} given")
+    if args.element is not None and args.map is None:
+        raise ParameterError("--element picks an element of --map; pass --map FILE.npz")
+    if args.map is None and args.title is not None and len(args.title) != len(args.field):
+        raise ParameterError(f"{len(args.title)} --title for {len(args.field)} --field; give one title per panel")
     analysis = read_and_analyze(args, lambda shape: [args.out])
     fields = [named_field(analysis, name, args.source) for name in args.field]
+    if args.map is not None:
+        fields = fields + [pulled_back(fields[0], T, what) for T, what in chosen_maps(args, analysis.shape.n_vertices)]
+    if args.title is not None and len(args.title) != len(fields):
+        raise ParameterError(f"{len(args.title)} --title for {len(fields)} panels; give one title per panel")
     if args.title is not None or args.no_title:
         fields = [dataclasses.replace(f, label="" if args.no_title else title)
                   for f, title in zip(fields, args.title or [""] * len(fields))]
@@ -80,6 +93,18 @@ def run_render(args) -> None:
            args.up)
     say(args, f"wrote {args.out}")
     finish(args, [args.out], fields=[f.label for f in fields])
+
+
+def chosen_maps(args, n: int) -> list:
+    """The maps of ``--map`` (``gisif.app.fields.read_maps``), only ``--element`` where given."""
+    from ..fields import read_maps
+
+    maps = read_maps(args.map, n)
+    if args.element is None:
+        return maps
+    if args.element >= len(maps):
+        raise ParameterError(f"--element {args.element}: {args.map} holds {len(maps)} map(s), 0..{len(maps) - 1}")
+    return [maps[args.element]]
 
 
 def run_view(args) -> None:
