@@ -202,11 +202,11 @@ def score_report(scores: dict, name: str) -> list[str]:
     ...                       "orbit_precision": 1.0, "orbit_recall": 0.5, "segmentation_symmetry": 1.0,
     ...                       "mirror_maps": {"raw": {**report, "accepted": False, "reason": "it is a start"},
     ...                                       "refined": report}}, "bird")
-    >>> print("\n".join(lines))
+    >>> print(*lines, sep=chr(10))
     bird: refined mirror accepted; orbits precision 1.000, recall 0.500
     invariance of the GISIFs under the true maps: max 1e-12, median 3e-14
     orbits: precision 1.000, recall 0.500; segmentation symmetry 1.000
-    mirror, the start (raw SFD match): fixed 0.0%, orientation -1.00, distortion 1e-06*sqrt(area), confidence 1.00
+    mirror, the start (raw SFD match): fixed 10.0%, orientation -1.00, distortion 1e-06*sqrt(area), confidence 1.00
     mirror, refined: fixed 10.0%, orientation -1.00, distortion 1e-06*sqrt(area), confidence 1.00, accepted
     """
     maps = scores.get("mirror_maps", {})
