@@ -115,6 +115,21 @@ def test_render_a_mirror_map_and_a_symmetry_as_colour_transfers(tmp_path, capsys
     assert plt.imread(tmp_path / "s.png").shape[1] > 2 * 150  # the field and its transfer through element 1
 
 
+def test_rendered_surface_colours_stay_on_the_colour_bar(star_result):
+    """Issue 38: under a lit material a surface's colours were not on the bar; with the mild light 98% of the star's
+    surface pixels lie within CIE76 ΔE 10 of a colour of the bar (measured: scripts/checks/check_shading.py)."""
+    import matplotlib
+
+    from gisif.app.figures import cielab
+
+    (image,) = egl_panels(star_result.shape, [named_field(star_result, "gisif:1")], size=(300, 300))
+    image = image[..., :3]
+    surface = (image < 0.97).any(axis=2)
+    bar = cielab(matplotlib.colormaps["viridis"](np.linspace(0, 1, 64))[:, :3])
+    distance = np.sqrt(((cielab(image[surface])[:, None] - bar[None]) ** 2).sum(-1)).min(axis=1)
+    assert np.mean(distance < 10) > 0.8
+
+
 def test_fields_and_colours(star_result):
     names = field_names(star_result)
     assert "gisif:0" in names and "sfe:14" in names and "labels:6" in names

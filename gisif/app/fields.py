@@ -29,15 +29,14 @@ class Field:
     quantity: str = "value"
 
 
-#: A grouping confidence from which a title leaves it out (it would say 1.00).
-SURE = 0.995
 #: Multiplicities in words, for titles.
 MULTIPLICITY_WORDS = {1: "simple", 2: "double", 3: "triple"}
 
 
 def gisif_label(analysis, g: int) -> str:
     """A title in words for the GISIF of group ``g``: ``GISIF 1 (λ = 7.90, simple)``, the multiplicity as a word up
-    to three (``×9`` beyond), with the grouping's confidence where automatic grouping was in doubt (below ``SURE``).
+    to three (``×9`` beyond); one short line, so that it does not wrap above a panel (the grouping's confidence is in
+    ``gisif groups`` and the viewer's group list).
 
     Examples
     --------
@@ -47,12 +46,9 @@ def gisif_label(analysis, g: int) -> str:
     'GISIF 1 (λ = 2.00, triple)'
     """
     a, b = analysis.groups[g]
-    evidence = analysis.evidence[g] if g < len(analysis.evidence) else {}
-    shown = evidence.get("confidence", 1.0) < SURE  # a title says the grouping's confidence only where it is in doubt
-    confidence = f", grouping confidence {evidence['confidence']:.2f}" if shown else ""
     values = analysis.group_values
     value = 0.0 if abs(values[g]) <= 1e-8 * np.abs(values).max() else values[g]  # λ₀ is 0 to the solver's accuracy
-    return f"GISIF {g} (λ = {value:#.3g}, {MULTIPLICITY_WORDS.get(b - a, f'×{b - a}')}{confidence})"
+    return f"GISIF {g} (λ = {value:#.3g}, {MULTIPLICITY_WORDS.get(b - a, f'×{b - a}')})"
 
 
 def field_names(analysis) -> list[str]:

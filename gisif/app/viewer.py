@@ -141,30 +141,64 @@ def shape_frame(V: np.ndarray, up: str = "y") -> np.ndarray:
     return turned @ facing(turned).T
 
 
+#: How much of a picture's lightness comes from the lighting: the field's flat colours are darkened by up to this
+#: fraction where the surface turns from the light. Measured on the bundled star, creature, cup and octopus (GISIF 1,
+#: viridis; scripts/checks/check_shading.py, docs/applications.md#pictures-and-the-viewer): polyscope's clay material
+#: left 2–6% of the surface pixels within CIE76 ΔE 10 of a colour of the bar; this mild light leaves 96–99.6%, the
+#: largest tried that keeps 90% on every shape (0.35 left 88% on the octopus).
+LIGHT = 0.25
+#: The colour of the shading pass (any grey: only its lightness is used).
+SHADING_GREY = (0.7, 0.7, 0.7)
+
+
 def screenshot(shape, f: Field, path: Path, view: str = "front", size=(800, 800), cmap: str = DEFAULT_CMAP,
                marks: np.ndarray | None = None) -> None:
     """Render one field headlessly to a PNG of ``size`` pixels, the whole shape in the picture (``fit_camera``).
 
+    The field's colours are drawn flat and darkened by a mild light (``LIGHT``, from a second, lit pass in grey),
+    so that a surface pixel's colour stays on the colour bar while the surface still shows its relief.
     ``marks`` are an orbit's vertex ids, its source first: the source is drawn as a larger sphere in the second
     farthest colour from ``cmap``, its images as spheres in the farthest (``mark_colour``), so that the two are told
     apart.
     """
+    import matplotlib.pyplot as plt
+
+    palette = "tab20" if f.categorical else cmap
+    flat = _shot(shape, colors(f, cmap), view, size, marks, palette, "flat")
+    lit = _shot(shape, np.tile(SHADING_GREY, (shape.n_vertices, 1)), view, size, marks, None, "clay")
+    plt.imsave(path, np.clip(flat * (1 - LIGHT * (1 - _shading(lit))), 0, 1), format="png")
+
+
+def _shading(lit: np.ndarray) -> np.ndarray:
+    """(h, w, 1) lightness of the lit grey pass in [0, 1], 1 where the surface faces the light (the 95th percentile of
+    the surface) and on the white background."""
+    lightness = lit.mean(axis=2)
+    surface = (lit < 0.97).any(axis=2)
+    top = np.percentile(lightness[surface], 95) if surface.any() else 1.0
+    return np.where(surface, np.clip(lightness / top, 0, 1), 1.0)[..., None]
+
+
+def _shot(shape, vertex_colours: np.ndarray, view: str, size, marks, palette: str | None, material: str) -> np.ndarray:
+    """One headless picture (h, w, 3) in [0, 1] of ``shape`` coloured ``vertex_colours`` in ``material``; the marks in
+    ``palette``'s mark colours (None: in the shading grey)."""
     import polyscope as ps
 
     _start(headless=True)
     ps.set_window_size(*size)
     structure = _register(shape)
-    structure.add_color_quantity("field", colors(f, cmap), enabled=True)
+    structure.set_material(material)
+    structure.add_color_quantity("field", vertex_colours, enabled=True)
     if marks is not None and len(marks):
-        palette = "tab20" if f.categorical else cmap
         for name, ids, radius, rank in (("source", marks[:1], 0.02, 1), ("images", marks[1:], 0.012, 0)):
             if len(ids):
-                ps.register_point_cloud(name, shape.V[ids], radius=radius).set_color(mark_colour(palette, rank))
+                points = ps.register_point_cloud(name, shape.V[ids], radius=radius)
+                points.set_color(SHADING_GREY if palette is None else mark_colour(palette, rank))
+                points.set_material(material)
     aspect = size[0] / size[1]
     root, look, up = fit_camera(shape.V, view, aspect)
     ps.set_view_camera_parameters(ps.CameraParameters(ps.CameraIntrinsics(fov_vertical_deg=FOV_DEGREES, aspect=aspect),
                                                       ps.CameraExtrinsics(root=root, look_dir=look, up_dir=up)))
-    ps.screenshot(str(path), transparent_bg=False)
+    return np.asarray(ps.screenshot_to_buffer(transparent_bg=False), dtype=np.float64)[..., :3] / 255.0
 
 
 def panels(shape, fields: list[Field], view: str = "front", size=(800, 800), cmap: str = DEFAULT_CMAP, marks=None,
