@@ -231,6 +231,26 @@ def test_to_pyfm_hands_over_the_spectrum(small):
         gisif.to_pyfm(gisif.Shape(small.shape.V))
 
 
+@needs_pyfm
+def test_pyfm_preprocess_with_k_process_needs_no_second_solve(monkeypatch):
+    """Issue 38: pyFM's ``preprocess()`` asks for 200 pairs by default and solved again (47.5 s against 4.0 s on a
+    5k shape); with ``k_process`` and ``k_descr`` as ``to_pyfm``'s docstring says, pyFM computes no spectrum."""
+    from pyFM.functional import FunctionalMapping
+    from pyFM.mesh import TriMesh
+
+    a = gisif.analyze(star(1).shape, k=30, solve_k=50)
+    mesh = gisif.to_pyfm(a)
+    assert mesh.eigenvalues.size == 50  # every solved pair is handed over
+
+    def no_solve(self, *args, **kwargs):
+        raise AssertionError("pyFM solved the spectrum again")
+
+    monkeypatch.setattr(TriMesh, "compute_spectrum", no_solve)
+    k = mesh.eigenvalues.size
+    model = FunctionalMapping(mesh, gisif.to_pyfm(a)).preprocess(k_process=k, k_descr=k, n_descr=10)
+    assert np.array_equal(model.mesh1.eigenvectors, a.extended.eigenvectors)
+
+
 def test_adapters_say_what_they_need(monkeypatch, small):
     for module in ("trimesh", "pyFM", "pyFM.mesh"):
         monkeypatch.setitem(__import__("sys").modules, module, None)

@@ -120,8 +120,11 @@ def to_pyfm(shape):
     """A pyFM ``TriMesh`` of a mesh; of an ``Analysis``, one that holds its operator and spectrum.
 
     With an ``Analysis`` the TriMesh's ``stiffness`` and ``mass`` are gisif's (``stiffness_and_mass`` with the
-    analysis's mass and operator) and its ``eigenvalues`` / ``eigenvectors`` the analysis's spectrum, so that
-    ``mesh.process(k)`` for ``k`` up to the analysis's needs no new solve.
+    analysis's mass and operator) and its ``eigenvalues`` / ``eigenvectors`` every pair gisif solved (those of
+    ``analyze(..., solve_k=)`` too), so that ``mesh.process(k)`` for ``k`` up to that many needs no new solve.
+    pyFM's ``FunctionalMapping.preprocess`` asks for ``max(k_process, k_descr)`` pairs (200 and 128 by default) and
+    solves again where the mesh holds fewer: pass ``k_process`` and ``k_descr`` at most ``mesh.eigenvalues.size``
+    (or analyze with ``solve_k=200``).
 
     Examples
     --------
@@ -130,6 +133,11 @@ def to_pyfm(shape):
     >>> mesh = to_pyfm(gisif.analyze(star(1).shape, k=30)).process(k=20)  # no new solve: gisif's first 20
     >>> mesh.eigenvectors.shape, mesh.mass.shape
     ((182, 20), (182, 182))
+    >>> from pyFM.functional import FunctionalMapping
+    >>> a = to_pyfm(gisif.analyze(star(1).shape, k=30, solve_k=60))
+    >>> k = a.eigenvalues.size
+    >>> FunctionalMapping(a, a).preprocess(k_process=k, k_descr=k, n_descr=10).mesh1.eigenvalues.size
+    60
     """
     pyfm = _module("pyFM.mesh", "pyfmaps", "to_pyfm")
     analysis = shape if isinstance(shape, Analysis) else None
@@ -141,6 +149,7 @@ def to_pyfm(shape):
     if analysis is not None:
         params = analysis.params
         mesh.stiffness, mesh.mass = stiffness_and_mass(shape, mass=params.mass, operator=params.operator)
-        mesh.eigenvalues = analysis.spectrum.eigenvalues.copy()
-        mesh.eigenvectors = analysis.spectrum.eigenvectors.copy()
+        solved = analysis.extended or analysis.spectrum
+        mesh.eigenvalues = solved.eigenvalues.copy()
+        mesh.eigenvectors = solved.eigenvectors.copy()
     return mesh
