@@ -161,3 +161,20 @@ def test_evidence_survives_writing_and_reading(tmp_path, exact_star):
     paths = write_analysis(a, tmp_path)
     again = read_analysis(paths["npz"], exact_star.shape)
     assert again.params.eps == "auto" and again.evidence == json.loads(json.dumps(a.evidence))
+
+
+def test_a_near_equal_pair_kept_apart_says_why():
+    """Issue 38: ``gisif groups`` did not say why two eigenvalues closer than ``MAX_GAP`` were split; the evidence
+    row now says it (the bundled torus: pairs 0.3-0.6 Weyl units apart whose GISIFs are each invariant alone)."""
+    from gisif.analysis.pipeline import analyze
+    from gisif.app.cli.analyze import format_groups
+    from gisif.invariants.multiplicity import MAX_GAP
+    from gisif.shapes.io import read_shape
+
+    from .conftest import SYNTHETIC
+
+    a = analyze(read_shape(SYNTHETIC / "torus.off"), k=30)
+    near = [row for row in a.evidence[:-1] if row["gap_after"] <= MAX_GAP]
+    assert near and all("invariant alone" in row["split_after"] for row in near)
+    assert all(row["split_after"] is None for row in a.evidence if row["gap_after"] and row["gap_after"] > MAX_GAP)
+    assert "kept apart" in format_groups(a).splitlines()[-1]

@@ -229,8 +229,31 @@ def _evidence(groups: np.ndarray, gaps: np.ndarray, equal: np.ndarray, test: Int
             "cancellation": merges.get((a, b)),
             "basis": basis,
             "confidence": min(decisions, default=1.0),
+            "split_after": _split_reason(groups, index, after, test),
         })
     return rows
+
+
+def _split_reason(groups: np.ndarray, index: int, gap: float | None, test: IntervalInvariance | None) -> str | None:
+    """Why group ``index`` and the next one stay apart although ``gap`` (Weyl units) is at most ``MAX_GAP``: one of
+    their GISIFs is invariant alone, or their merge does not cancel the non-invariance; None for a wider gap.
+
+    Examples
+    --------
+    >>> _split_reason(np.array([[0, 1], [1, 2]]), 0, 0.9, None) is None
+    True
+    """
+    if gap is None or gap > MAX_GAP or test is None or index + 1 >= len(groups):
+        return None
+    (a, b), (_, c) = groups[index], groups[index + 1]
+    alone = (test.relative(a, b), test.relative(b, c))
+    near = f"kept apart, {gap:.3g} Weyl units apart:"
+    if min(alone) <= NON_INVARIANT:
+        which = "both GISIFs are" if max(alone) <= NON_INVARIANT else "one GISIF is"
+        return (f"{near} {which} invariant alone (relative errors {alone[0]:.2g} and {alone[1]:.2g}, invariant up to "
+                f"{NON_INVARIANT})")
+    return (f"{near} merging them does not cancel their non-invariance (cancellation "
+            f"{test.cancellation(a, b, c):.2g} > {CANCELLATION})")
 
 
 def _boundary_confidence(gap: float, test: IntervalInvariance | None, groups: np.ndarray, index: int,

@@ -166,6 +166,8 @@ def format_groups(analysis: Analysis) -> str:
                      f"{_number(row.get('invariance')):>10} {_number(row.get('cancellation')):>7} "
                      f"{_number(row.get('confidence'), 2):>5} {'*' if row['in_sfe'] else '':>3} "
                      f"{_number(row.get('sfe_error')):>7}  {row.get('basis', 'fixed eps')}")
+    lines += [f"groups {row['group']} and {row['group'] + 1}: {row['split_after']}" for row in rows[:-1]
+              if row.get("split_after")]
     return "\n".join(lines)
 
 
