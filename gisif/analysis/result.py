@@ -14,7 +14,7 @@ from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
-from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams, settings
+from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams, default_refine_k, settings
 from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
 from ..symmetry.orbits import Orbit, orbit_of
 from ..symmetry.segmentation import SMOOTHING, segment_analysis
@@ -219,7 +219,7 @@ class Analysis:
     def symmetry_params(self) -> SymmetryParams:
         """The default ``SymmetryParams`` for this shape: ``refine_k`` capped at the vertex count − 1 (as the
         command line's default ``--refine-k``)."""
-        return SymmetryParams(refine_k=min(SymmetryParams.refine_k, self.shape.n_vertices - 1))
+        return SymmetryParams(refine_k=default_refine_k(self.shape.n_vertices))
 
     def mirror_maps(self, params: SymmetryParams | None = None, cache=None,
                     context: SymmetryContext | None = None) -> MirrorMaps:

@@ -272,6 +272,18 @@ class SymmetryParams:
         return {**dataclasses.asdict(self), "heat_times": list(self.heat_times), "kept": list(self.kept)}
 
 
+def default_refine_k(n: int) -> int:
+    """The refinement's eigenpairs on a shape of ``n`` vertices by default: ``SymmetryParams.refine_k``, at most
+    ``n - 1`` (the command line's default ``--refine-k`` and ``Analysis.symmetry_params``).
+
+    Examples
+    --------
+    >>> default_refine_k(5000), default_refine_k(150)
+    (200, 149)
+    """
+    return min(SymmetryParams.refine_k, n - 1)
+
+
 def settings(params, context) -> tuple[SymmetryParams, SymmetryContext]:
     """``params`` and ``context`` as given, or the defaults for None; another type is an ``ArgumentTypeError``.
 

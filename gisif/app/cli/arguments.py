@@ -14,7 +14,7 @@ from ...errors import ParameterError, require
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
 from ...spectral.operators import MASS_TYPES, OPERATORS
-from ...symmetry.inputs import SymmetryParams
+from ...symmetry.inputs import SymmetryParams, default_refine_k
 from ...symmetry.segmentation import MAX_SMOOTHING, SMOOTHING
 from .messages import for_cli
 
@@ -235,7 +235,7 @@ refine_k <= 149
     """
     asked = getattr(args, "refine_k", None)
     if asked is None:
-        return min(SymmetryParams.refine_k, n - 1)
+        return default_refine_k(n)
     if asked > n - 1:
         raise ParameterError(f"refine_k = {asked} eigenpairs need refine_k < the shape's {n} vertices; pass "
                              f"refine_k <= {n - 1}", arguments=("refine_k",))
