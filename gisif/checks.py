@@ -18,7 +18,10 @@ gisif.errors.ParameterError: t = -1.0 must be > 0; pass a larger t
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -95,8 +98,6 @@ def replaced(value, changes: dict, what: str):
     ...
     gisif.errors.ParameterError: unknown example parameter(s) kk; use k
     """
-    import dataclasses
-
     fields = [f.name for f in dataclasses.fields(value)]
     unknown = sorted(set(changes) - set(fields))
     if unknown:
@@ -250,9 +251,6 @@ def path(value, argument: str):
     ...
     gisif.errors.ArgumentTypeError: path = 3 must be a file path (a str or os.PathLike), not int
     """
-    import os
-    from pathlib import Path
-
     return Path(instance(value, (str, os.PathLike), argument, "a file path (a str or os.PathLike)"))
 
 

@@ -569,8 +569,9 @@ def read_symmetry(path: str | os.PathLike, n: int | None = None, shape=None) -> 
     elif not np.isfinite(data["matrices"]).all():
         problem = "matrices are not finite"
     else:
-        problem = _permutations_problem(perms) or (shape is not None and symmetry_problem(
-            perms, data["matrices"], shape))
+        problem = _permutations_problem(perms)
+        if not problem and shape is not None:
+            problem = symmetry_problem(perms, data["matrices"], shape)
     if problem:
         raise ShapeFileError(f"{path}: not a symmetry sidecar of {perms.shape[1]} vertices: {problem}")
     return {**data, "perms": perms.astype(np.int64)}
