@@ -44,11 +44,11 @@ _LAZY = {
     "group_eigenvalues": "invariants.groups", "auto_groups": "invariants.multiplicity",
     "gisifs": "invariants.descriptors", "hks": "invariants.descriptors", "wks": "invariants.descriptors",
     "adf": "invariants.descriptors", "sfe": "invariants.embedding", "sfd": "invariants.embedding",
-    # symmetry applications
-    "symmetry_orbit": "symmetry.orbits", "Orbit": "symmetry.orbits", "neighbourhood_graph": "symmetry.orbits",
-    "mirror_maps": "symmetry.mirror", "segment": "symmetry.segmentation",
-    "segment_analysis": "symmetry.segmentation", "symmetries": "symmetry.symmetries",
-    "Symmetries": "symmetry.symmetries", "SymmetryParams": "symmetry.inputs",
+    # symmetry
+    "symmetry_orbit": "symmetry.applications.orbits", "Orbit": "symmetry.applications.orbits",
+    "neighbourhood_graph": "symmetry.minima", "mirror_maps": "symmetry.mirror",
+    "segment": "symmetry.applications.segmentation", "segment_analysis": "symmetry.applications.segmentation",
+    "symmetries": "symmetry.group", "Symmetries": "symmetry.group", "SymmetryParams": "symmetry.params",
 }
 
 #: The layers (and ``threads``, the core budget), imported as ``gisif.NAME`` on first use too.
@@ -91,8 +91,9 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time ``__getattr__`
     from .spectral.cache import SpectrumCache
     from .spectral.operators import laplace_beltrami, stiffness_and_mass
     from .spectral.spectrum import Spectrum, eigenpairs
-    from .symmetry.inputs import SymmetryParams
+    from .symmetry.params import SymmetryParams
     from .symmetry.mirror import mirror_maps
-    from .symmetry.orbits import Orbit, neighbourhood_graph, symmetry_orbit
-    from .symmetry.segmentation import segment, segment_analysis
-    from .symmetry.symmetries import Symmetries, symmetries
+    from .symmetry.applications.orbits import Orbit, symmetry_orbit
+    from .symmetry.minima import neighbourhood_graph
+    from .symmetry.applications.segmentation import segment, segment_analysis
+    from .symmetry.group import Symmetries, symmetries

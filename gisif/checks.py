@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ArgumentTypeError, ParameterError
+from .errors import ArgumentTypeError, ParameterError, named
 
 
 def _shown(value) -> str:
@@ -47,7 +47,7 @@ def instance(value, kinds, argument: str, what: str):
     gisif.errors.ArgumentTypeError: params = 'x' must be a Params, not str
     """
     if not isinstance(value, kinds):
-        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be {what}, not {type(value).__name__}",
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be {what}, not {type(value).__name__}",
                                 arguments=(argument,))
     return value
 
@@ -55,7 +55,7 @@ def instance(value, kinds, argument: str, what: str):
 def integer(value, argument: str, low: int | None = None, high: int | None = None) -> int:
     """``value`` as an ``int`` (a Python or numpy integer, not a bool) within ``[low, high]``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be an integer", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an integer", arguments=(argument,))
     value = int(value)
     _within(value, argument, low, high, strict=False, noun="an integer ")
     return value
@@ -64,10 +64,10 @@ def integer(value, argument: str, low: int | None = None, high: int | None = Non
 def number(value, argument: str, low: float | None = None, high: float | None = None, strict: bool = False) -> float:
     """``value`` as a finite ``float`` within ``[low, high]`` (``(low, high)`` when ``strict``)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be a real number", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be a real number", arguments=(argument,))
     value = float(value)
     if not np.isfinite(value):
-        raise ParameterError(f"{argument} = {value} must be a finite number", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} = {value} must be a finite number", arguments=(argument,))
     _within(value, argument, low, high, strict)
     return value
 
@@ -77,8 +77,9 @@ def _within(value, argument: str, low, high, strict: bool, noun: str = "") -> No
     above = high is not None and (value >= high if strict else value > high)
     if below or above:
         bound = f"{'>' if strict else '>='} {low:g}" if below else f"{'<' if strict else '<='} {high:g}"
-        raise ParameterError(f"{argument} = {value!r} must be {noun}{bound}; pass a {'larger' if below else 'smaller'} "
-                             f"{argument}", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} = {value!r} must be {noun}{bound}; pass a "
+                             f"{'larger' if below else 'smaller'} "
+                             f"{named(argument)}", arguments=(argument,))
 
 
 def replaced(value, changes: dict, what: str):
@@ -125,10 +126,10 @@ def real_array(value, argument: str, ndim: int | tuple[int, ...], rows: int | No
     array = np.asarray(array, dtype=np.float64)
     bad = int(np.count_nonzero(~np.isfinite(array)))
     if bad:
-        raise ParameterError(f"{argument} has {bad} NaN or infinite entries; pass finite numbers",
+        raise ParameterError(f"{named(argument)} has {bad} NaN or infinite entries; pass finite numbers",
                              arguments=(argument,))
     if low is not None and array.size and (array.min() <= low if strict else array.min() < low):
-        raise ParameterError(f"{argument} has entries {'<=' if strict else '<'} {low} (the smallest is "
+        raise ParameterError(f"{named(argument)} has entries {'<=' if strict else '<'} {low} (the smallest is "
                              f"{array.min():.3g}); pass values {'>' if strict else '>='} {low}", arguments=(argument,))
     return array
 
@@ -149,10 +150,11 @@ def index_array(value, argument: str, ndim: int, size: int, columns: int | None 
     array = _array(value, argument, "biu", "integers")
     _dimensions(array, argument, ndim, None, columns, empty)
     if array.dtype.kind == "b":
-        raise ArgumentTypeError(f"{argument} must be integer ids, not booleans", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} must be integer ids, not booleans", arguments=(argument,))
     outside = (array < 0) | (array >= size)
     if outside.any():
-        raise ParameterError(f"{argument} holds ids outside 0..{size - 1} ({array[outside].flat[0]}); pass ids in "
+        raise ParameterError(f"{named(argument)} holds ids outside 0..{size - 1} ({array[outside].flat[0]}); "
+                             f"pass ids in "
                              "that range", arguments=(argument,))
     return array.astype(np.int64)
 
@@ -175,12 +177,14 @@ ranges [start, stop)
     empty = np.flatnonzero(ranges[:, 0] >= ranges[:, 1])
     if len(empty):
         g = empty[0]
-        raise ParameterError(f"{argument}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) is empty or reversed; pass "
+        raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) is empty or "
+                             f"reversed; pass "
                              "ranges [start, stop) with start < stop", arguments=(argument,))
     overlap = np.flatnonzero(ranges[1:, 0] < ranges[:-1, 1])
     if len(overlap):
         g = overlap[0] + 1
-        raise ParameterError(f"{argument}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) starts before range {g - 1} "
+        raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) starts before "
+                             f"range {g - 1} "
                              "ends; pass increasing, non-overlapping ranges [start, stop)", arguments=(argument,))
     return ranges
 
@@ -189,33 +193,38 @@ def distinct(array: np.ndarray, argument: str) -> np.ndarray:
     """``array`` if its entries are distinct; ``ParameterError`` naming the first repeat otherwise."""
     values, counts = np.unique(array, return_counts=True)
     if (counts > 1).any():
-        raise ParameterError(f"{argument} lists {values[counts > 1][0]} twice; pass each once", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} lists {values[counts > 1][0]} twice; pass each "
+                             f"once", arguments=(argument,))
     return array
 
 
 def _array(value, argument: str, kinds: str, what: str) -> np.ndarray:
     if value is None or isinstance(value, (str, bytes, dict, set)):
-        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be an array of {what}", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an array of "
+                                f"{what}", arguments=(argument,))
     try:
         array = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nested lists
-        raise ArgumentTypeError(f"{argument} must be an array of {what} ({exc})", arguments=(argument,)) from None
+        raise ArgumentTypeError(f"{named(argument)} must be an array of {what} "
+                                f"({exc})", arguments=(argument,)) from None
     if array.dtype.kind not in kinds:
-        raise ArgumentTypeError(f"{argument} must be an array of {what}, got {array.dtype}", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} must be an array of {what}, got "
+                                f"{array.dtype}", arguments=(argument,))
     return array
 
 
 def _dimensions(array: np.ndarray, argument: str, ndim, rows, columns, empty: bool) -> None:
     allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
     if array.ndim not in allowed:
-        raise ParameterError(f"{argument} must have {' or '.join(map(str, allowed))} dimension(s), got shape "
+        raise ParameterError(f"{named(argument)} must have {' or '.join(map(str, allowed))} dimension(s), got shape "
                              f"{array.shape}", arguments=(argument,))
     if rows is not None and array.shape[0] != rows:
-        raise ParameterError(f"{argument} has {array.shape[0]} rows, expected {rows}", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} has {array.shape[0]} rows, expected {rows}", arguments=(argument,))
     if columns is not None and array.ndim > 1 and array.shape[1] != columns:
-        raise ParameterError(f"{argument} has {array.shape[1]} columns, expected {columns}", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} has {array.shape[1]} columns, expected "
+                             f"{columns}", arguments=(argument,))
     if not empty and array.size == 0:
-        raise ParameterError(f"{argument} is empty", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} is empty", arguments=(argument,))
 
 
 def choice(value, choices: tuple[str, ...], argument: str) -> str:
@@ -231,10 +240,10 @@ def choice(value, choices: tuple[str, ...], argument: str) -> str:
     gisif.errors.ArgumentTypeError: operator = 3 must be one of 'cotangent', 'pbmh'
     """
     if not isinstance(value, str):
-        raise ArgumentTypeError(f"{argument} = {_shown(value)} must be one of {', '.join(map(repr, choices))}",
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be one of {', '.join(map(repr, choices))}",
                                 arguments=(argument,))
     if value not in choices:
-        raise ParameterError(f"{argument} = {value!r} is not one of {', '.join(map(repr, choices))}",
+        raise ParameterError(f"{named(argument)} = {value!r} is not one of {', '.join(map(repr, choices))}",
                              arguments=(argument,))
     return value
 

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import GisifWarning, OutputExistsError, ShapeFileError
+from .errors import GisifWarning, OutputExistsError, ShapeFileError, named
 
 #: Claims this process holds, by lock file: the thread that took each (a thread may take its own claim again) and
 #: whether an existing output may be replaced (``force``; a claim taken again keeps the first one's).
@@ -124,7 +124,8 @@ def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ())
     if target.exists() and not target.is_file():
         raise OutputExistsError(f"{target} is not a regular file (a device, FIFO or socket); write to a file")
     if not force:
-        raise OutputExistsError(f"{target} exists; pass force=True to overwrite, or another path", arguments=("force",))
+        raise OutputExistsError(f"{target} exists; pass {named('force', True)} to overwrite, or another "
+                                f"path", arguments=("force",))
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -26,6 +26,7 @@ def valid(tmp_path_factory):
         warnings.simplefilter("ignore")
         a = gisif.analyze(star(1).shape, k=20)
     L, s = gisif.laplace_beltrami(a.shape)
+    x = a.symmetry_input()
     gisif.write_mesh(folder / "m.off", a.shape)
     return {
         "validate": (a.shape,), "prepare": (a.shape,), "laplace_beltrami": (a.shape,),
@@ -35,9 +36,9 @@ def valid(tmp_path_factory):
         "wks": (a.spectrum, np.array([1.0, 2.0]), 0.5), "adf": (a.spectrum, 0.1),
         "sfe": (a.gisifs, a.spectrum.mass, a.sfe_columns), "sfd": (a.sfe, 0),
         "symmetry_orbit": (a.sfe, a.graph, 0), "neighbourhood_graph": (a.shape, 8), "segment": (a.sfe, 3),
-        "segment_analysis": (a, 3), "read_shape": (folder / "m.off",), "write_mesh": (folder / "n.off", a.shape),
+        "segment_analysis": (x, 3), "read_shape": (folder / "m.off",), "write_mesh": (folder / "n.off", a.shape),
         "read_analysis": (folder / "none.npz",), "write_analysis": (a, folder / "w"),
-        "regroup": (a,), "analyze": (a.shape,), "symmetries": (a,), "mirror_maps": (a,),
+        "regroup": (a,), "analyze": (a.shape,), "symmetries": (x,), "mirror_maps": (x,),
     }
 
 

@@ -6,7 +6,7 @@ import scipy.sparse as sp
 from gisif.experiments.baselines import agd, agd_images
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.spectral.operators import lumped_mass
-from gisif.symmetry.orbits import local_minima, neighbourhood_graph
+from gisif.symmetry.minima import local_minima, neighbourhood_graph
 from gisif.synthetic import creature
 
 

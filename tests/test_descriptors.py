@@ -116,7 +116,7 @@ def test_wks_is_normalized_over_energies(grouped):
 def test_agd_and_mgd_are_symmetric_on_the_exact_star(exact_star, star_analysis):
     from gisif.experiments.baselines import agd, mgd
     from gisif.shapes.geodesics import GeodesicDistances
-    from gisif.symmetry.orbits import neighbourhood_graph
+    from gisif.symmetry.minima import neighbourhood_graph
 
     shape, mass = exact_star.shape, star_analysis.spectrum.mass
     geodesics = GeodesicDistances(shape)

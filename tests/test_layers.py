@@ -139,3 +139,30 @@ def test_the_circle_check_finds_a_circle():
              "gisif.spectral.slicing": {"gisif.spectral.spectrum"},
              "gisif.spectral.cache": {"gisif.spectral.spectrum", "gisif.shapes.io"}}
     assert circles(graph) == [["gisif.spectral.spectrum", "gisif.spectral.slicing", "gisif.spectral.spectrum"]]
+
+
+#: The rooms of gisif.symmetry, lowest first: a module imports from its own room and the ones before it (the
+#: parameters, the SFD minima, the input, the functional-map toolkit, the mirror search, the group search, which
+#: offers the mirror as a candidate, and the applications).
+SYMMETRY_ROOMS = ("params", "minima", "inputs", "maps", "mirror", "group", "applications")
+
+
+def symmetry_room(module: str) -> int | None:
+    parts = module.split(".")
+    if parts[:2] != ["gisif", "symmetry"] or len(parts) < 3:
+        return None
+    return SYMMETRY_ROOMS.index(parts[2]) if parts[2] in SYMMETRY_ROOMS else None
+
+
+@pytest.mark.parametrize("path", [p for p in MODULES if symmetry_room(module_name(p)) is not None],
+                         ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_symmetry_rooms_point_down(path):
+    own = symmetry_room(module_name(path))
+    upward = [f"line {line}: {target}" for line, target in imported_modules(path.read_text(), package_of(path))
+              if (symmetry_room(target) or 0) > own]
+    assert upward == [], f"{path.relative_to(PACKAGE.parent)} imports from a later room of gisif.symmetry"
+
+
+def test_every_symmetry_module_is_in_a_room():
+    inside = [p for p in MODULES if module_name(p).startswith("gisif.symmetry.")]
+    assert inside and all(symmetry_room(module_name(p)) is not None for p in inside)

@@ -79,7 +79,7 @@ def test_a_library_analysis_gives_the_same_bits_on_an_idle_and_a_busy_machine(mo
 
 def test_point_maps_do_not_depend_on_the_budget(monkeypatch):
     from gisif.analysis.pipeline import analyze
-    from gisif.symmetry.pointmaps import point_map
+    from gisif.symmetry.maps.pointmaps import point_map
     from gisif.synthetic import creature
 
     c = creature(1)

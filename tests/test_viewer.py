@@ -6,7 +6,8 @@ import pytest
 from gisif.analysis.pipeline import analyze
 from gisif.app.cli import main
 from gisif.app.fields import colors, field_names, named_field
-from gisif.synthetic import star
+from gisif.errors import ParameterError
+from gisif.synthetic import creature, star
 
 from .conftest import SYNTHETIC, needs_viewer
 
@@ -213,3 +214,18 @@ def test_viewer_computes_each_field_once(star_result, monkeypatch):
     state.regroup(0.2, 10)
     state.current()
     assert calls == ["hks:50", "hks:50"]  # regrouping clears what depended on the groups
+
+
+def test_viewer_symmetry_list_transfer_and_fixed_points():
+    import gisif.app.viewer as viewer  # the panel's logic; polyscope itself is left to tests/test_viewer.py
+
+    s = creature(1)
+    state = viewer.ViewerState(analyze(s.shape, k=40))
+    lines = state.symmetry_list()
+    assert len(lines) == 2 and "reverses" in lines[1]
+    state.select_symmetry(1)
+    x = state.analysis.shape.V[:, 0]
+    assert np.allclose(state.transferred().values, x[s.perms[1]])
+    assert len(state.fixed_points()) == state.symmetries().fixed_points[1]
+    with pytest.raises(ParameterError):
+        state.select_symmetry(5)

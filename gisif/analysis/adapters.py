@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from pathlib import PurePath
 
-from ..errors import MissingExtraError, ParameterError
+from ..errors import MissingExtraError, ParameterError, named
 from ..shapes.shape import Shape, as_shape, file_stem
 from ..spectral.operators import stiffness_and_mass
 from .result import Analysis
@@ -31,7 +31,7 @@ def _shape_of(value, argument: str) -> Shape:
         return value.shape
     if isinstance(value, Shape):
         return value
-    raise ParameterError(f"{argument} = {type(value).__name__} must be a gisif Shape or Analysis",
+    raise ParameterError(f"{named(argument)} = {type(value).__name__} must be a gisif Shape or Analysis",
                          arguments=(argument,))
 
 
@@ -55,7 +55,8 @@ def from_trimesh(mesh, name: str | None = None) -> Shape:
     """
     trimesh = _module("trimesh", "trimesh", "from_trimesh")
     if not isinstance(mesh, (trimesh.Trimesh, trimesh.PointCloud)):
-        raise ParameterError(f"mesh = {type(mesh).__name__} must be a trimesh.Trimesh or trimesh.PointCloud (a "
+        raise ParameterError(f"{named('mesh')} = {type(mesh).__name__} must be a trimesh.Trimesh or "
+                             f"trimesh.PointCloud (a "
                              "Scene holds several: pass scene.to_mesh())", arguments=("mesh",))
     if name is None:
         name = _name_of(mesh.metadata)
@@ -112,7 +113,8 @@ def from_pyfm(mesh, name: str | None = None) -> Shape:
     """
     pyfm = _module("pyFM.mesh", "pyfmaps", "from_pyfm")
     if not isinstance(mesh, pyfm.TriMesh):
-        raise ParameterError(f"mesh = {type(mesh).__name__} must be a pyFM.mesh.TriMesh", arguments=("mesh",))
+        raise ParameterError(f"{named('mesh')} = {type(mesh).__name__} must be a "
+                             f"pyFM.mesh.TriMesh", arguments=("mesh",))
     return as_shape(mesh.vertices, mesh.faces, name or mesh.name or "shape")
 
 
@@ -143,7 +145,7 @@ def to_pyfm(shape):
     analysis = shape if isinstance(shape, Analysis) else None
     shape = _shape_of(shape, "shape")
     if shape.is_point_cloud:
-        raise ParameterError(f"{shape.name}: a pyFM TriMesh needs faces; this shape is a point cloud",
+        raise ParameterError(f"{shape.name}: a pyFM TriMesh needs faces; this {named('shape')} is a point cloud",
                              arguments=("shape",))
     mesh = pyfm.TriMesh(shape.V.copy(), shape.F.copy(), name=shape.name)
     if analysis is not None:

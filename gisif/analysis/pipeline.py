@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..checks import choice, instance, integer
-from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError
+from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError, Text, named
 from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
@@ -56,7 +56,7 @@ def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int,
         groups, evidence = group_eigenvalues(extended.eigenvalues, eps, extended.area), []
     groups = complete_groups(groups, k)  # a prefix of the groups
     if len(groups) == 0:
-        raise ParameterError(f"no group of repeated eigenvalues ends within the first k = {k} eigenpairs; "
+        raise ParameterError(f"no group of repeated eigenvalues ends within the first {named('k')} = {k} eigenpairs; "
                              "pass a larger k", arguments=("k",))
     return groups, evidence[:len(groups)]
 
@@ -134,14 +134,16 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
                              arguments=("params",))
     shape = as_shape(shape, F, name)
     if not (cache is None or isinstance(cache, SpectrumCache)):
-        raise ParameterError(f"cache = {cache!r} must be a SpectrumCache or None; pass SpectrumCache(folder)",
+        raise ParameterError(f"{named('cache')} = {cache!r} must be a SpectrumCache or None; pass "
+                             f"SpectrumCache(folder)",
                              arguments=("cache",))
     if not (params is None or isinstance(params, Params)):
-        raise ParameterError(f"params = {params!r} must be a Params or None", arguments=("params",))
+        raise ParameterError(f"{named('params')} = {params!r} must be a Params or None", arguments=("params",))
     params = (params or Params()).replace(**changes)
     params = params.replace(operator=params.operator or default_operator(shape))
     if solve_k is not None and (isinstance(solve_k, bool) or not isinstance(solve_k, numbers.Integral) or solve_k < 1):
-        raise ParameterError(f"solve_k = {solve_k!r} must be an integer >= 1 or None", arguments=("solve_k",))
+        raise ParameterError(f"{named('solve_k')} = {solve_k!r} must be an integer >= 1 or "
+                             f"None", arguments=("solve_k",))
     found = [f.message for f in check_analyzable(shape, params.k)]
     for message in found:
         warnings.warn(message, GisifWarning, stacklevel=2)
@@ -286,22 +288,21 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
     splittable = ("components", "unreferenced_vertex")
     errors = [f for f in findings if f.severity == "error" and f.code not in splittable]
     if errors:  # report with the input's own vertex ids, before any split
-        messages = [f.message.replace(REPAIR, UNREPAIRABLE) if repair else f.message for f in errors]
-        raise InvalidShapeError("\n".join(messages), findings=errors,
-                                arguments=tuple(a for f in errors for a in f.arguments))
+        messages = [Text(f.message.template.replace(REPAIR, UNREPAIRABLE)) if repair else f.message for f in errors]
+        raise InvalidShapeError(Text("\n").join(messages), findings=errors)
     if shape.is_point_cloud or not any(f.code in splittable for f in findings):
         return [shape], notes, report
     parts = mesh_components(shape)
     usable = [p for p in parts if len(p) > k + 1]
     if not usable:
-        raise ParameterError(f"{shape.name}: no connected component has more than k + 1 = {k + 1} vertices; "
-                             "pass a smaller k", arguments=("k",))
+        raise ParameterError(f"{shape.name}: no connected component has more than {named('k')} + 1 = {k + 1} "
+                             f"vertices; pass a smaller {named('k')}")
     if len(parts) == 1:
         notes.append(f"dropped {shape.n_vertices - len(parts[0])} unreferenced vertices")
         return [shape.subset(parts[0])], notes, report
     if components == "largest":
-        notes.append(f"{len(parts)} connected components: kept the largest ({len(parts[0])} of "
-                     f"{shape.n_vertices} vertices); pass components='all' to analyze each")
+        notes.append(Text(f"{len(parts)} connected components: kept the largest ({len(parts[0])} of "
+                          f"{shape.n_vertices} vertices); pass {named('components', 'all')} to analyze each"))
         return [shape.subset(parts[0])], notes, report
     if len(usable) < len(parts):
         notes.append(f"left out {len(parts) - len(usable)} components with at most {k + 1} vertices")

@@ -8,16 +8,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import GisifWarning
+from ..errors import GisifWarning, named
 from ..invariants.descriptors import hks, wks
 from ..invariants.embedding import sfd
 from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
-from ..symmetry.inputs import SymmetryContext, SymmetryInput, SymmetryParams, default_refine_k, settings
+from ..symmetry.inputs import SymmetryContext, SymmetryInput, settings
+from ..symmetry.params import SymmetryParams, default_refine_k
 from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
-from ..symmetry.orbits import Orbit, orbit_of
-from ..symmetry.segmentation import SMOOTHING, segment_analysis
+from ..symmetry.applications.orbits import Orbit, orbit_of
+from ..symmetry.applications.segmentation import SMOOTHING, segment_analysis
 from ..version import __version__
 from .params import Params
 
@@ -194,15 +195,19 @@ class Analysis:
                                                   self.params.operator, self.params.mass))
         return self.memo.inputs[0]
 
-    def symmetry_input(self, refine_k: int = SymmetryParams.refine_k, cache=None) -> SymmetryInput:
+    def symmetry_input(self, refine_k: int | None = None, cache=None) -> SymmetryInput:
         """This analysis as the symmetry tools take it (``gisif.symmetry.inputs.SymmetryInput``), with at least
         ``refine_k`` eigenpairs (capped at the vertex count − 1, with a ``GisifWarning``): those already solved
         (``analyze(..., solve_k=refine_k)`` solves them with the analysis), else one more solve, through ``cache``
-        when given."""
+        when given. ``refine_k=None``: the eigenpairs solved with the analysis (the orbits and the segmentation
+        need no more)."""
+        if refine_k is None:
+            return self._base_input
         need = min(refine_k, self.shape.n_vertices - 1)
         if need < refine_k:
-            warnings.warn(f"refine_k = {refine_k} eigenpairs need more than the shape's {self.shape.n_vertices} "
-                          f"vertices; using refine_k = {need}", GisifWarning, stacklevel=3)
+            warnings.warn(f"{named('refine_k')} = {refine_k} eigenpairs need more than the shape's "
+                          f"{self.shape.n_vertices} vertices; using {named('refine_k')} = {need}", GisifWarning,
+                          stacklevel=3)
         found = next((x for x in [self._base_input, *self.memo.inputs] if x.spectrum.k >= need), None)
         if found is not None:
             return found
@@ -234,8 +239,8 @@ class Analysis:
     def orbit(self, source: int, maps: np.ndarray | None = None, mirror: bool = True,
               params: SymmetryParams | None = None, cache=None) -> Orbit:
         """The detected symmetry orbit of vertex ``source``, as ``gisif orbits`` finds it
-        (``gisif.symmetry.orbits.orbit_of``): the SFD minima below an exact symmetry's gap, otherwise the source
-        and its images under ``maps`` (by default the refined mirror map where its report accepts it;
+        (``gisif.symmetry.applications.orbits.orbit_of``): the SFD minima below an exact symmetry's gap, otherwise
+        the source and its images under ``maps`` (by default the refined mirror map where its report accepts it;
         ``mirror=False``: the SFD rule alone, ``gisif orbits --no-mirror``). ``ParameterError`` for a ``source``
         that is not a vertex id (negative, too large, not an integer)."""
         source = vertex_id(source, self.shape.n_vertices)
@@ -245,7 +250,7 @@ class Analysis:
 
     def segment(self, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""
-        return segment_analysis(self, clusters, seed, smoothing)
+        return segment_analysis(self._base_input, clusters, seed, smoothing)
 
     def mirror(self, refine_k: int | None = None, cache=None) -> tuple[np.ndarray, np.ndarray]:
         """The raw and refined mirror maps, each vertex to its partner (``gisif.mirror_maps``), refined to
@@ -255,9 +260,10 @@ class Analysis:
         return found.raw, found.refined
 
     def symmetries(self, params: SymmetryParams | None = None, cache=None, context: SymmetryContext | None = None):
-        """Every intrinsic symmetry as a map, and their group (``gisif.symmetries``; ``params`` by default
-        ``symmetry_params()``)."""
-        from ..symmetry.symmetries import symmetries
+        """Every intrinsic symmetry as a map, and their group (``gisif.symmetries`` on ``symmetry_input(refine_k)``,
+        given the mirror maps where they were computed already; ``params`` by default ``symmetry_params()``)."""
+        from ..symmetry.group import symmetries
 
         params = self.symmetry_params() if params is None else settings(params, None)[0]
-        return symmetries(self, params, context, mirror=lambda: self.mirror_maps(params, cache, context))
+        x = self.symmetry_input(params.refine_k, cache)
+        return symmetries(x, params, context, mirror=self.memo.mirrors.get(params))

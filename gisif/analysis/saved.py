@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import checks
 from ..checks import flag, instance
-from ..errors import ArgumentTypeError, ParameterError, ShapeFileError
+from ..errors import ArgumentTypeError, ParameterError, ShapeFileError, named
 from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
 from .field_files import write_fields_ply, write_fields_vtu
 from ..shapes.shape import Shape, file_stem
@@ -38,7 +38,8 @@ def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) 
     """
     unknown = sorted(set(formats) - set(MESH_FORMATS))
     if unknown:
-        raise ParameterError(f"formats {unknown} are not among {', '.join(MESH_FORMATS)}", arguments=("formats",))
+        raise ParameterError(f"{named('formats')} {unknown} are not among "
+                             f"{', '.join(MESH_FORMATS)}", arguments=("formats",))
     file_stem(stem, "stem")
     return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", *formats, "json")}
 
@@ -185,10 +186,12 @@ def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = T
         raise _not_a_result(npz_path, exc) from exc
     vertices = headers.get("eigenvectors", ((None,), None))[0][0]
     if shape is None and "vertices" not in headers:
-        raise ShapeFileError(f"{npz_path} holds no vertices (written before gisif 0.2); pass the shape it was "
+        raise ShapeFileError(f"{npz_path} holds no vertices (written before gisif 0.2); pass the "
+                             f"{named('shape')} it was "
                              "computed for: read_analysis(npz_path, shape)", arguments=("shape",))
     if shape is not None and vertices != shape.n_vertices:
-        raise ShapeFileError(f"{npz_path} holds {vertices} vertices, the shape has {shape.n_vertices}; pass the "
+        raise ShapeFileError(f"{npz_path} holds {vertices} vertices, the {named('shape')} has "
+                             f"{shape.n_vertices}; pass the "
                              "shape it was computed for (or none: the file has its own)", arguments=("shape",))
     try:
         record = summary_data["parameters"]
@@ -279,7 +282,8 @@ def _check_shape(shape: Shape, saved: Shape, spectrum: Spectrum, npz_path: Path)
                       for factor in (1.0, scale))
     if not (same_faces and same_places):
         what = "faces" if not same_faces else "vertex positions"
-        raise ShapeFileError(f"{npz_path} was computed for other {what} than the shape's; pass the shape it was "
+        raise ShapeFileError(f"{npz_path} was computed for other {what} than the shape's; pass the "
+                             f"{named('shape')} it was "
                              "computed for, none (the file has its own) or check=False", arguments=("shape", "check"))
 
 

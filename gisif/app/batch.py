@@ -24,7 +24,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_complete
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
-from ..errors import GisifError, Interrupted, OutputExistsError, ParameterError
+from ..errors import GisifError, Interrupted, OutputExistsError, ParameterError, Text, named, template_of
 from ..files import claim, write_json
 from ..system import die_with_parent, signals_deferred, stop_pool
 from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, left_out, manifest, result_paths,
@@ -52,8 +52,9 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
         return {**row, **record["row"], "status": "skipped"}
     if reason == FOREIGN:
         return {**row, "status": "failed", "seconds": time.perf_counter() - start,
-                "error": f"{paths['npz'].parent / Path(name).name}.* exist and no batch manifest describes them "
-                         "(from gisif analyze?); pass force=True to replace them, or another output folder"}
+                "error": Text(f"{paths['npz'].parent / Path(name).name}.* exist and no batch manifest describes them "
+                         f"(from gisif analyze?); pass {named('force', True)} to replace them, or another output "
+                         "folder")}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
     previous = threads.budget()
@@ -63,7 +64,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
             row.update(_analyze_one(path, paths, params))
         row["status"] = "done"
     except (GisifError, MemoryError, OSError) as exc:
-        row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0])
+        row.update(status="failed", error=Text(f"{type(exc).__name__}: {template_of(exc)}".splitlines()[0]))
     except Exception as exc:  # a bug or a library failure on this shape must not stop the batch
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
                    traceback=traceback.format_exc(limit=5))
@@ -206,7 +207,7 @@ def _kept_on_disk(named: dict[Path, str], out_dir: Path, params: BatchParams) ->
 def _check_workers(**counts) -> None:
     for argument, value in counts.items():
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
-            raise ParameterError(f"{argument} = {value!r} must be an integer >= 1", arguments=(argument,))
+            raise ParameterError(f"{named(argument)} = {value!r} must be an integer >= 1", arguments=(argument,))
 
 
 def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
@@ -323,7 +324,7 @@ def _dask_client(scheduler, dask_workers, out_dir: Path):
                                    dashboard_address=None, local_directory=str(scratch))
             return Client(cluster), cluster, scratch
     if not SCHEDULER_ADDRESS.match(scheduler):
-        raise ParameterError(f"scheduler = {scheduler!r} is not an address such as tcp://host:8786",
+        raise ParameterError(f"{named('scheduler')} = {scheduler!r} is not an address such as tcp://host:8786",
                              arguments=("scheduler",))
     try:
         return Client(scheduler, timeout=CONNECT_SECONDS), None, None

@@ -114,9 +114,10 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
         return Field(wks(spectrum, energies[i:i + 1], sigma)[:, 0], f"WKS at log energy {energies[i]:.3g}",
                      quantity="WKS")
     if kind == "labels" and i is not None and i >= 1:
-        from ..symmetry.segmentation import segment_analysis
+        from ..symmetry.applications.segmentation import segment_analysis
 
-        return Field(segment_analysis(analysis, i, seed).astype(float), f"{i} segments", categorical=True,
+        return Field(segment_analysis(analysis.symmetry_input(), i, seed).astype(float), f"{i} "
+                                                                                         f"segments", categorical=True,
                      quantity="segment")
     if kind == "sfd" and i is None:
         if source is None or not 0 <= source < analysis.shape.n_vertices:
@@ -125,7 +126,7 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
     if kind in ("agd", "mgd") and i is None:
         from ..experiments.baselines import agd, mgd
         from ..shapes.geodesics import GeodesicDistances
-        from ..symmetry.orbits import neighbourhood_graph
+        from ..symmetry.minima import neighbourhood_graph
 
         geodesics = GeodesicDistances(analysis.shape)
         average = agd(geodesics, spectrum.mass, samples=200, seed=seed)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..analysis.params import Params
 from ..analysis.pipeline import regroup
-from ..errors import GisifError, ParameterError
+from ..errors import GisifError, ParameterError, named
 from ..invariants.descriptors import SCALES
 from ..invariants.groups import AUTO, PAPER_EPS
 from .fields import Field, colors, field_names, gisif_label, named_field, pulled_back
@@ -91,7 +91,7 @@ def upright(V: np.ndarray, up: str = "y") -> np.ndarray:
     [[2.0, 3.0, 1.0]]
     """
     if up not in UPS:
-        raise ParameterError(f"up = {up!r} is not one of {', '.join(UPS)}", arguments=("up",))
+        raise ParameterError(f"{named('up')} = {up!r} is not one of {', '.join(UPS)}", arguments=("up",))
     axis, sign = up_axis(V) if up == "auto" else ("xyz".index(up), 1.0)
     turned = V[:, [(axis + 2) % 3, axis, (axis + 1) % 3]]  # a cyclic permutation: a rotation
     return turned * [sign, sign, 1.0]  # upside down: half a turn about z
@@ -356,7 +356,7 @@ class ViewerState:
 
     def fixed_points(self) -> np.ndarray:
         """Vertices the selected symmetry maps within half a mean edge length of themselves."""
-        from ..symmetry.metrics import fixed_vertices, half_edge
+        from ..symmetry.maps.measures import fixed_vertices, half_edge
 
         T = self.symmetries().maps[self.symmetry or 0]
         return fixed_vertices(T, self.analysis.shape.V, half_edge(self.analysis.shape))

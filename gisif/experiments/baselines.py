@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..symmetry.orbits import local_minima
+from ..symmetry.minima import local_minima
 
 
 def agd(geodesics, mass: np.ndarray, samples: int | None = 500, seed: int = 0) -> np.ndarray:
@@ -62,7 +62,7 @@ def agd_images(values: np.ndarray, graph, sources, V: np.ndarray, basin: float) 
     ----------
     values : (n,) or (n, c) float
         A symmetry-invariant pointwise descriptor: the AGD (``agd``), or AGD and MGD as columns.
-    graph : (n, n) sparse adjacency (``gisif.symmetry.orbits.neighbourhood_graph``)
+    graph : (n, n) sparse adjacency (``gisif.symmetry.minima.neighbourhood_graph``)
     sources : (s,) int array_like
     V : (n, 3) vertex positions
     basin : float
@@ -80,7 +80,7 @@ def agd_images(values: np.ndarray, graph, sources, V: np.ndarray, basin: float) 
     >>> agd_images(np.abs(V[:, 0]), path, [0, 1, 4], V, basin=0.5).tolist()  # the mirror x → -x
     [4, 3, 0]
     """
-    from ..symmetry.orbits import local_minima
+    from ..symmetry.minima import local_minima
 
     values = np.asarray(values, dtype=float).reshape(len(V), -1)
     images = []

@@ -8,11 +8,12 @@ import numpy as np
 
 from ..invariants.groups import ranges
 from ..shapes.geodesics import GeodesicDistances
-from ..symmetry.inputs import SymmetryContext, SymmetryParams
-from ..symmetry.metrics import GeodesicDistortion
+from ..symmetry.inputs import SymmetryContext
+from ..symmetry.params import SymmetryParams
+from ..symmetry.maps.measures import GeodesicDistortion
 from ..symmetry.mirror import accepted_mirror
-from ..symmetry.orbits import orbit_of
-from ..symmetry.segmentation import SMOOTHING, segment_analysis
+from ..symmetry.applications.orbits import orbit_of
+from ..symmetry.applications.segmentation import SMOOTHING, segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200
@@ -155,7 +156,7 @@ def mirror_hit_rates(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarr
 def isometric_distortions(mappings: dict[str, np.ndarray], sources: np.ndarray, targets: np.ndarray,
                           geodesics: GeodesicDistances, area: float) -> dict[str, float]:
     """For each named vertex map ``T``: the mean of ``|d(x, y) − d(T(x), T(y))| / √area`` over ``x`` in
-    ``sources`` and ``y`` in ``targets`` (``gisif.symmetry.metrics.GeodesicDistortion``).
+    ``sources`` and ``y`` in ``targets`` (``gisif.symmetry.maps.measures.GeodesicDistortion``).
 
     Examples
     --------
@@ -196,7 +197,7 @@ def local_stretch(T: np.ndarray, ids: np.ndarray, shape, geodesics: GeodesicDist
     >>> bool(np.all(np.abs(s - 1) < 0.15))
     True
     """
-    from ..symmetry.orbits import neighbourhood_graph
+    from ..symmetry.minima import neighbourhood_graph
 
     graph = neighbourhood_graph(shape).tocsr()
     inside = np.ones(shape.n_vertices, bool) if domain is None else domain
@@ -253,7 +254,7 @@ def mirror_scores(mappings: dict[str, np.ndarray], a: np.ndarray, b: np.ndarray,
 def orbit_scores(x, maps: np.ndarray, verified: np.ndarray | None, candidates: np.ndarray, sources: int,
                  rng: np.random.Generator) -> dict:
     """Orbit precision and recall (``orbit_precision_recall``) over ``sources`` seeded sources among
-    ``candidates``, each orbit as ``gisif orbits`` finds it (``gisif.symmetry.orbits.orbit_of`` with the
+    ``candidates``, each orbit as ``gisif orbits`` finds it (``gisif.symmetry.applications.orbits.orbit_of`` with the
     ``verified`` maps); the truth is the source and its images under ``maps``."""
     precision, recall = [], []
     for source in rng.choice(candidates, size=min(sources, len(candidates)), replace=False):
@@ -288,7 +289,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     cache : gisif.spectral.cache.SpectrumCache, optional
         Where a spectrum the analysis does not hold is looked up and stored.
     smoothing : float
-        Diffusion of the SFE before the segmentation (``gisif.symmetry.segmentation.segment_analysis``).
+        Diffusion of the SFE before the segmentation (``gisif.symmetry.applications.segmentation.segment_analysis``).
     progress : callable, optional
         Called with the name of each stage as it starts (the mirror maps' stages included).
     params : SymmetryParams, optional
@@ -297,7 +298,7 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     Returns
     -------
     dict with ``invariance``, ``orbit_precision``, ``orbit_recall``, ``segmentation_symmetry``, ``mirror_maps``
-    (per map its ``gisif.symmetry.metrics.MapReport``) and, with pairs, the ``mirror_scores``
+    (per map its ``gisif.symmetry.mirror.report.MapReport``) and, with pairs, the ``mirror_scores``
     (``mirror_hit_rate``, ``mirror_error_curve``, ``mirror_all_pairs``, ``mirror_protocol``) and
     ``mirror_distortion`` (``isometric_distortions`` of ``raw``, ``refined`` and the pairs' own map
     ``ground_truth``, from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
@@ -394,7 +395,7 @@ def match_elements(found: np.ndarray, truth: np.ndarray, V: np.ndarray) -> tuple
 
 
 def symmetry_scores(found, truth: np.ndarray, V: np.ndarray, area: float) -> dict:
-    """Scores of the symmetries ``found`` (``gisif.symmetry.symmetries.Symmetries``) against the true maps ``truth``.
+    """Scores of the symmetries ``found`` (``gisif.symmetry.group.Symmetries``) against the true maps ``truth``.
 
     Each true map is matched to the nearest found one (``match_elements``).
 
@@ -411,10 +412,10 @@ def symmetry_scores(found, truth: np.ndarray, V: np.ndarray, area: float) -> dic
     --------
     >>> from gisif.synthetic import cup
     >>> from gisif.analysis.pipeline import analyze
-    >>> from gisif.symmetry.symmetries import symmetries
+    >>> from gisif.symmetry.group import symmetries
     >>> c = cup(1)
     >>> a = analyze(c.shape, k=30)
-    >>> s = symmetry_scores(symmetries(a), c.perms, c.shape.V, a.spectrum.area)
+    >>> s = symmetry_scores(symmetries(a.symmetry_input()), c.perms, c.shape.V, a.spectrum.area)
     >>> s["recovered"], s["table_correct"], s["name"]
     (2, True, 'Cs')
     """

@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..checks import group_ranges, instance, number, real_array
-from ..errors import ParameterError
+from ..errors import ParameterError, named
 from ..spectral.spectrum import Spectrum
 from .groups import multiplicities
 
@@ -116,7 +116,7 @@ def _spectrum(spectrum) -> Spectrum:
     """``spectrum`` if it is a ``Spectrum`` of at least two eigenpairs (the descriptors' scales need λ₁)."""
     instance(spectrum, Spectrum, "spectrum", "a gisif Spectrum (gisif.eigenpairs or Analysis.spectrum)")
     if spectrum.k < 2:
-        raise ParameterError(f"spectrum has {spectrum.k} eigenpair; the descriptors need at least 2",
+        raise ParameterError(f"{named('spectrum')} has {spectrum.k} eigenpair; the descriptors need at least 2",
                              arguments=("spectrum",))
     return spectrum
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..checks import distinct, index_array, real_array
-from ..errors import ParameterError
+from ..errors import ParameterError, named
 from ..shapes.shape import vertex_id
 
 DEFAULT_M = 15
@@ -67,7 +67,7 @@ def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M)
     the result is shorter than ``m``.
     """
     if m < 1:
-        raise ParameterError(f"m = {m} must be at least 1; pass a larger m", arguments=("m",))
+        raise ParameterError(f"{named('m')} = {m} must be at least 1; pass a larger {named('m')}", arguments=("m",))
     columns = nonconstant_columns(fields, mass)
     if len(columns) == 0:
         raise ParameterError("no non-constant GISIF is available for the SFE; pass a larger k", arguments=("k",))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..checks import number, real_array
-from ..errors import ArgumentTypeError, ParameterError
+from ..errors import ArgumentTypeError, ParameterError, named
 
 #: The paper's threshold, in units of the Weyl mean spacing 4π/area (``gisif.Params.paper()``).
 PAPER_EPS = 0.1
@@ -42,7 +42,7 @@ def parse_eps(value) -> float | str:
     except (TypeError, ValueError):
         eps = float("nan")
     if not 0 <= eps <= MAX_EPS:
-        raise ParameterError(f"eps = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'",
+        raise ParameterError(f"{named('eps')} = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'",
                              arguments=("eps",))
     return eps
 
@@ -83,7 +83,8 @@ def group_eigenvalues(eigenvalues: np.ndarray, eps: float, area: float) -> np.nd
     """
     eigenvalues = real_array(eigenvalues, "eigenvalues", 1)
     if isinstance(eps, str):
-        raise ArgumentTypeError(f"eps = {eps!r} must be a number of Weyl units; eps='auto' decides from the "
+        raise ArgumentTypeError(f"{named('eps')} = {eps!r} must be a number of Weyl units; "
+                                f"{named('eps', 'auto')} decides from the "
                                 "eigenfunctions: gisif.auto_groups(spectrum, V)", arguments=("eps",))
     eps = number(eps, "eps", low=0)
     area = number(area, "area", low=0, strict=True)

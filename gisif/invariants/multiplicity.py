@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..checks import index_array, instance, real_array
-from ..errors import ArgumentTypeError, ParameterError
+from ..errors import ArgumentTypeError, ParameterError, named
 from ..spectral.spectrum import Spectrum
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms
 from .groups import group_eigenvalues, ranges, weyl_spacing
@@ -131,12 +131,12 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
 def _checked_self_map(self_map, n: int) -> tuple[np.ndarray, np.ndarray]:
     """``self_map`` as ``(ids, M)``: vertex ids, and for each the position in ``ids`` of its image."""
     if not isinstance(self_map, (tuple, list)) or len(self_map) != 2:
-        raise ArgumentTypeError(f"self_map must be a pair (ids, M), not {type(self_map).__name__}",
+        raise ArgumentTypeError(f"{named('self_map')} must be a pair (ids, M), not {type(self_map).__name__}",
                                 arguments=("self_map",))
     ids = index_array(self_map[0], "self_map", 1, n)
     images = index_array(self_map[1], "self_map", 1, len(ids))
     if len(images) != len(ids):
-        raise ParameterError(f"self_map has {len(ids)} ids and {len(images)} images; pass one image per id",
+        raise ParameterError(f"{named('self_map')} has {len(ids)} ids and {len(images)} images; pass one image per id",
                              arguments=("self_map",))
     return ids, images
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ArgumentTypeError, InvalidShapeError, ParameterError
+from ..errors import ArgumentTypeError, InvalidShapeError, ParameterError, named
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
 MAX_COORDINATE = 1e50
@@ -53,13 +53,13 @@ def file_stem(name, argument: str = "name") -> str:
 without '/' or '..'
     """
     if not isinstance(name, str):
-        raise ArgumentTypeError(f"{argument} = {name!r} must be a string (a file stem)", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {name!r} must be a string (a file stem)", arguments=(argument,))
     separators = [sep for sep in (os.sep, os.altsep) if sep]
     problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
                else "it holds a path separator" if any(sep in name for sep in separators)
                else "it holds a NUL character" if "\0" in name else None)
     if problem:
-        raise ParameterError(f"{argument} = {name!r} is not a file stem ({problem}); pass a name without "
+        raise ParameterError(f"{named(argument)} = {name!r} is not a file stem ({problem}); pass a name without "
                              "'/' or '..'", arguments=(argument,))
     return name
 
@@ -205,14 +205,15 @@ def as_shape(shape, F=None, name: str | None = None) -> Shape:
     True
     """
     if name is not None and not isinstance(name, str):
-        raise ParameterError(f"name = {name!r} must be a string", arguments=("name",))
+        raise ParameterError(f"{named('name')} = {name!r} must be a string", arguments=("name",))
     if isinstance(shape, Shape):
         if F is not None:
             raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
                                  arguments=("F",))
         return shape if name in (None, shape.name) else Shape(shape.V, shape.F, name, shape.normals, shape.source_ids)
     if shape is None or isinstance(shape, (str, bytes)):
-        raise ArgumentTypeError(f"shape = {shape!r} must be a Shape or an (n, 3) array of vertices (with F for a "
+        raise ArgumentTypeError(f"{named('shape')} = {shape!r} must be a Shape or an (n, 3) array of vertices "
+                                f"(with F for a "
                                 "mesh); read a file with gisif.read_shape", arguments=("shape",))
     return Shape(shape, F, name or "shape")
 
@@ -233,7 +234,7 @@ def vertex_id(value, n: int, argument: str = "source") -> int:
     """
     integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
     if not integral or not 0 <= value < n:
-        raise ParameterError(f"{argument} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}",
+        raise ParameterError(f"{named(argument)} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}",
                              arguments=(argument,))
     return int(value)
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import instance, integer
-from ..errors import InvalidShapeError
+from ..errors import InvalidShapeError, Text, named, python_only
 from .shape import Shape, unit_scaled
 from .topology import directed_edges, edge_face_counts, mesh_components, unique_rows
 
@@ -26,8 +26,8 @@ class Finding:
         How many elements are affected.
     ids : tuple of int
         The first offending vertex or face ids.
-    message : str
-        What was found, where, and what to do.
+    message : Text
+        What was found, where, and what to do (a ``str``; ``gisif.errors.Text``).
     arguments : tuple of str
         The Python arguments the advice names (see ``GisifError.arguments``).
     """
@@ -46,10 +46,10 @@ def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
         return None
     first = ", ".join(str(int(i)) for i in ids[:5])
     return Finding(code, severity, int(len(ids)), tuple(int(i) for i in ids[:5]),
-                   f"{name}: {len(ids)} {what} (first: {first}); {advice}", ("repair",) if REPAIR in advice else ())
+                   Text(f"{name}: {len(ids)} {what} (first: {first}); {advice}"), Text(advice).arguments)
 
 
-REPAIR = "pass repair=True to gisif.prepare to fix it"
+REPAIR = f"pass {named('repair', True)}{python_only(' to gisif.prepare')} to fix it"
 
 
 def validate(shape: Shape, k: int | None = None) -> list[Finding]:
@@ -76,14 +76,14 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
     found = []
     if k is not None and shape.n_vertices <= k + 1:
         found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
-                             f"{name}: {shape.n_vertices} vertices cannot give k = {k} eigenpairs; "
-                             f"pass k <= {max(shape.n_vertices - 2, 1)}", ("k",)))
+                             Text(f"{name}: {shape.n_vertices} vertices cannot give {named('k')} = {k} eigenpairs; "
+                                  f"pass {named('k')} <= {max(shape.n_vertices - 2, 1)}"), ("k",)))
     rows = np.ascontiguousarray(shape.V + 0.0)  # one byte string per position (+0.0: −0.0 equals 0.0)
     _, first = np.unique(rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel(), return_index=True)
     duplicate = np.ones(shape.n_vertices, dtype=bool)
     duplicate[first] = False
-    advice = ("unwelded, they cut the surface open (repair=True welds them; a split pinch vertex stays doubled "
-              "on purpose)" if shape.F is not None else "remove the duplicate points")
+    advice = (f"unwelded, they cut the surface open ({named('repair', True)} welds them; a split pinch vertex stays "
+              "doubled on purpose)" if shape.F is not None else "remove the duplicate points")
     found.append(_finding("duplicate_vertex", "warning" if shape.F is not None else "error", duplicate,
                           "vertices repeat the position of another vertex", advice, name))
     if shape.F is not None:
@@ -161,9 +161,10 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     if len(parts) > 1:
         sizes = ", ".join(str(len(p)) for p in parts[:5])
         found.append(Finding("components", "error", len(parts), tuple(int(p[0]) for p in parts[:5]),
-                             f"{name}: {len(parts)} connected components (vertices: {sizes}"
-                             f"{', …' if len(parts) > 5 else ''}); each adds a zero eigenvalue; pass "
-                             "components='largest' or components='all' to gisif.prepare"))
+                             Text(f"{name}: {len(parts)} connected components (vertices: {sizes}"
+                                  f"{', …' if len(parts) > 5 else ''}); each adds a zero eigenvalue; pass "
+                                  f"{named('components', 'largest')} or {named('components', 'all')}"
+                                  f"{python_only(' to gisif.prepare')}"), ("components",)))
     return found
 
 
@@ -211,6 +212,5 @@ def check_analyzable(shape: Shape, k: int | None = None) -> list[Finding]:
     found = validate(shape, k)
     errors = [f for f in found if f.severity == "error"]
     if errors:
-        raise InvalidShapeError("\n".join(f.message for f in errors), findings=errors,
-                                arguments=tuple(a for f in errors for a in f.arguments))
+        raise InvalidShapeError(Text("\n").join(f.message for f in errors), findings=errors)
     return found

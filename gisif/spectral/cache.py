@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GisifWarning, OutputExistsError, ParameterError, ShapeFileError
+from ..errors import GisifWarning, OutputExistsError, ParameterError, ShapeFileError, named
 from ..files import claim, npz_headers, read_npz, staged, write_npz, write_text
 from ..shapes.shape import Shape
 from .spectrum import (MAX_BACKWARD_ERROR, MAX_GRAM_ERROR, Spectrum, backward_errors, count_shift, eigenpairs,
@@ -140,13 +140,13 @@ class SpectrumCache:
 
     def __init__(self, directory: str | os.PathLike):
         if not isinstance(directory, (str, os.PathLike)):
-            raise ParameterError(f"directory = {directory!r} must be a path", arguments=("directory",))
+            raise ParameterError(f"{named('directory')} = {directory!r} must be a path", arguments=("directory",))
         self.directory = Path(directory)
 
     def path(self, key: str) -> Path:
         """The file of entry ``key`` (32 hex digits, as ``spectrum_key`` makes them)."""
         if not ENTRY_NAME.match(f"{key}.npz"):
-            raise ParameterError(f"key = {key!r} is not a cache key (32 hex digits)", arguments=("key",))
+            raise ParameterError(f"{named('key')} = {key!r} is not a cache key (32 hex digits)", arguments=("key",))
         return self.directory / f"{key}.npz"
 
     def owned(self) -> bool:

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from ..errors import SolverError
+from ..errors import SolverError, named
 from ..linalg import positive_definite_solver
 from .lanczos import BLOCK_SIZE, NoConvergence, block_lanczos, lanczos_basis_cap, orthonormal_block
 
@@ -155,7 +155,7 @@ def arpack(L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, OPinv, v0: np
         return sla.eigsh(sp.csc_matrix(L), k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM",
                          tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
     except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
-        raise SolverError(f"the eigensolver failed for k = {k} on {n} vertices ({exc}); "
+        raise SolverError(f"the eigensolver failed for {named('k')} = {k} on {n} vertices ({exc}); "
                           "pass a smaller k", arguments=("k",)) from exc
 
 

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..checks import choice, integer, real_array
-from ..errors import ArgumentTypeError, ParameterError, ResourceError, SolverError
+from ..errors import ArgumentTypeError, ParameterError, ResourceError, SolverError, named
 from ..system import available_memory_bytes
 from ..shapes.shape import compact_repr
 from ..threads import blas_threads, budget
@@ -126,8 +126,8 @@ def check_memory(n: int, k: int) -> None:
     have = available_memory_bytes()
     if have is not None and need > 0.9 * have:
         raise ResourceError(
-            f"computing k = {k} eigenpairs of {n} vertices needs about {need / 2**30:.1f} GiB, "
-            f"{have / 2**30:.1f} GiB are available; pass a smaller k or decimate the mesh", arguments=("k",)
+            f"computing {named('k')} = {k} eigenpairs of {n} vertices needs about {need / 2**30:.1f} GiB, "
+            f"{have / 2**30:.1f} GiB are available; pass a smaller {named('k')} or decimate the mesh", arguments=("k",)
         )
 
 
@@ -397,13 +397,13 @@ def deflated_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, found: np.ndarr
 def _checked_problem(L, mass, k) -> tuple[sp.spmatrix, np.ndarray, int]:
     """The problem ``(L, mass, k)`` as the solvers take it; bad types, sizes and values are refused."""
     if not sp.issparse(L) or L.ndim != 2 or L.shape[0] != L.shape[1]:
-        raise ArgumentTypeError(f"L must be a square scipy.sparse matrix, not {type(L).__name__}"
+        raise ArgumentTypeError(f"{named('L')} must be a square scipy.sparse matrix, not {type(L).__name__}"
                                 f"{' of shape ' + str(np.shape(L)) if hasattr(L, 'shape') else ''}; pass the "
                                 "stiffness of gisif.laplace_beltrami (or scipy.sparse.csc_matrix(L))",
                                 arguments=("L",))
     n = L.shape[0]
     if L.dtype.kind not in "biuf":
-        raise ArgumentTypeError(f"L must hold real numbers, not {L.dtype}", arguments=("L",))
+        raise ArgumentTypeError(f"{named('L')} must hold real numbers, not {L.dtype}", arguments=("L",))
     mass = real_array(mass, "mass", 1, rows=n)
     k = integer(k, "k")
     _check_problem(L, mass, k)
@@ -413,7 +413,8 @@ def _checked_problem(L, mass, k) -> tuple[sp.spmatrix, np.ndarray, int]:
 def _check_problem(L: sp.spmatrix, mass: np.ndarray, k: int) -> None:
     n = L.shape[0]
     if not 1 <= k < n:
-        raise ParameterError(f"k = {k} eigenpairs need 1 <= k < number of vertices ({n}); pass k <= {n - 1}",
+        raise ParameterError(f"{named('k')} = {k} eigenpairs need 1 <= {named('k')} < number of vertices ({n}); "
+                             f"pass {named('k')} <= {n - 1}",
                              arguments=("k",))
     if not np.all(mass > 0):
         bad = np.flatnonzero(~(mass > 0))

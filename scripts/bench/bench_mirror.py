@@ -24,7 +24,7 @@ from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.shapes.shape import Shape
-from gisif.symmetry.inputs import SymmetryParams
+from gisif.symmetry.params import SymmetryParams
 from gisif.symmetry.mirror import mirror_maps
 
 
@@ -36,7 +36,7 @@ def size_row(name: str, pair_step: int) -> dict:
     start = time.perf_counter()
     analysis = analyze(shape, eps="auto", select="auto", solve_k=SymmetryParams.refine_k)
     analyzed = time.perf_counter()
-    found = mirror_maps(analysis)
+    found = mirror_maps(analysis.symmetry_input(SymmetryParams.refine_k))
     raw, refined = found.raw, found.refined
     mapped = time.perf_counter()
     truth = SHARED / "symmetry" / "faust_000"

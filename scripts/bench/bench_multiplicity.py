@@ -18,7 +18,7 @@ Part 2, the shared FAUST/TOSCA shapes: mirror hit rate (over every
 (``gisif.symmetry.mirror.mirror_maps``: ZoomOut restricted to involutions, grown to
 200 eigenpairs), with the paper's defaults (k = 100,
 ε = 0.1, first m = 15) and with ``--eps auto --select auto``, and the
-segmentation symmetry of K = 6 segments (``gisif.symmetry.segmentation.segment_analysis``,
+segmentation symmetry of K = 6 segments (``gisif.symmetry.applications.segmentation.segment_analysis``,
 with and without the SFE diffusion) over the vertices the pairs list.
 
 Writes ``benchmarks/multiplicity.csv``, ``benchmarks/mirror_auto.csv`` and both
@@ -148,12 +148,12 @@ def segmentation_rows(paper, auto, a, b) -> dict:
     """Segmentation symmetry (K = 6, over the vertices the pairs list) of both analyses, with the default
     SFE diffusion and without it (the paper's plain k-means)."""
     from gisif.experiments.evaluate import listed_vertices, pair_maps, segmentation_symmetry
-    from gisif.symmetry.segmentation import SMOOTHING, segment_analysis
+    from gisif.symmetry.applications.segmentation import SMOOTHING, segment_analysis
 
     n = paper.shape.n_vertices
     known, maps = listed_vertices(a, b, n), pair_maps(a, b, n)
-    return {f"{label}_segmentation_{kind}": round(segmentation_symmetry(segment_analysis(result, 6, 0, smoothing),
-                                                                        maps, known), 3)
+    return {f"{label}_segmentation_{kind}":
+            round(segmentation_symmetry(segment_analysis(result.symmetry_input(), 6, 0, smoothing), maps, known), 3)
             for label, result in (("paper", paper), ("auto", auto))
             for kind, smoothing in (("plain", 0.0), ("smoothed", SMOOTHING))}
 

@@ -49,8 +49,9 @@ from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.shapes.topology import euler_characteristic
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.inputs import SymmetryParams
-from gisif.symmetry.orbits import SOURCE_BASIN, neighbourhood_graph
+from gisif.symmetry.params import SymmetryParams
+from gisif.symmetry.applications.orbits import SOURCE_BASIN
+from gisif.symmetry.minima import neighbourhood_graph
 
 CONDITIONS = ("clean", "noise 5%", "noise 10%", "noise 20%", "remesh", "decimate 50%", "bridge")
 

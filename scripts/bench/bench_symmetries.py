@@ -39,8 +39,8 @@ from gisif.experiments.evaluate import mirror_hit_rates, symmetry_scores
 from gisif.shapes.geodesics import GeodesicDistances
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.inputs import SymmetryParams
-from gisif.symmetry.metrics import eigenspace_residual
+from gisif.symmetry.params import SymmetryParams
+from gisif.symmetry.maps.measures import eigenspace_residual
 from gisif.synthetic import BUNDLED, SHAPES, remeshed
 
 SYNTHETIC = ("star", "wheel", "octopus", "cup", "bird", "creature", "torus", "rounded_box", "cone", "ribbed_cone")

@@ -41,7 +41,7 @@ from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import CURVE_RADII, evaluate, mirror_scores, pair_maps
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.inputs import SymmetryParams
+from gisif.symmetry.params import SymmetryParams
 
 
 def peer_map(V: np.ndarray, F: np.ndarray, k_fit: int = 35, k_final: int = 100) -> np.ndarray:

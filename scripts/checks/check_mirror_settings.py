@@ -33,9 +33,10 @@ from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import mirror_scores
 from gisif.shapes.io import read_shape, read_vts
 from gisif.spectral.cache import SpectrumCache, default_cache_dir
-from gisif.symmetry.inputs import SymmetryParams
-from gisif.symmetry.metrics import coverage
-from gisif.symmetry.mirror import mirror_energy, mirror_maps
+from gisif.symmetry.params import SymmetryParams
+from gisif.symmetry.maps.measures import coverage
+from gisif.symmetry.mirror import mirror_maps
+from gisif.symmetry.mirror.candidates import mirror_energy
 
 #: The settings compared (``SymmetryParams`` fields over the defaults).
 SETTINGS = {"kept 7": {"kept": (7,)}, "kept 7, 15": {"kept": (7, 15)},

@@ -26,7 +26,8 @@ from gisif import Params, analyze
 from gisif.app.fields import named_field
 from gisif.app.viewer import render
 from gisif.shapes.io import read_shape
-from gisif.symmetry.orbits import neighbourhood_graph, symmetry_orbit
+from gisif.symmetry.minima import neighbourhood_graph
+from gisif.symmetry.applications.orbits import symmetry_orbit
 from gisif.synthetic import as_point_cloud, cone, octopus, star, wheel
 
 #: The paper's parameters (fixed ε = 0.1, first m GISIFs): this experiment reproduces the paper's.

@@ -102,7 +102,7 @@ def _raise_interrupted(signum, frame):
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """gisif's warnings as one ``warning:`` line in the command's words; others as Python prints them."""
     if issubclass(category, GisifWarning):
-        print(f"warning: {for_cli(str(message))}", file=sys.stderr)
+        print(f"warning: {for_cli(message)}", file=sys.stderr)
     else:
         _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
 
@@ -225,13 +225,13 @@ def user_message(exc: BaseException, protect: tuple[str, ...] = ()) -> str:
     'could not write to standard output (no space left on device); every output file written is complete'
     """
     if isinstance(exc, GisifError):
-        return for_cli(str(exc), exc.arguments, protect)
+        return for_cli(exc, protect)
     if isinstance(exc, MemoryError):
         return "out of memory; pass a smaller --k or decimate the shape"
     if isinstance(exc, StdoutError):
         return (f"could not write to standard output ({(exc.strerror or '').lower()}); every output file written is "
                 "complete")
-    return for_cli(os_error_message(exc), (), protect)
+    return for_cli(os_error_message(exc), protect)
 
 
 if __name__ == "__main__":

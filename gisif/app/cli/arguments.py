@@ -10,12 +10,12 @@ from pathlib import Path
 
 from ...analysis.params import Params
 from ...analysis.saved import MESH_FORMATS
-from ...errors import ParameterError, require
+from ...errors import ParameterError, named, require
 from ...invariants.embedding import SELECTIONS
 from ...invariants.groups import PAPER_EPS, parse_eps
 from ...spectral.operators import MASS_TYPES, OPERATORS
-from ...symmetry.inputs import SymmetryParams, default_refine_k
-from ...symmetry.segmentation import MAX_SMOOTHING, SMOOTHING
+from ...symmetry.params import SymmetryParams, default_refine_k
+from ...symmetry.applications.segmentation import MAX_SMOOTHING, SMOOTHING
 from .messages import for_cli
 
 DEFAULT_OUT = Path("gisif-out")
@@ -29,7 +29,7 @@ def _eps_argument(text: str) -> float | str:
     try:
         return parse_eps(text)
     except ParameterError as exc:
-        raise argparse.ArgumentTypeError(for_cli(str(exc), exc.arguments)) from None
+        raise argparse.ArgumentTypeError(for_cli(exc)) from None
 
 
 #: Suffixes of the files gisif writes: an ``--out`` folder named like one is a file name given by mistake.
@@ -237,8 +237,9 @@ refine_k <= 149
     if asked is None:
         return default_refine_k(n)
     if asked > n - 1:
-        raise ParameterError(f"refine_k = {asked} eigenpairs need refine_k < the shape's {n} vertices; pass "
-                             f"refine_k <= {n - 1}", arguments=("refine_k",))
+        raise ParameterError(f"{named('refine_k')} = {asked} eigenpairs need {named('refine_k')} < the shape's "
+                             f"{n} vertices; pass "
+                             f"{named('refine_k')} <= {n - 1}", arguments=("refine_k",))
     return asked
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from .messages import for_cli
 from .arguments import add_analysis_options, command, folder, integer, params_from, require_extra
 from .outputs import claim_outputs, finish, refuse_repeated, say
 
@@ -80,7 +81,7 @@ def run_batch(args) -> int:
         if row.get("redone"):
             bar.write(f"redone: {row['shape']}: {row['redone']}", file=sys.stderr)
         if row["status"] == "failed":
-            bar.write(f"failed: {row['shape']}: {row['error']}", file=sys.stderr)
+            bar.write(f"failed: {row['shape']}: {for_cli(row['error'])}", file=sys.stderr)
 
     try:
         rows = run(args.inputs, args.out, params, jobs=jobs, scheduler=args.scheduler,

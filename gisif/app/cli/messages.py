@@ -1,56 +1,39 @@
-"""Library messages in the command's words: Python arguments become option names."""
+"""Library messages in the command's words: the arguments a message names (``gisif.errors.argument``) said as the
+options that set them (``FLAGS``), on one line."""
 
 from __future__ import annotations
 
-import re
+from ...errors import Text
 
 #: Python arguments that library messages name, and the options that set them.
 FLAGS = {"k": "--k", "eps": "--eps", "m": "--m", "select": "--select", "mass": "--mass", "operator": "--operator",
          "refine_k": "--refine-k", "clusters": "--clusters", "smoothing": "--smoothing", "repair": "--repair",
          "components": "--components", "force": "--force", "sources": "--sources", "source": "--source",
-         "jobs": "--jobs", "dask_workers": "--dask-workers", "threads": "--threads", "scheduler": "--scheduler"}
-#: Where a Python name in a message starts: not inside a word, a path, a file name or a quoted value.
-_START = r"(?<![\w./'\-])"
+         "jobs": "--jobs", "dask_workers": "--dask-workers", "threads": "--threads", "scheduler": "--scheduler",
+         "max_order": "--max-order", "seed": "--seed"}
 
 
-def for_cli(message: str, arguments: tuple[str, ...] | None = None, protect: tuple[str, ...] = ()) -> str:
-    r"""``message`` in the command's words: each of ``arguments`` as its option (``FLAGS``), ``name=value`` as
-    ``--flag value``; the strings in ``protect`` (the command's paths and names) are left exactly as they are,
-    with control characters escaped, so a message stays one line about the same files.
-
-    ``arguments`` are the names the message speaks of (``GisifError.arguments``); for a warning or note,
-    which carries none, the names written as ``name=...``.
+def for_cli(message, protect: tuple[str, ...] = ()) -> str:
+    r"""``message`` (a ``Text``, an error or warning that carries one, or a plain string) in the command's words:
+    each argument it names as its option (``FLAGS``); the strings in ``protect`` (the command's paths and names)
+    with control characters escaped, so a message stays one line.
 
     Examples
     --------
-    >>> for_cli("k = 5000 must be below 1980; pass a smaller k", ("k",))
+    >>> from gisif.errors import ParameterError, named, python_only
+    >>> for_cli(ParameterError(f"{named('k')} = 5000 must be below 1980; pass a smaller {named('k')}"))
     '--k 5000 must be below 1980; pass a smaller --k'
-    >>> for_cli("pass repair=True to gisif.prepare to fix it")
+    >>> for_cli(Text(f"pass {named('repair', True)}{python_only(' to gisif.prepare')} to fix it"))
     'pass --repair to fix it'
-    >>> for_cli("pass components='largest' or components='all' to gisif.prepare")
+    >>> for_cli(Text(f"pass {named('components', 'largest')} or {named('components', 'all')}"))
     'pass --components largest or --components all'
-    >>> for_cli("o/k=5.npz exists; pass force=True to overwrite", ("force",), protect=("k=5",))
-    'o/k=5.npz exists; pass --force to overwrite'
     >>> for_cli("a\nb.off: no such file", protect=("a\nb.off",))
     "'a\\nb.off': no such file"
     """
-    kept = sorted({p for p in protect if p and p in message}, key=len, reverse=True)
-    for i, text in enumerate(kept):
-        message = message.replace(text, f"\x00{i}\x00")
-    message = re.sub(r" (?:to|in) gisif\.\w+", "", message)
-    if arguments is None:
-        arguments = tuple(name for name in FLAGS if re.search(rf"{_START}{name}=", message))
-    for name in arguments:
-        flag = FLAGS.get(name)
-        if flag is None:
-            continue
-        message = re.sub(rf"{_START}{name}=True\b", flag, message)
-        message = re.sub(rf"{_START}{name}='?([\w.]+)'?", rf"{flag} \1", message)
-        message = re.sub(rf"{_START}{name} = ", f"{flag} ", message)
-        message = re.sub(rf"{_START}{name}(?![\w'-])", flag, message)
-    for i, text in enumerate(kept):
-        message = message.replace(f"\x00{i}\x00", text if text.isprintable() else repr(text))
-    return message
+    rendered = Text(message).render(FLAGS.get)
+    for path in sorted({p for p in protect if p and not p.isprintable()}, key=len, reverse=True):
+        rendered = rendered.replace(path, repr(path))
+    return rendered
 
 
 def os_error_message(exc: OSError) -> str:

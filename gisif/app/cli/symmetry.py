@@ -10,7 +10,7 @@ from ...errors import ParameterError
 from ...analysis.field_files import write_fields_ply
 from ...files import staged, write_json, write_npz
 from ...shapes.io import read_symmetry, read_vts
-from ...symmetry.metrics import ADVICE
+from ...symmetry.mirror.report import ADVICE
 from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, folder,
                         integer, symmetry_params)
 from .messages import for_cli
@@ -141,17 +141,11 @@ def run_mirror(args) -> None:
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
         found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(progress))
-    reports = {name: report.as_dict() for name, report in found.reports.items()}
-    write_npz(args.out, {"raw": found.raw, "refined": found.refined, "refine_k": params.refine_k,
-                         **{f"{name}_{key}": np.nan if value is None else value
-                            for name, report in reports.items() for key, value in report.items() if key != "reason"}})
-    refined = found.refined
-    involution = float(np.mean(refined[refined] == np.arange(len(refined))))
-    say(args, f"mirror map of {len(refined)} vertices ({involution:.1%} of the refined map is an involution, "
-              f"from {found.chosen} of {len(found.candidates)} starts); {mirror_summary(found.reports['refined'])}; "
-              f"wrote {args.out}")
-    finish(args, [args.out], vertices=len(refined), involution=involution, maps=reports, chosen=found.chosen,
-           parameters={**analysis.record(), "refine_k": params.refine_k})
+    write_npz(args.out, found.as_arrays())
+    say(args, f"mirror map of {len(found.refined)} vertices ({found.involution:.1%} of the refined map is an "
+              f"involution, from {found.chosen} of {len(found.candidates)} starts); "
+              f"{mirror_summary(found.reports['refined'])}; wrote {args.out}")
+    finish(args, [args.out], **found.to_json(), parameters={**analysis.record(), "refine_k": params.refine_k})
 
 
 def mirror_summary(report) -> str:
@@ -161,7 +155,7 @@ def mirror_summary(report) -> str:
             f"{report.distortion:.4f}*sqrt(area), confidence {report.confidence:.2f}")
     if report.accepted:
         return f"{line}, accepted as a mirror"
-    return f"{line}, REJECTED as a mirror: {report.reason}; try {for_cli(ADVICE, ('refine_k', 'repair', 'operator'))}"
+    return f"{line}, REJECTED as a mirror: {report.reason}; try {for_cli(ADVICE)}"
 
 
 def run_symmetries(args) -> None:
@@ -177,16 +171,14 @@ def run_symmetries(args) -> None:
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
         found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
     write_npz(args.out, found.as_arrays())
-    dropped = found.params['dropped_residuals']
+    dropped = found.params["dropped_residuals"]
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "
           f"{found.fixed_points[e]} fixed vertices, confidence {found.confidence[e]:.3f}" for e in range(found.order)),
         *([f"  dropped {len(dropped)} map(s) that no group table holds together with these "
            f"(residuals {', '.join(f'{r:.3g}' for r in dropped)})"] if dropped else []),
         f"wrote {args.out}")
-    finish(args, [args.out], order=int(found.order), name=found.name, closure_error=float(found.closure_error),
-           dropped=len(found.params["dropped_residuals"]),
-           parameters={**analysis.record(), "refine_k": params.refine_k})
+    finish(args, [args.out], **found.to_json(), parameters={**analysis.record(), "refine_k": params.refine_k})
 
 
 def score_report(scores: dict, name: str) -> list[str]:

@@ -16,7 +16,7 @@ import itertools
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..spectral.spectrum import Spectrum
+from ...spectral.spectrum import Spectrum
 from .pointmaps import spectral_weights
 
 

@@ -8,11 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..checks import index_array, instance, integer, number, real_array
-from ..errors import ArgumentTypeError, ParameterError
-from ..invariants.embedding import sfd
-from ..shapes.shape import Shape
-from ..shapes.topology import directed_edges
+from ...checks import index_array, integer, number, real_array
+from ...errors import ArgumentTypeError, ParameterError, named
+from ...invariants.embedding import sfd
+from ..inputs import SymmetryInput
+from ..minima import is_exact, local_minima, orbit_threshold
 
 
 @dataclass(frozen=True)
@@ -41,98 +41,20 @@ class Orbit:
                 "threshold": self.threshold, "confidence": self.confidence.tolist(), "by": self.by}
 
 
-def neighbourhood_graph(shape: Shape, k: int = 8) -> sp.csr_matrix:
-    """Vertex adjacency: mesh edges, or the symmetric ``k``-nearest-neighbour graph of a point cloud."""
-    instance(shape, Shape, "shape", "a gisif Shape")
-    k = integer(k, "k", low=1, high=max(1, shape.n_vertices - 1))
-    n = shape.n_vertices
-    if shape.F is not None:
-        rows, cols = directed_edges(shape.F).T
-    else:
-        from scipy.spatial import cKDTree
-
-        _, nn = cKDTree(shape.V).query(shape.V, k + 1)
-        rows, cols = np.repeat(np.arange(n), k), nn[:, 1:].ravel()
-    A = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-    return ((A + A.T) > 0).astype(np.int8).tocsr()
-
-
-def _checked_graph(graph, n: int) -> sp.csr_matrix:
-    """``graph`` if it is an (n, n) sparse adjacency (``neighbourhood_graph``)."""
-    if not sp.issparse(graph) or graph.shape != (n, n):
-        raise ArgumentTypeError(f"graph must be an ({n}, {n}) scipy.sparse adjacency, not {type(graph).__name__}"
-                                f"{' of shape ' + str(graph.shape) if hasattr(graph, 'shape') else ''}; pass "
-                                "gisif.neighbourhood_graph(shape)", arguments=("graph",))
-    return graph
-
-
-def local_minima(values: np.ndarray, graph: sp.csr_matrix) -> np.ndarray:
-    """Vertices whose value is at most every neighbour's (ties count as minima)."""
-    G = graph.tocoo()
-    worse = np.zeros(len(values), dtype=bool)
-    np.logical_or.at(worse, G.row, values[G.row] > values[G.col])
-    return np.flatnonzero(~worse)
-
-
-#: A ratio between consecutive SFD minima at least this large is an exact symmetry's gap (exact shapes: > 1e4).
-EXACT_RATIO = 100.0
-
-#: Without such a gap, the cut is the largest ratio among this many lowest minima (a near symmetry's orbit is small).
-NEAR_CANDIDATES = 4
-
 #: Minima closer to the source than this fraction of √area (Euclidean) belong to its own basin (as the raw mirror
 #: map's radius). Chosen on the 45 shared FAUST/TOSCA shapes against 0.05 (docs/experiments/symmetry_generalization.md);
 #: a mirror closer than this to its source (tosca_cat0's vertex 100: 0.053·√area) is lost.
 SOURCE_BASIN = 0.1
 
 
-def floored_ratios(minima_values: np.ndarray, noise: float) -> tuple[np.ndarray, np.ndarray]:
-    """The ascending SFDs of the minima floored at ``noise``, and the ratios between consecutive ones."""
-    floored = np.maximum(np.sort(minima_values), noise)
-    return floored, floored[1:] / floored[:-1]
-
-
-def is_exact(minima_values: np.ndarray, noise: float) -> bool:
-    """Whether the SFDs of the minima other than the source show an exact symmetry: a gap of ``EXACT_RATIO``
-    or more, or minima at the noise level with none above them (every minimum an exact copy of the source).
-
-    Examples
-    --------
-    >>> is_exact(np.array([1e-13, 2e-13, 0.3, 0.4]), 1e-9), is_exact(np.array([0.002, 0.008, 0.05]), 1e-9)
-    (True, False)
-    >>> is_exact(np.array([1e-13, 2e-13]), 1e-9)  # a coarse star's tip: its four copies are the only minima
-    True
-    """
-    floored, ratios = floored_ratios(minima_values, noise)
-    if len(floored) and floored[-1] <= noise:
-        return True
-    return bool(len(ratios)) and bool(ratios.max() >= EXACT_RATIO)
-
-
-def orbit_threshold(minima_values: np.ndarray, noise: float) -> float:
-    """The SFD threshold of an orbit from the SFDs of the local minima *other than the source*, ascending.
-
-    Values are floored at ``noise`` (the SFE's own numerical noise). The threshold is
-    the geometric mean of the two values around the largest ratio between consecutive
-    values; it is looked for among all values when that ratio reaches ``EXACT_RATIO``
-    (an exact symmetry: the orbit's minima sit at the noise level) and otherwise among
-    the first ``NEAR_CANDIDATES``. The source's own zero is not among the values, so it
-    never decides. With fewer than two values the threshold keeps them all.
-
-    Examples
-    --------
-    >>> float(f"{orbit_threshold(np.array([1e-12, 2e-12, 0.3, 0.4]), 1e-9):.3g}")  # sqrt(1e-9 · 0.3)
-    1.73e-05
-    >>> float(f"{orbit_threshold(np.array([0.002, 0.008, 0.009, 0.010, 0.05]), 1e-9):.3g}")  # the mirror alone
-    0.004
-    """
-    floored, ratios = floored_ratios(minima_values, noise)
-    if len(floored) < 2:
-        return float(floored[-1]) if len(floored) else float(noise)
-    if ratios.max() < EXACT_RATIO:
-        ratios = ratios[:NEAR_CANDIDATES - 1]
-    cut = int(np.argmax(ratios))
-    return float(np.sqrt(floored[cut] * floored[cut + 1]))
+def _checked_graph(graph, n: int) -> sp.csr_matrix:
+    """``graph`` if it is an (n, n) sparse adjacency (``neighbourhood_graph``)."""
+    if not sp.issparse(graph) or graph.shape != (n, n):
+        raise ArgumentTypeError(f"{named('graph')} must be an ({n}, {n}) scipy.sparse adjacency, not "
+                                f"{type(graph).__name__}"
+                                f"{' of shape ' + str(graph.shape) if hasattr(graph, 'shape') else ''}; pass "
+                                "gisif.neighbourhood_graph(shape)", arguments=("graph",))
+    return graph
 
 
 def candidate_minima(distance: np.ndarray, graph: sp.csr_matrix, source: int, noise: float,
@@ -195,12 +117,12 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
 
     Examples
     --------
+    >>> import gisif
     >>> from gisif.synthetic import star
-    >>> from gisif.analysis.pipeline import analyze
     >>> s = star(2)
-    >>> a = analyze(s.shape, k=60)
+    >>> a = gisif.analyze(s.shape, k=60)
     >>> tip = int(np.argmax(s.shape.V[:, 0]))
-    >>> len(symmetry_orbit(a.sfe, neighbourhood_graph(s.shape), tip).ids)  # the five arm tips
+    >>> len(symmetry_orbit(a.sfe, gisif.neighbourhood_graph(s.shape), tip).ids)  # the five arm tips
     5
     """
     embedding = real_array(embedding, "embedding", 2)
@@ -215,7 +137,8 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
     if maps is not None:
         maps = index_array(maps, "maps", 2, len(embedding))
         if maps.shape[1] != len(embedding):
-            raise ParameterError(f"maps has shape {maps.shape}; pass (s, {len(embedding)}) vertex maps",
+            raise ParameterError(f"{named('maps')} has shape {maps.shape}; pass (s, {len(embedding)}) vertex "
+                                 f"{named('maps')}",
                                  arguments=("maps",))
     minima = candidate_minima(distance, graph, source, noise, V, basin)[:candidates]
     if maps is None or is_exact(distance[minima], noise):
@@ -246,7 +169,7 @@ def mapped_orbit(source: int, maps: np.ndarray, distance: np.ndarray) -> np.ndar
     return np.concatenate([[source], images[np.argsort(distance[images], kind="stable")]]).astype(np.int64)
 
 
-def orbit_of(x, source: int, maps: np.ndarray | None = None) -> Orbit:
+def orbit_of(x: SymmetryInput, source: int, maps: np.ndarray | None = None) -> Orbit:
     """The orbit of ``source`` in ``x`` (a ``gisif.symmetry.inputs.SymmetryInput``) as ``gisif orbits``,
     ``gisif evaluate`` and ``gisif.Analysis.orbit`` find it: ``symmetry_orbit`` with the minima within
     ``SOURCE_BASIN``·√area of the source as its own basin, and ``maps`` the verified symmetry maps (such as

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..spectral.spectrum import Spectrum
+from ...spectral.spectrum import Spectrum
 
 
 def functional_map(spectrum: Spectrum, T: np.ndarray, K: int, ids: np.ndarray | None = None,

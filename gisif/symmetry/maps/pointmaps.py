@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..spectral.spectrum import Spectrum
+from ...spectral.spectrum import Spectrum
 
 #: A k-d tree answers only for more target points than ``EXHAUSTIVE_POINTS``, in at most ``KD_TREE_DIMENSIONS``
 #: dimensions. Up to 40000 points the blocked products were faster at every size and dimension measured (the weighted

@@ -1,6 +1,6 @@
 """Ground-truth-free measures of a self-map: how far it is from a symmetry, and of which kind.
 
-One definition of each, used by ``mirror``, the group search, orbits, ``gisif evaluate``
+One definition of each, used by the mirror search, the group search, orbits, ``gisif evaluate``
 and the viewer: the eigenspace residual (how far the map is from mapping each eigenspace
 onto itself), the orientation (whether it keeps or reverses it), the fixed area and fixed
 vertices, the geodesic distortion and the confidence made of it, and the distance between
@@ -9,13 +9,11 @@ two maps (``DiffusionProbe``).
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..invariants.selfmap import sample_vertices
-from ..spectral.spectrum import Spectrum
+from ...invariants.selfmap import sample_vertices
+from ...spectral.spectrum import Spectrum
 from .fmaps import symmetry_functional_map
 
 
@@ -244,66 +242,3 @@ def coverage(T: np.ndarray, mass: np.ndarray) -> float:
     hit = np.zeros(len(mass), dtype=bool)
     hit[T] = True
     return float(mass[hit].sum() / mass.sum())
-
-
-@dataclass(frozen=True)
-class MapReport:
-    """What a mirror map looks like without ground truth, and whether it is accepted as a mirror.
-
-    Attributes
-    ----------
-    fixed_fraction : float, area fraction moved by at most ``fixed_band``·√area (``fixed_fraction``)
-    orientation : float or None, ``map_orientation`` (+1 keeps, −1 reverses; None for a point cloud)
-    distortion : float, the mean geodesic distortion / √area (``GeodesicDistortion``)
-    confidence : float, ``confidence`` of that distortion against a random map's
-    accepted : bool
-    reason : str, why it is not accepted and what to try ("" when accepted)
-    """
-
-    fixed_fraction: float
-    orientation: float | None
-    distortion: float
-    confidence: float
-    accepted: bool
-    reason: str = ""
-
-    def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-
-#: What to try when a mirror map is rejected (printed by the CLI with the options' names).
-ADVICE = "a larger refine_k, repair=True (a mesh with defects) or operator='pbmh'"
-
-
-def mirror_report(x, T: np.ndarray, params, distortion: GeodesicDistortion | None = None) -> MapReport:
-    """``MapReport`` of a mirror map ``T`` of ``x`` (a ``SymmetryInput``) under ``params`` (``SymmetryParams``):
-    accepted when it reverses the orientation (on a mesh: ``map_orientation`` at most ``max_orientation``) and
-    moves all but at most ``max_fixed`` of the area by more than ``fixed_band``·√area.
-
-    Examples
-    --------
-    >>> import gisif.synthetic
-    >>> from gisif.symmetry.inputs import SymmetryParams
-    >>> c = gisif.synthetic.creature(1)
-    >>> x = gisif.analyze(c.shape, k=20).symmetry_input(20)
-    >>> mirror_report(x, c.perms[1], SymmetryParams()).accepted
-    True
-    >>> for part in mirror_report(x, c.perms[0], SymmetryParams()).reason.split("); "):
-    ...     print(part)
-    it keeps the orientation (+1.00; a mirror reverses it, −1; accepted up to -0.75
-    it fixes 100% of the area (at most 30%)
-    """
-    distortion = distortion or GeodesicDistortion.sampled(x.geodesics, x.spectrum.mass, params.sources, 1000,
-                                                          params.seed)
-    fixed = fixed_fraction(T, x.shape.V, x.spectrum.mass, params.fixed_band * x.scale)
-    orientation = None if x.shape.F is None else map_orientation(T, x.shape.V, x.shape.F)
-    d = distortion(T)
-    trust = float(confidence(d, distortion.random_map()))
-    reasons = []
-    if orientation is not None and not orientation <= params.max_orientation:
-        what = "keeps" if orientation >= 0 else "reverses only part of"
-        reasons.append(f"it {what} the orientation ({orientation:+.2f}; a mirror reverses it, −1; accepted up to "
-                       f"{params.max_orientation:+.2f})")
-    if fixed > params.max_fixed:
-        reasons.append(f"it fixes {fixed:.0%} of the area (at most {params.max_fixed:.0%})")
-    return MapReport(fixed, orientation, d, trust, not reasons, "; ".join(reasons))

@@ -1,21 +1,37 @@
-"""gisif.symmetries: every intrinsic symmetry as a map, the group table and its name."""
+"""gisif.symmetry.group: every intrinsic symmetry as a map, the group table and its name."""
 
 import numpy as np
 import pytest
 
 import gisif
+from gisif.analysis.pipeline import analyze
 from gisif.errors import ParameterError
 from gisif.experiments.evaluate import symmetry_scores
-from gisif.analysis.pipeline import analyze
-from gisif.symmetry.group_names import element_orders, is_group_table, point_group_name
+from gisif.symmetry.group.names import element_orders, is_group_table, point_group_name
+from gisif.symmetry.group.table import composition_distances, consistent_elements, generated
+from gisif.symmetry.inputs import SymmetryContext
+from gisif.symmetry.maps.measures import DiffusionProbe
+from gisif.symmetry.params import SymmetryParams
 from gisif.synthetic import cone, creature, octopus, ribbed_cone, rounded_box, star, torus, wheel
-from gisif.symmetry.inputs import SymmetryContext, SymmetryParams
-from gisif.synthetic.point_groups import close_group, reflection as mirror, rotation_z
+from gisif.synthetic.point_groups import close_group, rotation_z
+from gisif.synthetic.point_groups import reflection as mirror
 
 
 def _table(matrices):
     key = {tuple(np.round(M, 6).ravel() + 0.0): i for i, M in enumerate(matrices)}
     return np.array([[key[tuple(np.round(A @ B, 6).ravel() + 0.0)] for B in matrices] for A in matrices])
+
+
+def _corrupted(shape, T, fraction, seed):
+    """``T`` with a seeded ``fraction`` of its images moved to a mesh neighbour of the image."""
+    rng = np.random.default_rng(seed)
+    F = shape.F
+    neighbour = np.empty(shape.n_vertices, dtype=np.int64)
+    neighbour[F[:, 0]], neighbour[F[:, 1]], neighbour[F[:, 2]] = F[:, 1], F[:, 2], F[:, 0]
+    moved = rng.random(len(T)) < fraction
+    out = T.copy()
+    out[moved] = neighbour[T[moved]]
+    return out
 
 
 @pytest.mark.parametrize("generators, fixed_rule, name", [
@@ -53,7 +69,7 @@ def test_exact_shapes_give_their_whole_group(make, name):
     s = make()
     a = analyze(s.shape, k=60)
     stages = []
-    found = gisif.symmetries(a, context=SymmetryContext(progress=stages.append))
+    found = gisif.symmetries(a.symmetry_input(), context=SymmetryContext(progress=stages.append))
     assert not any("mirror" in stage for stage in stages)  # exact: the anchors' maps suffice, no mirror step
     scores = symmetry_scores(found, s.perms, s.shape.V, a.spectrum.area)
     assert found.order == s.order and scores["recovered"] == s.order
@@ -74,7 +90,7 @@ def test_exact_shapes_give_their_whole_group(make, name):
 
 def test_fixed_points_and_identity_first():
     s = creature(1)
-    found = gisif.symmetries(analyze(s.shape, k=40))
+    found = gisif.symmetries(analyze(s.shape, k=40).symmetry_input())
     assert np.array_equal(found.maps[0], np.arange(s.shape.n_vertices))
     assert found.fixed_points[0] == s.shape.n_vertices
     on_plane = int((np.abs(s.shape.V[:, 0]) < 1e-9).sum()) if (s.perms[1] != np.arange(s.shape.n_vertices)).any() else 0
@@ -87,106 +103,39 @@ def test_fixed_points_and_identity_first():
 def test_max_order_and_errors():
     s = star(2)
     a = analyze(s.shape, k=40)
-    assert gisif.symmetries(a, SymmetryParams(max_order=4)).order == 4
+    assert gisif.symmetries(a.symmetry_input(), SymmetryParams(max_order=4)).order == 4
     with pytest.raises(ParameterError, match="max_order"):
         SymmetryParams(max_order=0)
     cloud = analyze(gisif.Shape(s.shape.V, None, "cloud"), k=20)
     with pytest.raises(ParameterError, match="point cloud"):
-        gisif.symmetries(cloud)
+        gisif.symmetries(cloud.symmetry_input())
 
 
 def test_seed_makes_it_reproducible():
     s = octopus(1)
     a = analyze(s.shape, k=40)
-    one, two = gisif.symmetries(a, SymmetryParams(seed=3)), gisif.symmetries(a, SymmetryParams(seed=3))
+    one, two = a.symmetries(SymmetryParams(seed=3)), a.symmetries(SymmetryParams(seed=3))
     assert np.array_equal(one.maps, two.maps) and np.array_equal(one.table, two.table)
 
 
-def test_cli_symmetries_writes_npz_and_refuses_to_overwrite(tmp_path, capsys):
-    from gisif.app.cli import main
-
-    from .conftest import SYNTHETIC
-
-    out = tmp_path / "cup.sym.npz"
-    summary = tmp_path / "summary.json"
-    assert main(["symmetries", f"--json={summary}", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache",
-                 "--out", str(out)]) == 0
-    assert "2 symmetries, group Cs" in capsys.readouterr().out
-    import json
-
-    row = json.loads(summary.read_text())
-    row = row["shapes"][0] if "shapes" in row else row
-    assert row["order"] == 2 and row["dropped"] == 0
-    with np.load(out) as data:
-        assert data["maps"].shape == (2, 1024) and str(data["name"]) == "Cs"
-        assert data["table"].tolist() == [[0, 1], [1, 0]] and data["reverses"].tolist() == [False, True]
-    assert main(["symmetries", str(SYNTHETIC / "cup.off"), "--k", "40", "--no-cache", "--out", str(out)]) == 2
-    assert "exists" in capsys.readouterr().err
-    assert not list(tmp_path.glob(".*part*"))
-
-
-def test_cli_evaluate_scores_symmetries(tmp_path, capsys):
-    import json
-
-    from gisif.app.cli import main
-
-    from .conftest import SYNTHETIC
-
-    out = tmp_path / "scores.json"
-    box = SYNTHETIC / "rounded_box.off"
-    argv = ["evaluate", str(box), "--symmetry", str(SYNTHETIC / "rounded_box.off.symmetry.npz"),
-            "--k", "40", "--sources", "3", "--refine-k", "40", "--no-cache", "--out", str(out)]
-    assert main(argv) == 0
-    scores = json.loads(out.read_text())["symmetries"]
-    assert scores["recovered"] == scores["true"] == 8 and scores["table_correct"] and scores["name"] == "D2h"
-    assert min(scores["exact_fraction"]) == 1.0
-
-
-def test_viewer_symmetry_list_transfer_and_fixed_points():
-    import gisif.app.viewer as viewer  # the panel's logic; polyscope itself is left to tests/test_viewer.py
-
-    s = creature(1)
-    state = viewer.ViewerState(analyze(s.shape, k=40))
-    lines = state.symmetry_list()
-    assert len(lines) == 2 and "reverses" in lines[1]
-    state.select_symmetry(1)
-    x = state.analysis.shape.V[:, 0]
-    assert np.allclose(state.transferred().values, x[s.perms[1]])
-    assert len(state.fixed_points()) == state.symmetries().fixed_points[1]
-    with pytest.raises(ParameterError):
-        state.select_symmetry(5)
-
-
-def _corrupted(shape, T, fraction, seed):
-    """``T`` with a seeded ``fraction`` of its images moved to a mesh neighbour of the image."""
-    rng = np.random.default_rng(seed)
-    F = shape.F
-    neighbour = np.empty(shape.n_vertices, dtype=np.int64)
-    neighbour[F[:, 0]], neighbour[F[:, 1]], neighbour[F[:, 2]] = F[:, 1], F[:, 2], F[:, 0]
-    moved = rng.random(len(T)) < fraction
-    out = T.copy()
-    out[moved] = neighbour[T[moved]]
-    return out
-
-
 def test_polish_repairs_a_degraded_mirror_and_keeps_an_exact_one():
-    from gisif.symmetry.search import Element, GroupSearch
-    from gisif.symmetry.symmetries import polish
+    from gisif.symmetry.group.pipeline import polish
+    from gisif.symmetry.group.search import Element, GroupSearch
 
     s = creature(2)
     x = analyze(s.shape, k=60).symmetry_input(60)
     params = SymmetryParams(refine_k=60)
     bad = _corrupted(s.shape, s.perms[1], 0.1, seed=1)
-    search = GroupSearch(x, params)
+    search = GroupSearch(x, params.group)
     residual = search.residual(bad)
     search.elements.append(Element(bad, np.eye(x.basis), residual, "anchor"))
-    polish(search, lambda: x, SymmetryContext())
+    polish(search, params.mirror, SymmetryContext())
     polished = search.elements[1]
     assert polished.origin == "polished" and polished.residual < residual
     assert np.mean(polished.map == s.perms[1]) > np.mean(bad == s.perms[1]) + 0.05
-    exact = GroupSearch(x, params)  # an exact element (residual at rounding error) is not touched
+    exact = GroupSearch(x, params.group)  # an exact element (residual at rounding error) is not touched
     exact.elements.append(Element(s.perms[1], np.eye(x.basis), 1e-14, "anchor"))
-    polish(exact, lambda: x, SymmetryContext())
+    polish(exact, params.mirror, SymmetryContext())
     assert exact.elements[1].origin == "anchor"
 
 
@@ -199,12 +148,13 @@ def test_faust_mirror_element_is_as_good_as_gisif_mirror():
     from gisif.experiments.evaluate import mirror_hit_rates
     from gisif.shapes.geodesics import GeodesicDistances
     from gisif.shapes.io import read_shape, read_vts
-    from .conftest import shared_file
+
+    from ..conftest import shared_file
 
     path = shared_file("meshes/faust_000.off")
     pairs = [read_vts(shared_file(f"symmetry/faust_000{suffix}")) for suffix in (".vts", ".sym.vts")]
     a = analyze(read_shape(path), k=100, eps="auto", select="auto")
-    found = gisif.symmetries(a)
+    found = a.symmetries()
     assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
     rates = mirror_hit_rates({"group": found.maps[1], "mirror": a.mirror()[1]}, *pairs,
                              GeodesicDistances(a.shape), a.spectrum.area)
@@ -217,10 +167,10 @@ def test_tosca_dog1_is_bilateral_with_no_third_map():
     group check dropped it; whichever way the search goes, the group that comes out is Cs, checked."""
     from gisif.shapes.io import read_shape
 
-    from .conftest import shared_file
+    from ..conftest import shared_file
 
     a = analyze(read_shape(shared_file("meshes/tosca_dog1.off")), k=100, eps="auto", select="auto")
-    found = gisif.symmetries(a)
+    found = a.symmetries()
     assert found.order == 2 and found.name == "Cs" and found.reverses.tolist() == [False, True]
     assert found.params["group_checked"]
 
@@ -231,7 +181,30 @@ def test_a_finer_exact_star_keeps_its_whole_group():
     element sets the rounding-error bar they are polished on every vertex (``GroupSearch.polished``): C2v
     (4 of 20) without it."""
     s = star(4)
-    found = gisif.symmetries(analyze(s.shape, k=100, solve_k=200))
+    found = gisif.symmetries(analyze(s.shape, k=100, solve_k=200).symmetry_input())
     assert found.order == 20 and found.name == "D5h"
     matched = [np.mean(found.maps == perm, axis=1).max() for perm in s.perms]
     assert min(matched) == 1.0  # every true element vertex-exact
+
+
+def test_a_map_no_group_table_holds_is_dropped_and_a_partial_group_shrinks_to_a_subgroup():
+    s = star(2)
+    a = gisif.analyze(s.shape, k=40)
+    probe = DiffusionProbe(a.spectrum)
+    perms = np.array(s.perms)
+    reverses = np.linalg.det(s.matrices) < 0
+    assert np.array_equal(perms[0], np.arange(s.shape.n_vertices))
+    wrong = np.random.default_rng(1).permutation(s.shape.n_vertices)  # a map that is no symmetry
+    distances = composition_distances(probe, np.vstack([perms, wrong]))
+    for trust in (0.2, 1.0):  # also when the wrong map looks more confident than the true ones (0.9)
+        keep = consistent_elements(distances, np.append(reverses, False),
+                                   np.append(np.r_[1.0, np.full(len(perms) - 1, 0.9)], trust))
+        assert keep.tolist() == list(range(len(perms)))
+    missing = np.delete(perms, 1, axis=0)  # one rotation lost: 19 maps are no group
+    kept = consistent_elements(composition_distances(probe, missing), np.delete(reverses, 1), np.ones(len(missing)))
+    subgroup = missing[kept]
+    products = {tuple(A[B]) for A in subgroup for B in subgroup}
+    # D5h's largest subgroups without a 5-fold rotation have order 4 (C2v)
+    assert products == {tuple(T) for T in subgroup} and len(kept) == 4
+    # C5's other powers are missing
+    assert generated(composition_distances(probe, perms[:3]), np.array([0, 1]), 0.5) is None

@@ -5,7 +5,7 @@ and the rules that decide about a candidate: refined by block-orthogonal ZoomOut
 (``refine_element``), accepted when its eigenspace residual is within the bar the best
 element sets (``acceptance_threshold``), new when no known element sends a vertex sample
 near where it does (``DiffusionProbe``), and composed with the others until the set is
-closed. ``gisif.symmetry.symmetries`` drives it.
+closed. ``gisif.symmetry.group.pipeline`` drives it.
 """
 
 from __future__ import annotations
@@ -14,12 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..invariants.selfmap import sample_vertices
-from .fmaps import block_orthogonal, symmetry_functional_map
-from .inputs import SymmetryInput, SymmetryParams
-from .metrics import DiffusionProbe, eigenspace_residual
-from .pointmaps import point_map
-from .refine import full_map, growing_schedule, refine
+from ...invariants.selfmap import sample_vertices
+from ..maps.fmaps import block_orthogonal, symmetry_functional_map
+from ..inputs import SymmetryInput
+from ..params import GroupParams
+from ..maps.measures import DiffusionProbe, eigenspace_residual
+from ..maps.pointmaps import point_map
+from ..maps.zoomout import full_map, growing_schedule, zoomout
 from .table import compose
 
 
@@ -31,7 +32,7 @@ class Element:
     ----------
     map : (n,) int array, the vertex each vertex goes to
     fmap : (K, K) float array, its block-orthogonal functional map on the groups' basis
-    residual : float, its eigenspace residual (``gisif.symmetry.metrics.eigenspace_residual``)
+    residual : float, its eigenspace residual (``gisif.symmetry.maps.measures.eigenspace_residual``)
     origin : str, how it was found: ``"identity"``, ``"anchor"``, ``"closure"``, ``"mirror"``
         (``gisif mirror``'s map) or ``"polished"`` (refined as ``gisif mirror`` refines)
     exempt : bool, accepted by the mirror test although above the residual bar (it then sets no bar)
@@ -44,7 +45,7 @@ class Element:
     exempt: bool = False
 
 
-def acceptance_threshold(residuals: np.ndarray, params: SymmetryParams) -> float:
+def acceptance_threshold(residuals: np.ndarray, params: GroupParams) -> float:
     """The largest eigenspace residual accepted, given those of the non-identity elements accepted so far.
 
     ``min(max_residual, max(residual_floor, residual_ratio · min(residuals)))``: how well a map preserves the
@@ -53,7 +54,7 @@ def acceptance_threshold(residuals: np.ndarray, params: SymmetryParams) -> float
 
     Examples
     --------
-    >>> p = SymmetryParams()
+    >>> p = GroupParams()
     >>> acceptance_threshold(np.array([]), p), acceptance_threshold(np.array([0.05, 0.3]), p)
     (0.3, 0.2)
     >>> acceptance_threshold(np.array([1e-13, 0.04]), p)
@@ -64,7 +65,7 @@ def acceptance_threshold(residuals: np.ndarray, params: SymmetryParams) -> float
     return float(min(params.max_residual, max(params.residual_floor, params.residual_ratio * residuals.min())))
 
 
-def refine_element(x: SymmetryInput, T: np.ndarray, ids: np.ndarray, params: SymmetryParams, start: int | None = None,
+def refine_element(x: SymmetryInput, T: np.ndarray, ids: np.ndarray, params: GroupParams, start: int | None = None,
                    workers: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """ZoomOut with block-orthogonal functional maps (``block_orthogonal``, blocks along the groups up to
     ``verify_k``) on the groups' whole basis, or from ``start`` eigenfunctions growing by ``search_growth`` at
@@ -76,7 +77,7 @@ def refine_element(x: SymmetryInput, T: np.ndarray, ids: np.ndarray, params: Sym
     K, groups = x.basis, x.groups
     sizes = growing_schedule(K if start is None else start, K, params.search_growth, groups[:, 1])
     sizes += [K] * (params.search_final - 1)
-    return refine(x.spectrum, T, sizes, lambda C: block_orthogonal(C, groups, params.verify_k), ids, workers,
+    return zoomout(x.spectrum, T, sizes, lambda C: block_orthogonal(C, groups, params.verify_k), ids, workers,
                   until_fixed=True)
 
 
@@ -86,7 +87,7 @@ class GroupSearch:
     Parameters
     ----------
     x : SymmetryInput
-    params : SymmetryParams
+    params : GroupParams
     workers : int
         Threads of the nearest-neighbour queries.
 
@@ -95,12 +96,12 @@ class GroupSearch:
     >>> import gisif
     >>> from gisif.synthetic import creature
     >>> c = creature(1)
-    >>> search = GroupSearch(gisif.analyze(c.shape, k=30).symmetry_input(30), SymmetryParams())
+    >>> search = GroupSearch(gisif.analyze(c.shape, k=30).symmetry_input(30), GroupParams())
     >>> search.consider(c.perms[1], "anchor"), search.consider(c.perms[1], "anchor"), len(search.elements)
     (True, False, 2)
     """
 
-    def __init__(self, x: SymmetryInput, params: SymmetryParams, workers: int = 1):
+    def __init__(self, x: SymmetryInput, params: GroupParams, workers: int = 1):
         self.x, self.params, self.workers = x, params, workers
         self.ids = sample_vertices(x.spectrum.mass, params.search_sample, params.seed)
         probe_ids = self.ids[np.linspace(0, len(self.ids) - 1, min(params.probe_sample, len(self.ids))).astype(int)]

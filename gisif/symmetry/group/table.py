@@ -1,20 +1,20 @@
 """The algebra of a set of symmetry maps: compositions, the multiplication table, and the largest
 consistent set of elements whose table is a group.
 
-Apart from the search that finds the maps (``gisif.symmetry.search``) and from the naming of the
-group (``gisif.symmetry.group_names``). Compositions are compared with a ``DiffusionProbe``
-(``gisif.symmetry.metrics``): ``distances[a, b, c]`` is how far ``maps[a] ∘ maps[b]`` is from ``maps[c]``.
+Apart from the search that finds the maps (``gisif.symmetry.group.search``) and from the naming of the
+group (``gisif.symmetry.group.names``). Compositions are compared with a ``DiffusionProbe``
+(``gisif.symmetry.maps.measures``): ``distances[a, b, c]`` is how far ``maps[a] ∘ maps[b]`` is from ``maps[c]``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .group_names import is_group_table
-from .metrics import DiffusionProbe
+from .names import is_group_table
+from ..maps.measures import DiffusionProbe
 
 #: A composition farther than this (``DiffusionProbe`` units) from every element matches none: halfway to
-#: unrelated maps, which lie near 1 (twice ``SymmetryParams.same_element``).
+#: unrelated maps, which lie near 1 (twice ``GroupParams.same_element``).
 NO_MATCH = 0.5
 
 

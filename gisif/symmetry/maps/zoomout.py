@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..spectral.spectrum import Spectrum
+from ...spectral.spectrum import Spectrum
 from .fmaps import functional_map, sample_gram
 from .pointmaps import point_map
 
@@ -46,7 +46,7 @@ def growing_schedule(start: int, stop: int, growth: float, boundaries: np.ndarra
     return sizes + [stop]
 
 
-def refine(spectrum: Spectrum, T: np.ndarray, schedule: list[int], project: Projection, ids: np.ndarray,
+def zoomout(spectrum: Spectrum, T: np.ndarray, schedule: list[int], project: Projection, ids: np.ndarray,
            workers: int = 1, until_fixed: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """ZoomOut on the vertex sample ``ids``: for each basis size ``K`` of ``schedule``, the functional map of
     ``T`` fitted on the sample (``functional_map``), projected (``project``), and the point map of the
@@ -64,11 +64,11 @@ def refine(spectrum: Spectrum, T: np.ndarray, schedule: list[int], project: Proj
     >>> from gisif.synthetic import creature
     >>> from gisif.spectral.operators import laplace_beltrami
     >>> from gisif.spectral.spectrum import eigenpairs
-    >>> from gisif.symmetry.fmaps import nearest_involution
+    >>> from gisif.symmetry.maps.fmaps import nearest_involution
     >>> c = creature(1)
     >>> spectrum = eigenpairs(*laplace_beltrami(c.shape), 30)
     >>> ids = np.arange(c.shape.n_vertices)
-    >>> T, C = refine(spectrum, c.perms[1], growing_schedule(6, 30, 1.25), nearest_involution, ids)
+    >>> T, C = zoomout(spectrum, c.perms[1], growing_schedule(6, 30, 1.25), nearest_involution, ids)
     >>> bool(np.mean(T == c.perms[1]) > 0.95), C.shape
     (True, (30, 30))
     """

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks import integer, number, real_array
-from ..errors import ParameterError
-from ..threads import blas_threads
-from ..spectral.operators import laplace_beltrami
-from .inputs import as_input
+from ...checks import integer, number, real_array
+from ...errors import ParameterError, named
+from ...threads import blas_threads
+from ...spectral.operators import laplace_beltrami
+from ..inputs import SymmetryInput, checked_input
 
 #: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
 SMOOTHING = 0.05
@@ -32,7 +32,8 @@ def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int =
     embedding = real_array(embedding, "embedding", (1, 2))
     clusters = integer(clusters, "clusters")
     if not 1 <= clusters <= len(embedding):
-        raise ParameterError(f"clusters = {clusters} must be between 1 and the number of vertices ({len(embedding)})",
+        raise ParameterError(f"{named('clusters')} = {clusters} must be between 1 and the number of vertices "
+                             f"({len(embedding)})",
                              arguments=("clusters",))
     seed, restarts = integer(seed, "seed", low=0), integer(restarts, "restarts", low=1)
     return kmeans(embedding.reshape(len(embedding), -1), clusters, seed, restarts)[0]
@@ -116,9 +117,10 @@ def smooth_embedding(embedding: np.ndarray, L, mass: np.ndarray, length: float) 
     return splu(system).solve(mass[:, None] * embedding)
 
 
-def segment_analysis(x, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
-    """Symmetry-aware segmentation of ``x`` (a ``SymmetryInput`` or a ``gisif.Analysis``): k-means (``segment``)
-    on its SFE diffused over ``smoothing``·√area (``smooth_embedding``; 0 gives the paper's k-means on the plain SFE).
+def segment_analysis(x: SymmetryInput, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
+    """Symmetry-aware segmentation of ``x`` (a ``SymmetryInput``, ``gisif.Analysis.symmetry_input()``): k-means
+    (``segment``) on its SFE diffused over ``smoothing``·√area (``smooth_embedding``; 0 gives the paper's k-means on
+    the plain SFE).
 
     On the shared FAUST/TOSCA shapes with ``--eps auto --select auto`` and K = 6 the diffusion raises
     the fraction of vertices labelled like their ground-truth mirror from 0.944–0.996 to 0.955–0.996.
@@ -128,16 +130,16 @@ def segment_analysis(x, clusters: int, seed: int = 0, smoothing: float = SMOOTHI
     >>> import gisif
     >>> from gisif.synthetic import star
     >>> s = star()
-    >>> labels = segment_analysis(gisif.analyze(s.shape), 4)
+    >>> labels = segment_analysis(gisif.analyze(s.shape).symmetry_input(), 4)
     >>> bool(all(np.array_equal(labels, labels[p]) for p in s.perms))
     True
     """
     smoothing = number(smoothing, "smoothing")
     if not 0 <= smoothing <= MAX_SMOOTHING:
-        raise ParameterError(f"smoothing = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the "
+        raise ParameterError(f"{named('smoothing')} = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the "
                              "square root of the area)", arguments=("smoothing",))
     clusters, seed = integer(clusters, "clusters", low=1), integer(seed, "seed", low=0)
-    x = as_input(x, 1)
+    x = checked_input(x)
     embedding = x.sfe
     if smoothing > 0:
         L, s = laplace_beltrami(x.shape, mass=x.mass, operator=x.operator)

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..invariants.embedding import sfd
-from ..invariants.selfmap import sample_vertices
-from ..spectral.spectrum import Spectrum
-from .inputs import SymmetryInput, SymmetryParams
-from .orbits import local_minima, orbit_threshold
-from .pointmaps import nearest
+from ...invariants.embedding import sfd
+from ...invariants.selfmap import sample_vertices
+from ...spectral.spectrum import Spectrum
+from ..inputs import SymmetryInput
+from ..params import GroupParams
+from ..minima import local_minima, orbit_threshold
+from ..maps.pointmaps import nearest
 
 
 def heat_kernels(spectrum: Spectrum, K: int, source: int, times: np.ndarray) -> np.ndarray:
@@ -60,7 +61,7 @@ def initial_map(x: SymmetryInput, source: int, image: int, times: np.ndarray, wo
 def candidate_images(embedding: np.ndarray, graph, source: int,
                      candidates: int) -> tuple[np.ndarray, np.ndarray, float]:
     """Local minima of SFD(``source``, ·) other than the source, by increasing SFD, split into those below and
-    above the largest ratio gap among the first ``candidates`` (``gisif.symmetry.orbits.orbit_threshold``, the
+    above the largest ratio gap among the first ``candidates`` (``gisif.symmetry.minima.orbit_threshold``, the
     source left out: on a tessellation that is not symmetric the jump from the source's own 0 would dominate).
 
     Returns ``below, above, gap``: ``len(below) + 1`` estimates the source's orbit size and ``gap`` (the
@@ -69,7 +70,7 @@ def candidate_images(embedding: np.ndarray, graph, source: int,
     Examples
     --------
     >>> import gisif.synthetic
-    >>> from gisif.symmetry.orbits import neighbourhood_graph
+    >>> from gisif.symmetry.minima import neighbourhood_graph
     >>> s = gisif.synthetic.star(2)
     >>> tip = int(np.argmax(s.shape.V[:, 0]))
     >>> below, above, gap = candidate_images(gisif.analyze(s.shape, k=60).sfe, neighbourhood_graph(s.shape), tip, 256)
@@ -101,7 +102,7 @@ def anchor_score(below: np.ndarray, gap: float) -> float:
     return (len(below) + 1) * float(np.log(gap))
 
 
-def choose_anchors(x: SymmetryInput, params: SymmetryParams) -> list[tuple[int, np.ndarray]]:
+def choose_anchors(x: SymmetryInput, params: GroupParams) -> list[tuple[int, np.ndarray]]:
     """The ``anchors`` best of ``anchor_candidates`` seeded area-weighted vertices by ``anchor_score``, each
     with its candidate images (the SFD minima below its orbit's gap, then those above; at most
     ``max(max_order, max_misses)``).
@@ -111,7 +112,7 @@ def choose_anchors(x: SymmetryInput, params: SymmetryParams) -> list[tuple[int, 
     >>> import gisif
     >>> from gisif.synthetic import star
     >>> x = gisif.analyze(star(2).shape, k=40).symmetry_input(40)
-    >>> [len(images) >= 19 for _, images in choose_anchors(x, SymmetryParams())]
+    >>> [len(images) >= 19 for _, images in choose_anchors(x, GroupParams())]
     [True, True]
     """
     chosen = sample_vertices(x.spectrum.mass, params.anchor_candidates, params.seed)

@@ -1,0 +1,2 @@
+"""The applications of the symmetry tools: symmetry orbits (``orbits``) and symmetry-aware segmentation
+(``segmentation``)."""
