@@ -21,6 +21,7 @@ Every file gisif writes goes through this module (the base layer, under every ot
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import errno
 import glob
 import hashlib
@@ -30,7 +31,6 @@ import shutil
 import socket
 import stat
 import tempfile
-import threading
 import time
 import warnings
 import zipfile
@@ -41,10 +41,10 @@ import numpy as np
 
 from .errors import GisifWarning, OutputExistsError, ShapeFileError, named
 
-#: Claims this process holds, by lock file: the thread that took each (a thread may take its own claim again) and
-#: whether an existing output may be replaced (``force``; a claim taken again keeps the first one's).
-_HELD: dict[Path, tuple[int, bool]] = {}
-_HELD_LOCK = threading.Lock()
+#: The claims the running code holds, as (lock file, ``force``) pairs: a context variable (each thread has its own, as
+#: ``decimal`` keeps its context), so that code inside a claim may take it again and a claim taken again keeps the
+#: first one's ``force``. Its values are immutable tuples, set and reset by ``_locked`` only.
+HELD_CLAIMS: contextvars.ContextVar[tuple[tuple[Path, bool], ...]] = contextvars.ContextVar("HELD_CLAIMS", default=())
 #: ``flock`` not supported by the file system (some network and FUSE mounts): claims are then not enforced.
 _NO_LOCKS = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL}
 
@@ -135,33 +135,33 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+def held_force(target: Path) -> bool | None:
+    """The ``force`` of the claim the running code holds on ``target`` (None where it holds none)."""
+    path = lock_path(Path(target))
+    return next((force for held, force in HELD_CLAIMS.get() if held == path), None)
+
+
 def may_replace(target: Path) -> bool:
-    """Whether this thread's claim on ``target`` allows replacing an existing file (it was taken with ``force``)."""
-    with _HELD_LOCK:
-        return _HELD.get(lock_path(Path(target)), (None, True))[1]
+    """Whether the running code's claim on ``target`` allows replacing an existing file (it was taken with
+    ``force``; True without a claim)."""
+    force = held_force(target)
+    return True if force is None else force
 
 
 @contextlib.contextmanager
 def _locked(target: Path, force: bool):
-    """Hold the lock of ``target``; yields True when it was taken now (False: this thread held it already)."""
-    path = lock_path(target)
-    me = threading.get_ident()
-    with _HELD_LOCK:
-        holder = _HELD.get(path, (None,))[0]
-    if holder == me:
+    """Hold the lock of ``target``; yields True when it was taken now (False: the running code held it already)."""
+    if held_force(target) is not None:
         yield False
         return
-    if holder is not None:
-        raise OutputExistsError(f"{target} is being written by another thread of this process; write another file")
+    path = lock_path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd = _acquire(path, target)
-    with _HELD_LOCK:
-        _HELD[path] = (me, force)
+    token = HELD_CLAIMS.set((*HELD_CLAIMS.get(), (path, force)))
     try:
         yield True
     finally:
-        with _HELD_LOCK:
-            _HELD.pop(path, None)
+        HELD_CLAIMS.reset(token)
         with contextlib.suppress(OSError):
             path.unlink()
         if fd is not None:

@@ -393,12 +393,12 @@ def test_evaluate_refuses_pair_files_that_are_not_ids(tmp_path, body):
 # -- hangs and orphans ---------------------------------------------------------------------------
 
 def _sliced_analysis(tmp_path):
-    """The spectrum of a 40,962-vertex sphere as two slices in two forked processes (``eigenpairs(slices=2)``: the
-    command line runs one solve since issue 31), once both slices run; and their process ids."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    """The spectrum of a 40,962-vertex sphere as two slices in two forked processes (``scripts/checks/slicing.py``,
+    which forks as a batch pool does), once both slices run; and their process ids."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "scripts" / "checks")])}
     code = ("from gisif.synthetic import sphere; from gisif.spectral.operators import laplace_beltrami; "
-            "from gisif.spectral.spectrum import eigenpairs; "
-            "eigenpairs(*laplace_beltrami(sphere(6).shape), 100, workers=2, slices=2)")
+            "from slicing import sliced_spectrum; "
+            "sliced_spectrum(*laplace_beltrami(sphere(6).shape), 100, 2, 2)")
     run_ = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True, env=env,
                             preexec_fn=default_sigint)
     deadline, slices = time.time() + 120, set()

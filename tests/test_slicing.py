@@ -1,13 +1,18 @@
-"""Spectrum slicing (issue 22; only when asked since issue 31): slices side by side give the same certified spectrum
-as one run and as LAPACK."""
+"""Spectrum slicing, the measurement code of ``scripts/checks/slicing.py``: slices side by side give the same
+certified spectrum as one run and as LAPACK."""
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-import gisif.spectral.slicing as slicing
 from gisif.spectral.spectrum import eigenpairs
 
 from .test_spectrum import problem_and_dense_eigenvalues
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts" / "checks"))
+import slicing  # noqa: E402 - the script's module, beside check_slicing.py
 
 
 def assert_same_as_lapack(spec, L, s, dense, k):
@@ -24,16 +29,16 @@ def assert_same_as_lapack(spec, L, s, dense, k):
 def test_sliced_spectrum_equals_lapack(name, k, workers):
     """Repeated eigenvalues (the sphere's 2l + 1, the star's and wheel's pairs) at and across the slice boundaries."""
     L, s, dense = problem_and_dense_eigenvalues(name)
-    spec = eigenpairs(L, s, k, workers=workers, slices=workers, method="lanczos")
+    spec = slicing.sliced_spectrum(L, s, k, workers, workers, method="lanczos")
     assert spec.info["solver"] == "lanczos-shift-invert-sliced" and len(spec.info["slices"]) == workers
     assert_same_as_lapack(spec, L, s, dense, k)
 
 
 def test_in_process_slices_equal_forked_ones(monkeypatch):
     L, s, dense = problem_and_dense_eigenvalues("sphere4")
-    forked = eigenpairs(L, s, 40, workers=2, slices=2)
+    forked = slicing.sliced_spectrum(L, s, 40, 2, 2)
     monkeypatch.setattr(slicing.multiprocessing, "get_all_start_methods", lambda: ["spawn"])
-    inline = eigenpairs(L, s, 40, workers=2, slices=2)
+    inline = slicing.sliced_spectrum(L, s, 40, 2, 2)
     np.testing.assert_allclose(inline.eigenvalues, forked.eigenvalues, rtol=0, atol=1e-10 * dense[39])
 
 
@@ -44,7 +49,7 @@ def test_a_slice_centred_badly_still_gives_the_complete_spectrum(monkeypatch, fa
     weyl = slicing.weyl_eigenvalue
     monkeypatch.setattr(slicing, "weyl_eigenvalue", lambda j, area: factor * weyl(j, area))
     monkeypatch.setattr(slicing, "SLICE_MARGIN", 0)
-    spec = eigenpairs(L, s, 49, workers=2, slices=2)
+    spec = slicing.sliced_spectrum(L, s, 49, 2, 2)
     assert_same_as_lapack(spec, L, s, dense, 49)
 
 
@@ -59,14 +64,14 @@ def test_merged_slices_take_each_eigenvalue_once():
     assert np.allclose(merged_vectors.T @ merged_vectors, np.eye(12))
 
 
-def test_one_run_unless_slices_are_asked_for():
+def test_the_library_runs_one_solve():
     L, s, _ = problem_and_dense_eigenvalues("star")
     assert "slices" not in eigenpairs(L, s, 40, workers=2).info
 
 
-def test_slices_in_this_process_when_asked_for():
-    """``slices=`` forces the slicing (any size); with one worker the slices run one after the other here."""
+def test_slices_in_this_process_with_one_worker():
+    """With one worker the slices run one after the other here."""
     L, s, dense = problem_and_dense_eigenvalues("sphere3")
-    spec = eigenpairs(L, s, 49, workers=1, slices=2)
+    spec = slicing.sliced_spectrum(L, s, 49, 2, 1)
     assert len(spec.info["slices"]) == 2
     assert_same_as_lapack(spec, L, s, dense, 49)

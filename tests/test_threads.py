@@ -1,4 +1,4 @@
-"""gisif.threads and gisif.system: the per-process core budget and what the OS says about the machine."""
+"""gisif.threads and gisif.system: cores as arguments (one by default) and what the OS says about the machine."""
 
 import subprocess
 import sys
@@ -9,14 +9,18 @@ import pytest
 from gisif import system, threads
 
 
-def test_the_budget_is_one_core_unless_set(monkeypatch):
-    monkeypatch.setattr(threads, "_budget", None)
+def test_a_library_call_uses_one_core_unless_told(monkeypatch):
+    import gisif
+    from gisif.symmetry.inputs import SymmetryContext
+
     monkeypatch.setattr(system, "idle_cores", lambda: 8)  # the idle cores are not the library's business
-    assert threads.budget() == 1
-    threads.set_budget(3)
-    assert threads.budget() == 3
-    threads.set_budget(None)
-    assert threads.budget() == 1
+    assert SymmetryContext().threads() == 1 and SymmetryContext(workers=3).threads() == 3
+    state = [name for name, value in vars(threads).items()
+             if not name.startswith("__") and name != "annotations" and not callable(value)
+             and not isinstance(value, type(threads))]
+    assert state == []  # the module holds functions only: no budget to set
+    with pytest.raises(gisif.ParameterError, match="threads"):
+        gisif.analyze(gisif.synthetic.sphere(1).shape, k=5, threads=0)
 
 
 def test_own_running_threads_are_counted():
@@ -64,7 +68,6 @@ def _analysis_arrays():
 def test_a_library_analysis_gives_the_same_bits_on_an_idle_and_a_busy_machine(monkeypatch):
     """Results must not depend on the machine's load: the same analysis with the OS reporting every core idle,
     then with a real competing process and the OS reporting every core busy, equal bit for bit."""
-    monkeypatch.setattr(threads, "_budget", None)
     monkeypatch.setattr(system, "others_running", lambda: 0.0)
     idle = _analysis_arrays()
     competitor = subprocess.Popen([sys.executable, "-c", "while True: pass"])
@@ -77,7 +80,7 @@ def test_a_library_analysis_gives_the_same_bits_on_an_idle_and_a_busy_machine(mo
     assert all(np.array_equal(a, b) for a, b in zip(idle, busy))
 
 
-def test_point_maps_do_not_depend_on_the_budget(monkeypatch):
+def test_point_maps_do_not_depend_on_the_threads():
     from gisif.analysis.pipeline import analyze
     from gisif.symmetry.maps.pointmaps import point_map
     from gisif.synthetic import creature
@@ -87,8 +90,7 @@ def test_point_maps_do_not_depend_on_the_budget(monkeypatch):
     C = np.linalg.qr(np.random.default_rng(0).standard_normal((8, 8)))[0]
     maps = []
     for count in (1, 2):
-        monkeypatch.setattr(threads, "_budget", count)
-        maps.append(point_map(spectrum, C, workers=threads.budget()))  # the k-d tree's queries on 1 and 2 threads
+        maps.append(point_map(spectrum, C, workers=count))  # the k-d tree's queries on 1 and 2 threads
     assert np.array_equal(*maps)
 
 
@@ -96,5 +98,5 @@ def test_the_threads_module_is_reached_from_the_package_as_the_readme_shows():
     import subprocess
     import sys
 
-    code = "import gisif; gisif.threads.set_budget(1); print(gisif.threads.budget())"
-    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "1"
+    code = "import gisif; print(gisif.threads.blas_threads.__name__)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "blas_threads"

@@ -77,7 +77,7 @@ def choose_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int, 
 
 def analyze(shape, F=None, *, name: str | None = None, params: Params | None = None,
             cache: SpectrumCache | None = None, progress: Callable[[str], None] | None = None,
-            solve_k: int | None = None, **changes) -> Analysis:
+            solve_k: int | None = None, threads: int = 1, **changes) -> Analysis:
     """Run the GISIF pipeline on a mesh or a point cloud.
 
     Parameters
@@ -101,6 +101,9 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
         keep them as ``Analysis.extended``: a symmetry map refined on more eigenpairs than the analysis
         uses (``refine_k``) then needs no second solve. The analysis itself uses the first ``k`` + 1
         exactly as without it.
+    threads : int, optional
+        BLAS threads of the eigensolve (1 by default; the command line passes its ``--threads``). The result
+        does not depend on it.
     **changes
         Fields of ``Params`` to change (``k``, ``eps``, ``m``, ``select``, ``mass``, ``operator``).
 
@@ -141,6 +144,7 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
         raise ParameterError(f"{named('params')} = {params!r} must be a Params or None", arguments=("params",))
     params = (params or Params()).replace(**changes)
     params = params.replace(operator=params.operator or default_operator(shape))
+    threads = integer(threads, "threads", low=1)
     if solve_k is not None and (isinstance(solve_k, bool) or not isinstance(solve_k, numbers.Integral) or solve_k < 1):
         raise ParameterError(f"{named('solve_k')} = {solve_k!r} must be an integer >= 1 or "
                              f"None", arguments=("solve_k",))
@@ -167,7 +171,7 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
     lap("operators")
     report("spectrum")
     solved = max(params.k + 1, min(solve_k or 0, shape.n_vertices - 1))
-    extended = cached_eigenpairs(shape, L, s, solved, params.operator, params.mass, cache)
+    extended = cached_eigenpairs(shape, L, s, solved, params.operator, params.mass, cache, threads)
     if exponent:
         extended = Spectrum(extended.eigenvalues, extended.eigenvectors, extended.mass,
                             {**extended.info, "scale": 2.0**exponent})

@@ -195,12 +195,12 @@ class Analysis:
                                                   self.params.operator, self.params.mass))
         return self.memo.inputs[0]
 
-    def symmetry_input(self, refine_k: int | None = None, cache=None) -> SymmetryInput:
+    def symmetry_input(self, refine_k: int | None = None, cache=None, threads: int = 1) -> SymmetryInput:
         """This analysis as the symmetry tools take it (``gisif.symmetry.inputs.SymmetryInput``), with at least
         ``refine_k`` eigenpairs (capped at the vertex count − 1, with a ``GisifWarning``): those already solved
         (``analyze(..., solve_k=refine_k)`` solves them with the analysis), else one more solve, through ``cache``
-        when given. ``refine_k=None``: the eigenpairs solved with the analysis (the orbits and the segmentation
-        need no more)."""
+        when given, on ``threads`` BLAS threads. ``refine_k=None``: the eigenpairs solved with the analysis (the
+        orbits and the segmentation need no more)."""
         if refine_k is None:
             return self._base_input
         need = min(refine_k, self.shape.n_vertices - 1)
@@ -215,7 +215,8 @@ class Analysis:
         from ..spectral.operators import laplace_beltrami
 
         L, s = laplace_beltrami(self.shape, mass=self.params.mass, operator=self.params.operator)
-        solved = with_head(cached_eigenpairs(self.shape, L, s, need, self.params.operator, self.params.mass, cache),
+        solved = with_head(cached_eigenpairs(self.shape, L, s, need, self.params.operator, self.params.mass, cache,
+                                             threads),
                            self.spectrum, int(self.groups[-1, 1]))
         made = SymmetryInput(self.shape, solved, self.groups, self.sfe, self.params.operator, self.params.mass)
         self.memo.inputs.append(made)  # solved once
@@ -233,7 +234,8 @@ class Analysis:
         params = self.symmetry_params() if params is None else settings(params, None)[0]
         mirrors = self.memo.mirrors
         if params not in mirrors:
-            mirrors[params] = mirror_maps(self.symmetry_input(params.refine_k, cache), params, context)
+            threads = settings(None, context)[1].threads()
+            mirrors[params] = mirror_maps(self.symmetry_input(params.refine_k, cache, threads), params, context)
         return mirrors[params]
 
     def orbit(self, source: int, maps: np.ndarray | None = None, mirror: bool = True,
@@ -265,5 +267,5 @@ class Analysis:
         from ..symmetry.group import symmetries
 
         params = self.symmetry_params() if params is None else settings(params, None)[0]
-        x = self.symmetry_input(params.refine_k, cache)
+        x = self.symmetry_input(params.refine_k, cache, settings(None, context)[1].threads())
         return symmetries(x, params, context, mirror=self.memo.mirrors.get(params))

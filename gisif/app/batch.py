@@ -57,9 +57,7 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
                          "folder")}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
-    previous = threads.budget()
     try:
-        threads.set_budget(params.threads)
         with threads.blas_threads(params.threads):
             row.update(_analyze_one(path, paths, params))
         row["status"] = "done"
@@ -68,8 +66,6 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     except Exception as exc:  # a bug or a library failure on this shape must not stop the batch
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
                    traceback=traceback.format_exc(limit=5))
-    finally:
-        threads.set_budget(previous)  # an in-process batch (jobs=1) leaves its caller's budget as it was
     row["seconds"] = time.perf_counter() - start
     return row
 
@@ -92,7 +88,7 @@ def _analyze_one(path: Path, paths: dict[str, Path], params: BatchParams) -> dic
         ready = read_prepared(path, params.analysis.k)
         shape = ready.shapes[0]
         # its GisifWarnings are kept in the result's JSON
-        analysis = quiet_analysis(shape, params.analysis, spectrum_cache_in(params.cache))
+        analysis = quiet_analysis(shape, params.analysis, spectrum_cache_in(params.cache), threads=params.threads)
         row = {"vertices": shape.n_vertices, "groups": len(analysis.groups), "timings": analysis.timings,
                "notes": ready.notes}
         truth = ground_truth(path) if params.evaluate else None

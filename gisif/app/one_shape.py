@@ -107,10 +107,11 @@ def spectrum_cache_in(folder: str | Path | None) -> SpectrumCache | None:
 
 def quiet_analysis(shape: Shape, params: Params, cache: SpectrumCache | None = None,
                    progress: Callable[[str], None] | None = None, solve_k: int | None = None,
-                   shown: tuple[type[Warning], ...] = ()) -> Analysis:
+                   shown: tuple[type[Warning], ...] = (), threads: int = 1) -> Analysis:
     """``gisif.analysis.pipeline.analyze`` with its ``GisifWarning`` kept in ``Analysis.warnings`` and not issued.
 
-    ``shown``: warning categories (e.g. ``gisif.spectral.cache.CacheWarning``) issued all the same, every time.
+    ``shown``: warning categories (e.g. ``gisif.spectral.cache.CacheWarning``) issued all the same, every time;
+    ``threads``: the eigensolve's BLAS threads.
 
     Examples
     --------
@@ -125,7 +126,7 @@ def quiet_analysis(shape: Shape, params: Params, cache: SpectrumCache | None = N
         warnings.simplefilter("ignore", GisifWarning)
         for category in shown:
             warnings.simplefilter("always", category)
-        return analyze(shape, params=params, cache=cache, progress=progress, solve_k=solve_k)
+        return analyze(shape, params=params, cache=cache, progress=progress, solve_k=solve_k, threads=threads)
 
 
 def write_results(analysis: Analysis, out_dir: Path, force: bool = False, extra: dict | None = None,

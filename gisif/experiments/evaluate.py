@@ -268,7 +268,7 @@ def orbit_scores(x, maps: np.ndarray, verified: np.ndarray | None, candidates: n
 def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
              sources: int = 50, clusters: int = 6, seed: int = 0, refine_k: int = SymmetryParams.refine_k,
              cache=None, smoothing: float = SMOOTHING, progress: Callable[[str], None] | None = None,
-             params: SymmetryParams | None = None) -> dict:
+             params: SymmetryParams | None = None, threads: int = 1) -> dict:
     """All scores of one analysis against ground truth.
 
     Parameters
@@ -294,6 +294,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
         Called with the name of each stage as it starts (the mirror maps' stages included).
     params : SymmetryParams, optional
         The mirror maps' parameters (``SymmetryParams(refine_k=refine_k)`` by default).
+    threads : int, optional
+        Cores of the eigensolve and the k-d tree queries (the scores do not depend on it).
 
     Returns
     -------
@@ -304,8 +306,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     ``ground_truth``, from ``DISTORTION_SOURCES`` seeded sources to every listed source vertex).
     """
     params = params or SymmetryParams(refine_k=refine_k)
-    context = SymmetryContext(progress)
-    x = analysis.symmetry_input(params.refine_k, cache)
+    context = SymmetryContext(progress, workers=threads)
+    x = analysis.symmetry_input(params.refine_k, cache, threads)
     found = analysis.mirror_maps(params, cache, context)
     context.report("orbits")
     rng = np.random.default_rng(seed)

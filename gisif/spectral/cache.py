@@ -374,8 +374,9 @@ def certificate_mismatch(spectrum: Spectrum, L, s: np.ndarray, tolerance: float 
 
 
 def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mass: str,
-                      cache: SpectrumCache | None = None) -> Spectrum:
-    """``eigenpairs(L, s, k)``, read from and stored in ``cache`` (keyed by shape, operator, mass, k) when given.
+                      cache: SpectrumCache | None = None, workers: int = 1) -> Spectrum:
+    """``eigenpairs(L, s, k, workers)``, read from and stored in ``cache`` (keyed by shape, operator, mass, k) when
+    given.
 
     Examples
     --------
@@ -391,7 +392,7 @@ def cached_eigenpairs(shape: Shape, L, s: np.ndarray, k: int, operator: str, mas
     key = spectrum_key(shape, operator=operator, mass=mass, k=k)
     found = cache.get(key, L, s, k) if cache is not None else None
     if found is None:
-        found = eigenpairs(L, s, k)
+        found = eigenpairs(L, s, k, workers)
         if cache is not None:
             cache.put(key, found)
     return found

@@ -13,13 +13,12 @@ from ..checks import choice, integer, real_array
 from ..errors import ArgumentTypeError, ParameterError, ResourceError, SolverError, named
 from ..system import available_memory_bytes
 from ..shapes.shape import compact_repr
-from ..threads import blas_threads, budget
-from . import slicing
+from ..threads import blas_threads
 from .solvers import (ARPACK_TOL, METHODS, arpack, lanczos_shift, ldl_solver,
                       shift_invert_eigenpairs, shifted_solver)
 
-__all__ = ["ARPACK_TOL", "METHODS", "Spectrum", "available_memory_bytes", "backward_errors", "certify_complete",
-           "eigenpairs", "eigenvalue_count", "lanczos_shift", "shifted_solver"]
+__all__ = ["ARPACK_TOL", "METHODS", "Spectrum", "available_memory_bytes", "backward_errors", "certified_spectrum",
+           "certify_complete", "eigenpairs", "eigenvalue_count", "lanczos_shift", "shifted_solver"]
 
 #: Largest backward error accepted from the solver before it is reported as a failure.
 MAX_BACKWARD_ERROR = 1e-8
@@ -179,8 +178,8 @@ def eigenvalue_count(L: sp.spmatrix, mass: np.ndarray, sigma: float) -> int:
     return ldl_solver(L, mass, sigma)[1]
 
 
-def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | None = None,
-               slices: int | None = None, method: str = "auto") -> Spectrum:
+def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int = 1,
+               method: str = "auto") -> Spectrum:
     """The ``k`` smallest eigenpairs, certified complete by an eigenvalue count.
 
     Shift-invert Krylov iterations at a shift below 0 compute the pairs: on large meshes
@@ -202,12 +201,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     mass : (n,) positive lumped mass
     k : number of eigenpairs, ``1 <= k < n``
     workers : int, optional
-        BLAS threads (and slice processes) the solve may use (``gisif.threads.budget()`` by
-        default: 1 unless the caller raised it).
-    slices : int, optional
-        Run this many spectrum slices (``gisif.spectral.slicing``, on up to ``workers``
-        processes, in this one when ``workers`` is 1) instead of one run; for measurements
-        (one block Lanczos run measured faster), certified the same way.
+        BLAS threads the solve may use (1 by default: the same bits on an idle and a busy machine).
     method : {"auto", "lanczos", "arpack"}
         The Krylov solver; ``"auto"`` is ``"lanczos"`` from ``LANCZOS_MIN_VERTICES`` vertices,
         where it measured faster, ``"arpack"`` below (docs/experiments/end_to_end.md).
@@ -251,37 +245,39 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int | No
     n = L.shape[0]
     method = _checked_method(method, n)
     check_memory(n, k)
-    workers = budget() if workers is None else integer(workers, "workers", low=1)
+    workers = integer(workers, "workers", low=1)
     start = time.perf_counter()
-    slices = 1 if slices is None else integer(slices, "slices", low=1)
-    pieces = None
     if n <= DENSE_LIMIT:
         solver, sigma = "lapack-dense", None
         values, vectors = _dense_eigenpairs(L, mass, k)
-    elif slices > 1:
-        sigma = lanczos_shift(mass)
-        values, vectors, pieces = slicing.sliced_eigenpairs(L, mass, k, slices, workers, method)
-        solver = f"{'-'.join(sorted(set(piece['method'] for piece in pieces)))}-shift-invert-sliced"
     else:
         sigma = lanczos_shift(mass)
         with blas_threads(workers):
             values, vectors, used = shift_invert_eigenpairs(shifted_solver(L, mass, sigma), L, mass, k, sigma, method)
         solver = f"{used}-shift-invert"
-    seconds = time.perf_counter() - start
+    return certified_spectrum(L, mass, k, values, vectors,
+                              {"solver": solver, "k": k, "sigma": sigma, "seconds": time.perf_counter() - start})
+
+
+def certified_spectrum(L: sp.spmatrix, mass: np.ndarray, k: int, values: np.ndarray, vectors: np.ndarray,
+                       info: dict) -> Spectrum:
+    """The ``k`` smallest eigenpairs from computed pairs ``values``/``vectors`` (any order, possibly fewer than
+    ``k``): each checked, the next ones fetched where they fall short (``extended_pairs``), the whole certified
+    complete by the count (``certify_complete``); ``info`` (how they were computed) completed with the
+    certificate and the largest backward error. ``eigenpairs`` ends with it; so can any other way of computing
+    pairs (``scripts/checks/slicing.py``).
+
+    Raises
+    ------
+    SolverError
+        If a pair is non-finite or inaccurate, or the count cannot be matched.
+    """
     values, vectors = _checked_pairs(L, mass, values, vectors)
-    if len(values) < k:  # the slices fell short of k: the next pairs, as the count's fill fetches them
+    if len(values) < k:
         values, vectors = extended_pairs(L, mass, values, vectors, k)
     values, vectors, certificate = certify_complete(L, mass, values, vectors)
     values, vectors = values[:k], vectors[:, :k]
-    info = {
-        "solver": solver,
-        "k": k,
-        "sigma": sigma,
-        "seconds": seconds,
-        "max_backward_error": float(backward_errors(L, mass, values, vectors).max()),
-        **certificate,
-        **({"slices": pieces} if pieces else {}),
-    }
+    info = {**info, "max_backward_error": float(backward_errors(L, mass, values, vectors).max()), **certificate}
     return Spectrum(values, vectors, mass, info)
 
 

@@ -112,8 +112,8 @@ class SymmetryInput:
 @dataclass(frozen=True)
 class SymmetryContext:
     """How the symmetry tools run: ``progress`` is called with the name of each stage as it starts;
-    ``workers`` is the thread count of the nearest-neighbour queries (None: ``gisif.threads.budget()``,
-    the idle cores). Neither changes a result.
+    ``workers`` is the thread count of the nearest-neighbour queries (None: one; the command line passes its
+    ``--threads``). Neither changes a result.
 
     Examples
     --------
@@ -133,9 +133,7 @@ class SymmetryContext:
 
     def threads(self) -> int:
         """Threads for a nearest-neighbour query."""
-        from ..threads import budget
-
-        return self.workers or budget()
+        return self.workers or 1
 
 
 def settings(params, context) -> tuple[SymmetryParams, SymmetryContext]:

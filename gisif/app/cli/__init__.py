@@ -89,14 +89,15 @@ def command_named(argv: list[str]) -> str | None:
     return next((word for word in argv if not word.startswith("-")), None)
 
 
-#: The stop signals this process received: an exception a signal caused elsewhere than in Python code (e.g. a
-#: native module's initialization turns it into ``ImportError``) is then reported as that stop.
-_RECEIVED: list[int] = []
+def _interrupting(received: list[int]):
+    """A signal handler that notes the signal in ``received`` and raises ``Interrupted``: an exception a signal
+    caused elsewhere than in Python code (e.g. a native module's initialization turns it into ``ImportError``) is
+    then reported as that stop."""
+    def handler(signum, frame):
+        received.append(signum)
+        raise Interrupted(signum)
 
-
-def _raise_interrupted(signum, frame):
-    _RECEIVED.append(signum)
-    raise Interrupted(signum)
+    return handler
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -112,8 +113,8 @@ _PYTHON_SHOWWARNING = warnings.showwarning
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (2 for bad input, 128 + signal when stopped)."""
-    _RECEIVED.clear()
-    previous = {signum: signal.signal(signum, _raise_interrupted) for signum in _stop_signals()}
+    received: list[int] = []  # the stop signals this run received
+    previous = {signum: signal.signal(signum, _interrupting(received)) for signum in _stop_signals()}
     warnings.showwarning = _show_warning
     try:
         argv = json_file_option(sys.argv[1:] if argv is None else list(argv))
@@ -125,8 +126,8 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return BROKEN_PIPE
     except Exception:
-        if _RECEIVED:  # raised where the signal struck (inside a native import), not a fault of its own
-            return _stopped(_RECEIVED[0], "")
+        if received:  # raised where the signal struck (inside a native import), not a fault of its own
+            return _stopped(received[0], "")
         raise
     finally:
         for signum, handler in previous.items():
@@ -193,20 +194,18 @@ def _flush_stdout() -> None:
 
 @contextlib.contextmanager
 def _thread_budget(args):
-    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) as BLAS
-    threads and for the k-d tree queries."""
+    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) as
+    ``args.cores``: the BLAS threads of the block and the count the command passes to the eigensolve and the k-d
+    tree queries."""
     from ... import system, threads
 
     asked, cores = getattr(args, "threads", None), system.machine_cores()
     if asked is not None and asked > cores and args.command != "batch":
         print(f"note: --threads {asked} is more than the {cores} cores this process may use; using {cores}",
               file=sys.stderr)
-    threads.set_budget(min(asked, cores) if asked else system.idle_cores())
-    try:
-        with threads.blas_threads(threads.budget()):
-            yield
-    finally:
-        threads.set_budget(None)
+    args.cores = min(asked, cores) if asked else system.idle_cores()
+    with threads.blas_threads(args.cores):
+        yield
 
 
 class StdoutError(OSError):

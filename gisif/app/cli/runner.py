@@ -25,9 +25,9 @@ PROGRESS_VERTICES = 20_000
 LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
 
 
-def symmetry_context(progress) -> SymmetryContext:
-    """The symmetry tools' context: the command's progress callback and its thread budget."""
-    return SymmetryContext(progress=progress)  # threads: the command's budget (--threads), counted when it starts
+def symmetry_context(args, progress) -> SymmetryContext:
+    """The symmetry tools' context: the command's progress callback and its cores (``args.cores``)."""
+    return SymmetryContext(progress=progress, workers=args.cores)
 
 
 def spectrum_cache(args) -> SpectrumCache | None:
@@ -88,7 +88,8 @@ def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
     print_estimate(shape.n_vertices, max(params.k + 1, solve_k or 0))
     with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
         # GisifWarnings printed once, below, in the command's words; CacheWarnings one line each (``gisif.app.cli``)
-        analysis = quiet_analysis(shape, params, spectrum_cache(args), progress, solve_k, shown=(CacheWarning,))
+        analysis = quiet_analysis(shape, params, spectrum_cache(args), progress, solve_k, shown=(CacheWarning,),
+                                  threads=args.cores)
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis

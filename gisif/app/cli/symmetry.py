@@ -95,7 +95,7 @@ def run_orbits(args) -> None:
     maps = None
     if not args.no_mirror:
         with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
-            found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(progress))
+            found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
         maps = accepted_mirror(found)
     orbits = [analysis.orbit(s, maps, mirror=False) for s in args.source]
     result = {"shape": str(args.shape), "parameters": analysis.record(), "mirror_verified": maps is not None,
@@ -140,7 +140,7 @@ def run_mirror(args) -> None:
     analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
-        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(progress))
+        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
     say(args, f"mirror map of {len(found.refined)} vertices ({found.involution:.1%} of the refined map is an "
               f"involution, from {found.chosen} of {len(found.candidates)} starts); "
@@ -169,7 +169,7 @@ def run_symmetries(args) -> None:
     analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
-        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
+        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
     write_npz(args.out, found.as_arrays())
     dropped = found.params["dropped_residuals"]
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
@@ -278,11 +278,11 @@ def run_evaluate(args) -> None:
     maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),
-                          smoothing=args.smoothing, progress=progress, params=params)
+                          smoothing=args.smoothing, progress=progress, params=params, threads=args.cores)
         if args.symmetry:
             from ...experiments.evaluate import symmetry_scores
 
-            found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(progress))
+            found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
             scores["symmetries"] = symmetry_scores(found, maps, analysis.shape.V, analysis.spectrum.area)
     say(args, *score_report(scores, analysis.shape.name))
     if args.out:

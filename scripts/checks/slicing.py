@@ -8,12 +8,12 @@ and the result is certified exactly as a single run (``gisif.spectral.spectrum.c
 the inertia count below the largest eigenvalue), so a slice that fell short costs time, never
 completeness.
 
-``eigenpairs`` runs slices only when asked (``slices=``): with ARPACK, two slices on two cores
-were 1.5–1.65× faster than one run, but the block Lanczos solver (``gisif.spectral.lanczos``) made
-the single run faster than both slices together — the interior slice's factor solves one
-right-hand side at a time, four times slower a column than CHOLMOD's block solves (80k vertices,
-k = 100: one run 5.6 s, the two slices one after the other 13.0 s, side by side 12.1 s;
-docs/experiments/end_to_end.md)."""
+Kept here, beside the measurements it serves (``check_slicing.py``), and not in gisif: with ARPACK, two slices on
+two cores were 1.5–1.65× faster than one run, but the block Lanczos solver (``gisif.spectral.lanczos``) made the
+single run faster than both slices together — the interior slice's factor solves one right-hand side at a time,
+four times slower a column than CHOLMOD's block solves (80k vertices, k = 100: one run 5.6 s, the two slices one
+after the other 13.0 s, side by side 12.1 s; docs/experiments/end_to_end.md). ``sliced_spectrum`` certifies the
+slices' union as ``gisif.spectral.spectrum.eigenpairs`` certifies one run (``certified_spectrum``)."""
 
 from __future__ import annotations
 
@@ -26,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..system import die_with_parent, stop_pool
-from ..threads import blas_threads
-from .solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
+from gisif.spectral.solvers import ldl_solver, lanczos_shift, shift_invert_eigenpairs, shifted_solver
+from gisif.spectral.spectrum import Spectrum, _checked_method, _checked_problem, certified_spectrum
+from gisif.system import die_with_parent, stop_pool
+from gisif.threads import blas_threads
 
 #: Pairs each slice computes beyond its share, so that neighbouring slices overlap and can be cut at a gap.
 SLICE_MARGIN = 6
@@ -180,9 +181,22 @@ def run_slices(L: sp.spmatrix, mass: np.ndarray, plan: list[Slice], workers: int
 def sliced_eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int, workers: int,
                       method: str = "lanczos") -> tuple[np.ndarray, np.ndarray, list[dict]]:
     """About the ``k`` smallest eigenpairs from ``slices`` slices run on ``workers`` processes by ``method``,
-    ascending, and each slice's record. Not certified: ``gisif.spectral.spectrum.eigenpairs`` counts and fills
-    after it."""
+    ascending, and each slice's record. Not certified: ``sliced_spectrum`` counts and fills after it."""
     area = float(mass.sum())
     results = run_slices(L, mass, slice_plan(k, area, slices), workers, method)
     values, vectors = merged_slices(results, max(weyl_eigenvalue(k, area), 4 * np.pi / area))
     return values, vectors, [info for _, _, info in results]
+
+
+def sliced_spectrum(L: sp.spmatrix, mass: np.ndarray, k: int, slices: int, workers: int,
+                    method: str = "lanczos") -> Spectrum:
+    """The ``k`` smallest eigenpairs from ``slices`` slices on ``workers`` processes, certified complete as
+    ``gisif.spectral.spectrum.eigenpairs`` certifies one run; ``info["slices"]`` holds each slice's record."""
+    L, mass, k = _checked_problem(L, mass, k)
+    method = _checked_method(method, L.shape[0])
+    start = time.perf_counter()
+    values, vectors, pieces = sliced_eigenpairs(L, mass, k, slices, workers, method)
+    solver = f"{'-'.join(sorted(set(piece['method'] for piece in pieces)))}-shift-invert-sliced"
+    return certified_spectrum(L, mass, k, values, vectors,
+                              {"solver": solver, "k": k, "sigma": lanczos_shift(mass),
+                               "seconds": time.perf_counter() - start, "slices": pieces})
