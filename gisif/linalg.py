@@ -13,8 +13,8 @@ import scipy.sparse.linalg as sla
 
 def positive_definite_solver(A: sp.spmatrix):
     """``B ↦ A⁻¹ B`` for a sparse symmetric positive definite ``A`` and ``B`` of one or many columns: a sparse
-    Cholesky factor (CHOLMOD via cholespy; 2000 sources on FAUST 000 in 0.8 s against SuperLU's 1.3 s), else
-    SuperLU when the factor cannot be computed.
+    Cholesky factor (CHOLMOD via cholespy, the faster: docs/experiments/implementation_choices.md), else SuperLU
+    when the factor cannot be computed.
 
     Examples
     --------

@@ -74,10 +74,14 @@ def test_regroup_keeps_the_spectrum(small_star):
 
 
 def test_the_command_line_names_its_options():
-    assert for_cli("k = 5000 must be below 1980; pass a smaller k", ("k",)) == \
-        "--k 5000 must be below 1980; pass a smaller --k"
-    assert for_cli("pass force=True to overwrite, or another path") == "pass --force to overwrite, or another path"
-    assert for_cli("refine_k = 4 must be at least 6", ("refine_k",)) == "--refine-k 4 must be at least 6"
+    from gisif.errors import Text, named
+
+    error = gisif.ParameterError(f"{named('k')} = 5000 must be below 1980; pass a smaller {named('k')}")
+    assert str(error) == "k = 5000 must be below 1980; pass a smaller k" and error.arguments == ("k",)
+    assert for_cli(error) == "--k 5000 must be below 1980; pass a smaller --k"
+    assert for_cli(Text(f"pass {named('force', True)} to overwrite")) == "pass --force to overwrite"
+    assert for_cli(Text(f"{named('refine_k')} = 4 must be at least 6")) == "--refine-k 4 must be at least 6"
+    assert for_cli("3 connected components: kept the largest") == "3 connected components: kept the largest"
 
 
 def test_paper_preset_on_the_command_line(tmp_path, capsys):

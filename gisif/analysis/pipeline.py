@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..checks import choice, instance, integer
-from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError, Text, named
+from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError, Text, named, template_of
 from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe
 from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
@@ -42,18 +42,25 @@ def shared_self_map(extended: Spectrum, V: np.ndarray, params: Params) -> tuple[
     return coarse_self_map(extended, V) if AUTO in (params.eps, params.select) else None
 
 
-def choose_groups(extended: Spectrum, V: np.ndarray, eps: float | str, k: int,
-                  self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, list]:
-    """Groups of the first ``k`` eigenpairs, from a spectrum with at least one more, and their evidence.
+def choose_groups(spectrum: Spectrum, V: np.ndarray, eps: float | str, k: int,
+                  self_map: tuple[np.ndarray, np.ndarray] | None = None,
+                  following: float | None = None) -> tuple[np.ndarray, list]:
+    """Groups of the first ``k`` eigenpairs and their evidence, from a spectrum with at least one more pair or
+    from ``k`` pairs and the ``following`` eigenvalue (a saved analysis keeps no more: ``regroup``).
 
     ``eps="auto"`` decides from the eigenfunctions (``gisif.invariants.multiplicity.auto_groups``, against
     ``self_map`` where given); a number is the paper's fixed threshold in Weyl units. A group that the k-th
-    eigenpair would cut is left out.
+    eigenpair would cut is left out; with only ``following`` to tell, under ``eps="auto"`` the last group is left
+    out where that eigenvalue is close enough (``MAX_GAP``) that it might have belonged to it.
     """
     if eps == AUTO:
-        groups, evidence = auto_groups(extended, V, self_map)
+        groups, evidence = auto_groups(spectrum, V, self_map)
+        if following is not None and spectrum.k == k and \
+                (following - spectrum.eigenvalues[-1]) / weyl_spacing(spectrum.area) <= MAX_GAP:
+            groups, evidence = groups[:-1], evidence[:-1]
     else:
-        groups, evidence = group_eigenvalues(extended.eigenvalues, eps, extended.area), []
+        values = spectrum.eigenvalues if following is None else np.append(spectrum.eigenvalues, following)
+        groups, evidence = group_eigenvalues(values, eps, spectrum.area), []
     groups = complete_groups(groups, k)  # a prefix of the groups
     if len(groups) == 0:
         raise ParameterError(f"no group of repeated eigenvalues ends within the first {named('k')} = {k} eigenpairs; "
@@ -228,15 +235,9 @@ def regroup(analysis: Analysis, params: Params | None = None, **changes) -> Anal
         raise ParameterError(f"regroup keeps the spectrum, so {', '.join(changed)} cannot change; call analyze "
                              f"for another {changed[0]}", arguments=tuple(changed))
     spectrum = analysis.spectrum
-    following = analysis.next_eigenvalue
     self_map = shared_self_map(spectrum, analysis.shape.V, params)
-    if params.eps == AUTO:
-        groups, evidence = auto_groups(spectrum, analysis.shape.V, self_map)
-        if (following - spectrum.eigenvalues[-1]) / weyl_spacing(spectrum.area) <= MAX_GAP:
-            groups, evidence = groups[:-1], evidence[:-1]
-    else:
-        values = np.append(spectrum.eigenvalues, following)
-        groups, evidence = complete_groups(group_eigenvalues(values, params.eps, spectrum.area), spectrum.k), []
+    groups, evidence = choose_groups(spectrum, analysis.shape.V, params.eps, spectrum.k, self_map,
+                                     analysis.next_eigenvalue)
     fields = gisifs(spectrum.eigenvectors, groups)
     columns, evidence = choose_columns(fields, spectrum.mass, analysis.shape.V, params.m, params.select, evidence,
                                        self_map)
@@ -292,7 +293,8 @@ def prepare(shape: Shape, k: int = DEFAULT_K, repair: bool = False,
     splittable = ("components", "unreferenced_vertex")
     errors = [f for f in findings if f.severity == "error" and f.code not in splittable]
     if errors:  # report with the input's own vertex ids, before any split
-        messages = [Text(f.message.template.replace(REPAIR, UNREPAIRABLE)) if repair else f.message for f in errors]
+        messages = [Text(template_of(f.message).replace(REPAIR, UNREPAIRABLE)) if repair else f.message
+                    for f in errors]
         raise InvalidShapeError(Text("\n").join(messages), findings=errors)
     if shape.is_point_cloud or not any(f.code in splittable for f in findings):
         return [shape], notes, report

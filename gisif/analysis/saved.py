@@ -23,8 +23,8 @@ from .result import Analysis
 #: Mesh formats ``write_analysis`` writes the fields in: PLY (MeshLab) and VTU (ParaView).
 MESH_FORMATS = ("ply", "vtu")
 
-#: The mesh files are for viewing: their field columns are single precision (7 digits; half the bytes and 40% of
-#: the write time at 80k vertices). The npz keeps double precision unless ``float32``.
+#: The mesh files are for viewing: their field columns are single precision (7 digits; half the bytes, and less
+#: time: docs/experiments/implementation_choices.md). The npz keeps double precision unless ``float32``.
 MESH_FLOAT32 = True
 
 

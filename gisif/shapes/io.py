@@ -166,7 +166,8 @@ def _token_arrays(vertex_tokens: list[bytes], face_tokens: list[bytes], corners:
 
 
 def _fast_off(data: bytes) -> tuple | None:
-    """The plain OFF of triangles (no comments or colours): parsed by numpy, 8x faster than line by line."""
+    """The plain OFF of triangles (no comments or colours), parsed by numpy in one pass (the faster:
+    docs/experiments/implementation_choices.md)."""
     tokens = data.split()
     if b"#" in data or len(tokens) < 4 or tokens[0].upper() != b"OFF":
         return None
@@ -399,7 +400,7 @@ def write_ply(path: Path, shape: Shape, properties: dict[str, np.ndarray] | None
 
 def _write_blocks(path: Path, header: bytes, blocks: list[np.ndarray]) -> None:
     """A binary PLY: plyfile's header, then each element's packed records in one write (plyfile writes list
-    properties face by face, 5x slower)."""
+    properties face by face, slower: docs/experiments/implementation_choices.md)."""
     with create(path) as fh:
         fh.write(header)
         for block in blocks:

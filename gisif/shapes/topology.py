@@ -20,7 +20,7 @@ def directed_edges(F: np.ndarray) -> np.ndarray:
 
 def unique_rows(rows: np.ndarray, return_index: bool = False, return_counts: bool = False):
     """``np.unique(rows, axis=0, ...)`` for non-negative integer rows, through one int64 key per row where the
-    key fits (5-10x faster than comparing rows).
+    key fits (faster than comparing rows: docs/experiments/implementation_choices.md).
 
     Examples
     --------

@@ -39,6 +39,9 @@ class Finding:
     message: str
     arguments: tuple = ()
 
+    def __post_init__(self):
+        object.__setattr__(self, "message", Text(self.message))
+
 
 def _finding(code, severity, mask_or_ids, what, advice, name) -> Finding | None:
     ids = np.flatnonzero(mask_or_ids) if np.asarray(mask_or_ids).dtype == bool else np.asarray(mask_or_ids)

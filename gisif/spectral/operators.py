@@ -78,10 +78,7 @@ def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
 
     Parameters
     ----------
-    shape : Shape or (n, 3) array_like
-        The shape, or its vertex positions (with ``F``).
-    F : (m, 3) array_like of int, optional
-        Triangles, when ``shape`` is a vertex array; without them the vertices are a point cloud.
+    shape, F : Shape, or (n, 3) vertex positions and optionally (m, 3) triangles (none: a point cloud)
     mass : {"voronoi", "barycentric"}
         Lumped mass of the cotangent operator.
     operator : {"cotangent", "pbmh", "tufted"}, optional

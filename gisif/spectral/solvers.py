@@ -3,7 +3,7 @@
 Two Krylov solvers share one factorization of ``L − σS``: the block Lanczos method with partial
 reorthogonalization (``gisif.spectral.lanczos``, followed by a Rayleigh–Ritz step on ``(L, S)``) and
 ARPACK's implicitly restarted Lanczos (``scipy.sparse.linalg.eigsh``). Neither certifies
-completeness: ``eigenpairs`` counts and fills after them. ``gisif.spectral.slicing`` uses the same
+completeness: ``eigenpairs`` counts and fills after them. ``scripts/checks/slicing.py`` uses the same
 functions for its slices.
 """
 

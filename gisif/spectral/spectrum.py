@@ -26,9 +26,8 @@ MAX_BACKWARD_ERROR = 1e-8
 #: Below this many vertices the problem is solved densely (LAPACK), which is exact and faster.
 DENSE_LIMIT = 600
 
-#: From this many vertices ``method="auto"`` is the block Lanczos solver, below it ARPACK: measured (one thread,
-#: k = 101, loaded machine) ARPACK 1.3–1.4× faster at 2k and 5k vertices, the two within ±30% either way at 20k,
-#: block Lanczos 1.7–1.8× faster at 80k (docs/experiments/end_to_end.md).
+#: From this many vertices ``method="auto"`` is the block Lanczos solver, below it ARPACK: each measured faster on its
+#: side (docs/experiments/implementation_choices.md).
 LANCZOS_MIN_VERTICES = 30_000
 
 
@@ -92,9 +91,8 @@ def backward_errors(L: sp.spmatrix, mass: np.ndarray, eigenvalues: np.ndarray, e
 
 
 def estimate_solver_bytes(n: int, k: int) -> int:
-    """Rough peak memory of the eigensolve: the Lanczos basis (block Lanczos, measured 2.3k + 60 to 2.6k + 100
-    vectors; ARPACK's 2k + 1), the result and its Rayleigh–Ritz copy, and the factor (1.3M vertices, k = 101:
-    5.5 GiB measured for the whole analysis, docs/experiments/end_to_end.md).
+    """Rough peak memory of the eigensolve: the Lanczos basis (about 2.5k vectors), the result and its
+    Rayleigh–Ritz copy, and the factor (the sizes measured: docs/experiments/implementation_choices.md).
 
     Examples
     --------
@@ -106,7 +104,8 @@ def estimate_solver_bytes(n: int, k: int) -> int:
 
 
 def estimate_solver_seconds(n: int, k: int) -> float:
-    """Rough time of the eigensolve on one core: 0.8 s at 10k vertices and k = 100, growing as n^1.2 and k^1.5.
+    """Rough time of the eigensolve on one core: 0.8 s at 10k vertices and k = 100, growing as n^1.2 and k^1.5 (a
+    model of the timings in docs/experiments/implementation_choices.md).
 
     Examples
     --------
@@ -187,7 +186,7 @@ def eigenpairs(L: sp.spmatrix, mass: np.ndarray, k: int = 100, workers: int = 1,
     four solves at a time, the basis orthogonalized against itself only where an estimate
     says it has lost semi-orthogonality, then a Rayleigh–Ritz step on ``(L, S)``), else
     ARPACK. The shifted system is factored once, by sparse Cholesky (CHOLMOD through
-    cholespy, about 3× cheaper a solve than SuperLU); meshes of at most ``DENSE_LIMIT``
+    cholespy, cheaper a solve than SuperLU); meshes of at most ``DENSE_LIMIT``
     vertices are solved densely with LAPACK. Then ``eigenvalue_count`` at ``σ`` just below
     the largest computed eigenvalue must equal the number computed below ``σ``; where it is
     larger (a Krylov method with fewer start vectors than a multiplicity finds the other

@@ -68,8 +68,8 @@ class MirrorParams:
         Largest area fraction an accepted mirror moves by less than ``fixed_band``·√area.
     max_orientation : float
         Largest orientation (``gisif.symmetry.maps.measures.map_orientation``: −1 reverses it everywhere) of an
-        accepted mirror: −0.75, at least 7/8 of the area reversed (chosen on each half of the 45 shared shapes:
-        −0.761 and −0.747).
+        accepted mirror: −0.75, at least 7/8 of the area reversed (where it was chosen:
+        docs/experiments/implementation_choices.md).
     seed : int
         Seeds the vertex samples and the distortion's sources.
 

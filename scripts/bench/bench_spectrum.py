@@ -3,10 +3,9 @@
 For every mesh size each method runs in its own fresh process (so peak memory is its own):
 
 - ``gisif``: ``gisif.spectral.spectrum.eigenpairs(workers=2)`` (block shift-invert Lanczos with partial
-  reorthogonalization, CHOLMOD factor via cholespy; on two cores as spectrum slices side by side,
-  ``gisif.spectral.slicing``), certified complete by an eigenvalue count (one sparse LDLᵀ); its rows also
-  give the uncertified solve's seconds, the certification's seconds and their ratio (``certify_fraction``)
-  and the number of slices;
+  reorthogonalization, CHOLMOD factor via cholespy; one solve), certified complete by an eigenvalue count (one
+  sparse LDLᵀ); its rows also give the uncertified solve's seconds, the certification's seconds and their ratio
+  (``certify_fraction``);
 - ``gisif-single``: the same as one run on one core (``workers=1``, the library's default);
 - ``gisif-arpack``: ``eigenpairs(workers=1, method="arpack")``, gisif's ARPACK path on the same factor;
 - ``scipy``: plain ``scipy.sparse.linalg.eigsh(L, k, M=S, sigma=σ, tol=0)`` (SuperLU) on gisif's matrices;
@@ -82,8 +81,7 @@ def run_method(method: str, name: str, k: int) -> dict:
         values, vectors, own = spec.eigenvalues, spec.eigenvectors, (L, mass)
         certificate = {"solve_seconds": spec.info["seconds"], "certify_seconds": spec.info["certify_seconds"],
                        "certify_fraction": spec.info["certify_seconds"] / spec.info["seconds"],
-                       "filled": spec.info["filled"], "solver": spec.info["solver"],
-                       "slices": len(spec.info.get("slices", [])) or 1}
+                       "filled": spec.info["filled"], "solver": spec.info["solver"]}
     elif method == "scipy":
         sigma = -1e-2 * 4 * np.pi / mass.sum()
         values, vectors = sla.eigsh(L, k=k, M=sp.diags(mass, format="csc"), sigma=sigma, which="LM", tol=0)
@@ -193,8 +191,7 @@ def write_tables(rows: list[dict], out: Path, stem: str, exponents: dict[str, fl
     out.mkdir(parents=True, exist_ok=True)
     columns = ["mesh", "vertices", "k", "method", "seconds", "peak_rss_mib", "max_relative_residual",
                "max_eigenvalue_difference", "speedup_vs_fastest_peer", "speedup_vs_scipy", "speedup_vs_gisif_arpack",
-               "solver", "slices",
-               "solve_seconds", "certify_seconds", "certify_fraction", "filled", "error", "loadavg"]
+               "solver", "solve_seconds", "certify_seconds", "certify_fraction", "filled", "error", "loadavg"]
     with open(out / f"{stem}.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()

@@ -23,16 +23,17 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # scripts/checks/: slicing.py
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from common import ROOT, experiment_parser, mesh_arguments, subdivided_operators, write_rows
+from slicing import weyl_eigenvalue
 
 from gisif.spectral.lanczos import block_lanczos, lanczos_basis_cap
 from gisif.spectral.solvers import arpack_eigenpairs, lanczos_shift, ldl_solver, rayleigh_ritz, shifted_solver
 from gisif.spectral.spectrum import backward_errors
-from gisif.spectral.slicing import weyl_eigenvalue
 from gisif.threads import blas_threads
 
 K = 101

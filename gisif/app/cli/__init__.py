@@ -147,8 +147,7 @@ def _stopped(signum: int, detail: str) -> int:
 
 
 def json_file_option(argv: list[str]) -> list[str]:
-    """``argv`` with ``--json=FILE`` written as ``--json-out FILE`` (the form that ``--json`` had before it became
-    a plain flag).
+    """``argv`` with ``--json=FILE`` written as ``--json-out FILE`` (``--json`` itself is a flag: JSON on stdout).
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""Library messages in the command's words: the arguments a message names (``gisif.errors.argument``) said as the
+"""Library messages in the command's words: the arguments a message names (``gisif.errors.named``) said as the
 options that set them (``FLAGS``), on one line."""
 
 from __future__ import annotations

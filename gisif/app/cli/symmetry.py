@@ -136,16 +136,24 @@ def run_mirror(args) -> None:
     fraction, orientation (+1 keeps, -1 reverses), geodesic distortion, confidence and whether it is accepted as
     a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
-    symmetry_params(args)  # checked before any work is done
-    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
-    params = symmetry_params(args, analysis.shape.n_vertices)
-    with stages(args, f"gisif mirror {analysis.shape.name}") as progress:
-        found = analysis.mirror_maps(params, spectrum_cache(args), symmetry_context(args, progress))
-    write_npz(args.out, found.as_arrays())
+    analysis, params, found = computed_and_written(args, "mirror", lambda a: a.mirror_maps)
     say(args, f"mirror map of {len(found.refined)} vertices ({found.involution:.1%} of the refined map is an "
               f"involution, from {found.chosen} of {len(found.candidates)} starts); "
               f"{mirror_summary(found.reports['refined'])}; wrote {args.out}")
     finish(args, [args.out], **found.to_json(), parameters={**analysis.record(), "refine_k": params.refine_k})
+
+
+def computed_and_written(args, command: str, method):
+    """The options checked before any work, the shape read and analyzed with ``--refine-k`` eigenpairs, the
+    analysis's ``method(analysis)(params, cache, context)`` (``Analysis.mirror_maps`` or ``.symmetries``) run with
+    progress, and its npz form written to ``--out``; the analysis, the parameters and the result."""
+    symmetry_params(args)
+    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
+    params = symmetry_params(args, analysis.shape.n_vertices)
+    with stages(args, f"gisif {command} {analysis.shape.name}") as progress:
+        found = method(analysis)(params, spectrum_cache(args), symmetry_context(args, progress))
+    write_npz(args.out, found.as_arrays())
+    return analysis, params, found
 
 
 def mirror_summary(report) -> str:
@@ -165,12 +173,7 @@ def run_symmetries(args) -> None:
     element, its order, whether it reverses orientation, its fixed points and a confidence; the group's
     multiplication table and its point-group name. Writes an npz.
     """
-    symmetry_params(args)  # checked before any work is done
-    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
-    params = symmetry_params(args, analysis.shape.n_vertices)
-    with stages(args, f"gisif symmetries {analysis.shape.name}") as progress:
-        found = analysis.symmetries(params, spectrum_cache(args), symmetry_context(args, progress))
-    write_npz(args.out, found.as_arrays())
+    analysis, params, found = computed_and_written(args, "symmetries", lambda a: a.symmetries)
     dropped = found.params["dropped_residuals"]
     say(args, f"{found.order} symmetries, group {found.name} (closure error {found.closure_error:.3g})",
         *(f"  {e:3d}: order {found.orders[e]}, {'reverses' if found.reverses[e] else 'keeps'} orientation, "

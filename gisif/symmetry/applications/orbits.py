@@ -42,8 +42,8 @@ class Orbit:
 
 
 #: Minima closer to the source than this fraction of √area (Euclidean) belong to its own basin (as the raw mirror
-#: map's radius). Chosen on the 45 shared FAUST/TOSCA shapes against 0.05 (docs/experiments/symmetry_generalization.md);
-#: a mirror closer than this to its source (tosca_cat0's vertex 100: 0.053·√area) is lost.
+#: map's radius); a mirror closer than this to its source is lost. Where it was chosen:
+#: docs/experiments/implementation_choices.md.
 SOURCE_BASIN = 0.1
 
 

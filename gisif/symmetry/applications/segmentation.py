@@ -122,8 +122,8 @@ def segment_analysis(x: SymmetryInput, clusters: int, seed: int = 0, smoothing: 
     (``segment``) on its SFE diffused over ``smoothing``·√area (``smooth_embedding``; 0 gives the paper's k-means on
     the plain SFE).
 
-    On the shared FAUST/TOSCA shapes with ``--eps auto --select auto`` and K = 6 the diffusion raises
-    the fraction of vertices labelled like their ground-truth mirror from 0.944–0.996 to 0.955–0.996.
+    The diffusion makes the labels more symmetric on the shared FAUST/TOSCA shapes
+    (docs/experiments/implementation_choices.md).
 
     Examples
     --------

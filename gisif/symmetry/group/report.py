@@ -29,7 +29,7 @@ class Symmetries:
     orders : (g,) int array, the order of each element in the group table
     reverses : (g,) bool array, whether the element reverses orientation
     fixed_points : (g,) int array, vertices mapped within half a mean edge length of themselves
-    residual : (g,) float array, the eigenspace residual (``gisif.symmetry.metrics.eigenspace_residual``)
+    residual : (g,) float array, the eigenspace residual (``gisif.symmetry.maps.measures.eigenspace_residual``)
     distortion : (g,) float array, mean ``|d(x, y) − d(Tx, Ty)| / √area`` (geodesic)
     confidence : (g,) float array in [0, 1]: 1 for the identity's distortion, 0 for a random map's
     table : (g, g) int array, ``table[a, b]`` the element nearest to ``maps[a] ∘ maps[b]``

@@ -15,10 +15,8 @@ from scipy.spatial import cKDTree
 from ...spectral.spectrum import Spectrum
 
 #: A k-d tree answers only for more target points than ``EXHAUSTIVE_POINTS``, in at most ``KD_TREE_DIMENSIONS``
-#: dimensions. Up to 40000 points the blocked products were faster at every size and dimension measured (the weighted
-#: spectral coordinates of FAUST 000 and of a 40962-vertex sphere, 1000–40000 points, 8–100 dimensions, one thread:
-#: 3–6.7× up to 5000 points, 1.2–56× beyond; docs/experiments/symmetry_generalization.md, "Speed"); beyond, the
-#: tree's n log n is kept where its dimension is low.
+#: dimensions; below, blocked products, which measured faster at every size and dimension up to 40000 points
+#: (docs/experiments/implementation_choices.md); beyond, the tree's n log n is kept where its dimension is low.
 EXHAUSTIVE_POINTS = 40_000
 KD_TREE_DIMENSIONS = 16
 

@@ -3,7 +3,7 @@
 Alternately, the functional map of the current point map is fitted on a growing
 basis and replaced by its projection onto the maps a symmetry can have (block
 orthogonal along the eigenvalue groups for the group search, an orthogonal
-involution for a mirror: ``gisif.symmetry.fmaps``), and the point map of that
+involution for a mirror: ``gisif.symmetry.maps.fmaps``), and the point map of that
 functional map is taken. The iteration runs on a vertex sample; ``full_map`` maps
 every vertex from the last functional map.
 """
