@@ -27,6 +27,24 @@ FAUST_000 = SHARED / "meshes" / "faust_000.off"
 GOOD_HIT_RATE = 0.90
 
 
+#: The TOSCA classes (a body each: an animal, a person, a non-isometric body), in the order their halves alternate.
+TOSCA_CLASSES = ("cat", "centaur", "david", "dog", "horse", "michael", "noniso_gorilla", "noniso_man",
+                 "noniso_woman", "victoria", "wolf")
+
+
+def shape_half(stem: str) -> int:
+    """The cross-validation half of a shared FAUST/TOSCA shape, by body: FAUST by subject (``faust_SSP``: subject
+    ``SS``'s parity), TOSCA by class (alternating over ``TOSCA_CLASSES``), so that no subject or animal is in both.
+
+    >>> shape_half("faust_038"), shape_half("faust_030"), shape_half("faust_045"), shape_half("tosca_cat3")
+    (1, 1, 0, 0)
+    """
+    if stem.startswith("faust_"):
+        return int(stem.removeprefix("faust_")) // 10 % 2
+    body = stem.removeprefix("tosca_").rstrip("0123456789").rstrip("_")
+    return TOSCA_CLASSES.index(body) % 2
+
+
 def shared_shapes() -> list[Path]:
     """The shared FAUST and TOSCA meshes (../shared/data/meshes); exit with a message when absent."""
     paths = sorted(p for p in (SHARED / "meshes").glob("*.off") if p.stem.startswith(("faust", "tosca")))

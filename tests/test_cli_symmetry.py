@@ -77,6 +77,7 @@ def test_cli_mirror_writes_the_map_reports(tmp_path, capsys):
     assert main(["mirror", str(SYNTHETIC / "creature.off"), "--refine-k", "60", "--out", str(out)]) == 0
     saved = np.load(out)
     assert saved["refined_orientation"] < -0.9 and bool(saved["refined_accepted"])
+    assert float(saved["refined_involution"]) > 0.9 and float(saved["refined_tear"]) < 0.01  # issue 39's keys
     assert 0 <= float(saved["raw_fixed_fraction"]) <= 1 and float(saved["refined_confidence"]) > 0.9
     assert "accepted as a mirror" in capsys.readouterr().out
 

@@ -6,9 +6,12 @@ orbit sources. Reported: orbit precision/recall; raw and refined mirror hit rate
 counted pairs (partners farther apart than 0.2·√area, ``mirror_hit_rate``) and over all pairs with the mean
 geodesic error / √area (``mirror_all_pairs``); the refined map's report (fixed fraction, orientation,
 distortion, confidence, accepted: an accepted map with hit rate < 0.90 is a *false accept*); which start the
-map came from; the seconds of the mirror maps (spectra cached); and the half of the shapes each belongs to
-(sorted names, even positions half 0): every constant of the mirror search was chosen on one half and checked
-on the other (docs/experiments/symmetry_generalization.md), so the summary prints each half.
+map came from; the seconds of the mirror maps (spectra cached); and the half of the shapes each belongs to (by
+FAUST subject and TOSCA class, ``common.shape_half``: no body in both): every constant of the mirror search was
+chosen on one half and checked on the other (docs/experiments/symmetry_generalization.md,
+docs/experiments/mirror_acceptance.md), so the summary prints each half and each FAUST pose. Where
+``check_mirror_candidates.py`` and ``check_mirror_acceptance.py`` have run, it adds their oracle rate (a candidate
+whose refined map is right exists), chosen rate and the acceptance's ROC area per half.
 
 The peer (``--peer``, pyfmaps = pyFM, ``pip install -e '.[bench]'``): Ren et al. 2018's orientation-reversing
 functional map of the shape onto itself (WKS descriptors, 35 eigenfunctions, pyFM's defaults of its README with
@@ -36,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common
 
 import numpy as np
 
-from common import GOOD_HIT_RATE, ROOT, SHARED, shared_shapes, write_rows
+from common import GOOD_HIT_RATE, ROOT, SHARED, shape_half, shared_shapes, write_rows
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import CURVE_RADII, evaluate, mirror_scores, pair_maps
 from gisif.shapes.io import read_shape, read_vts
@@ -92,7 +95,9 @@ def shape_row(path: Path, half: int, args, cache) -> dict:
            "all_pairs_mean_error": round(every["refined"]["mean_error"], 4),
            "refined_fixed_fraction": round(report["fixed_fraction"], 3),
            "refined_orientation": round(report["orientation"], 3), "refined_distortion": round(report["distortion"], 4),
-           "refined_confidence": round(report["confidence"], 3), "refined_accepted": report["accepted"],
+           "refined_confidence": round(report["confidence"], 3), "refined_involution": round(report["involution"], 3),
+           "refined_tear": report["tear"], "refined_probability": report["probability"],
+           "refined_accepted": report["accepted"],
            "false_accept": report["accepted"] and scores["mirror_hit_rate"]["refined"] < GOOD_HIT_RATE,
            "reason": report["reason"], "chosen": found.chosen, "mirror_s": round(mirror_seconds, 2),
            "curve_raw": [round(v, 4) for v in scores["mirror_error_curve"]["raw"]],
@@ -113,11 +118,36 @@ def shape_row(path: Path, half: int, args, cache) -> dict:
     return row
 
 
+def candidate_rates(out: Path) -> list[str]:
+    """Per half: the oracle and chosen rates of ``benchmarks/mirror_candidates.json`` and the acceptance's ROC area
+    and false accepts on the held-out half (``benchmarks/mirror_acceptance.json``), where those checks have run."""
+    lines = []
+    candidates, acceptance = out / "mirror_candidates.json", out / "mirror_acceptance.json"
+    if candidates.is_file():
+        table = json.loads(candidates.read_text())
+        for half in (0, 1):
+            chosen = [r for r in table if r["half"] == half]
+            oracle = sum(max(c["refined"]["hit"] for h in r["hypotheses"] for c in h["candidates"]) >= GOOD_HIT_RATE
+                         for r in chosen)
+            right = sum(r["final"]["hit"] >= GOOD_HIT_RATE for r in chosen)
+            lines.append(f"half {half}: oracle rate {oracle}/{len(chosen)} (a candidate's refined map is right), "
+                         f"chosen rate {right}/{len(chosen)}")
+    if acceptance.is_file():
+        for name, fitted in json.loads(acceptance.read_text()).items():
+            held = next(v for k, v in fitted.items() if k.startswith("half") and "training" not in k)
+            lines.append(f"acceptance {name}, on the other half: ROC area {held['roc_area']}, false accepts "
+                         f"{held['false_accepts']} of {held['wrong']} wrong maps, right maps rejected "
+                         f"{held['rejected_right']} of {held['right']}")
+    return lines
+
+
 def summary(rows: list[dict]) -> list[str]:
-    """The targets' rows: per dataset and per half, means, minima, shapes below 0.90, false accepts, times."""
+    """The targets' rows: per dataset, half and FAUST pose: means, minima, shapes below 0.90, false accepts, times."""
     lines = []
     groups = [("all", rows)] + [(d.upper(), [r for r in rows if r["dataset"] == d]) for d in ("faust", "tosca")]
     groups += [(f"half {h}", [r for r in rows if r["half"] == h]) for h in (0, 1)]
+    groups += [(f"pose {p}", [r for r in rows if r["dataset"] == "faust" and int(r["shape"][-1]) == p])
+               for p in range(10)]
     for name, chosen in groups:
         if not chosen:
             continue
@@ -185,18 +215,17 @@ def main() -> None:
     threadpool_limits(1)
     cache = SpectrumCache(args.cache or default_cache_dir())
     paths = [p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()]
-    names = sorted(p.stem for p in paths)
     saved = args.out / "symmetry_curves.json"
     rows = json.loads(saved.read_text())["rows"] if args.resume and saved.is_file() else []
     done = {r["shape"] for r in rows}
     for path in paths[args.first:None if args.count is None else args.first + args.count]:
         if path.stem in done or (args.shapes is not None and path.stem not in args.shapes):
             continue
-        rows.append(shape_row(path, names.index(path.stem) % 2, args, cache))
+        rows.append(shape_row(path, shape_half(path.stem), args, cache))
         rows.sort(key=lambda r: r["shape"])
         write_rows([{k: v for k, v in r.items() if not k.startswith("curve")} for r in rows], args.out, "symmetry")
         saved.write_text(json.dumps({"radii": CURVE_RADII.round(4).tolist(), "rows": rows}, indent=1))
-    print("\n".join(summary(rows)))
+    print("\n".join(summary(rows) + candidate_rates(args.out)))
     if len(rows) == len(paths):
         plot_curves(rows, CURVE_RADII.tolist(), args.plot)
         print(f"wrote {args.plot}")

@@ -38,7 +38,9 @@ def test_mirror_report_says_why_a_map_is_rejected(mirrored):
     partial = mirror_report(x, partly, params)
     assert -0.5 < partial.orientation < -0.1  # well inside (−0.75, 0): the decision below is no rounding's
     assert not partial.accepted and "reverses only part of" in partial.reason
-    assert set(good.as_dict()) == {"fixed_fraction", "orientation", "distortion", "confidence", "accepted", "reason"}
+    assert set(good.as_dict()) == {"fixed_fraction", "orientation", "distortion", "confidence", "accepted", "reason",
+                                   "involution", "tear", "residual", "probability"}
+    assert good.involution == 1.0 and good.tear == 0.0 and good.residual < 1e-6 and good.probability > 0.9
 
 
 @pytest.fixture(scope="module")

@@ -133,8 +133,9 @@ def run_mirror(args) -> None:
     refined map ('refined'): the raw map and the most plausible sign patterns of the low eigenfunctions are
     refined by functional maps restricted to involutions, the least distorting orientation-reversing one is kept
     and refined to --refine-k eigenpairs. Writes an npz with both (0-based ids) and per map its fixed-point
-    fraction, orientation (+1 keeps, -1 reverses), geodesic distortion, confidence and whether it is accepted as
-    a mirror (raw_*/refined_* keys); a rejected map is said why.
+    fraction, orientation (+1 keeps, -1 reverses), geodesic distortion, confidence, involution share (vertices
+    the map applied twice sends back), tear (edges it stretches), eigenspace residual, the acceptance classifier's
+    probability and whether it is accepted as a mirror (raw_*/refined_* keys); a rejected map is said why.
     """
     analysis, params, found = computed_and_written(args, "mirror", lambda a: a.mirror_maps)
     say(args, f"mirror map of {len(found.refined)} vertices ({found.involution:.1%} of the refined map is an "
@@ -161,6 +162,10 @@ def mirror_summary(report) -> str:
     orientation = "n/a" if report.orientation is None else f"{report.orientation:+.2f}"
     line = (f"refined map fixes {report.fixed_fraction:.1%} of the area, orientation {orientation}, distortion "
             f"{report.distortion:.4f}*sqrt(area), confidence {report.confidence:.2f}")
+    if report.tear is not None:
+        line += f", tears {report.tear:.2%} of the edges, eigenspace residual {report.residual:.2f}"
+    if report.probability is not None:
+        line += f", acceptance probability {report.probability:.2f}"
     if report.accepted:
         return f"{line}, accepted as a mirror"
     return f"{line}, REJECTED as a mirror: {report.reason}; try {for_cli(ADVICE)}"

@@ -12,8 +12,9 @@ import numpy as np
 from ...errors import Text, named
 from ...shapes.shape import compact_repr
 from ..inputs import SymmetryInput
-from ..maps.measures import GeodesicDistortion, confidence, fixed_fraction, map_orientation
+from ..maps.measures import GeodesicDistortion, confidence, map_signals
 from ..params import MirrorParams
+from .acceptance import THRESHOLD, acceptance
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,12 @@ class MapReport:
     confidence : float, ``confidence`` of that distortion against a random map's
     accepted : bool
     reason : str, why it is not accepted and what to try ("" when accepted)
+    involution : float, the share of vertices ``v`` with ``T(T(v)) = v`` (``involution_share``)
+    tear : float or None, the share of edges the map stretches by more than 0.1·√area (``torn_edges``; None for a
+        point cloud)
+    residual : float, the eigenspace residual of the first 30 eigenfunctions (``eigenspace_residual``)
+    probability : float or None, the acceptance classifier's probability that the map is the mirror
+        (``gisif.symmetry.mirror.acceptance``; None for a point cloud)
     """
 
     fixed_fraction: float
@@ -36,6 +43,10 @@ class MapReport:
     confidence: float
     accepted: bool
     reason: str = ""
+    involution: float = float("nan")
+    tear: float | None = None
+    residual: float = float("nan")
+    probability: float | None = None
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -48,9 +59,10 @@ ADVICE = Text(f"a larger {named('refine_k')}, {named('repair', True)} (a mesh wi
 
 def mirror_report(x: SymmetryInput, T: np.ndarray, params: MirrorParams,
                   distortion: GeodesicDistortion | None = None) -> MapReport:
-    """``MapReport`` of a mirror map ``T`` of ``x`` under ``params``: accepted when it reverses the orientation (on
-    a mesh: ``map_orientation`` at most ``max_orientation``) and moves all but at most ``max_fixed`` of the area by
-    more than ``fixed_band``·√area.
+    """``MapReport`` of a mirror map ``T`` of ``x`` under ``params``. Accepted on a mesh when it reverses the
+    orientation (``map_orientation`` at most ``max_orientation``), moves all but at most ``max_fixed`` of the area by
+    more than ``fixed_band``·√area, and the acceptance classifier (``gisif.symmetry.mirror.acceptance``) gives it at
+    least ``THRESHOLD``; on a point cloud (no orientation, no edges) by the fixed area alone.
 
     Examples
     --------
@@ -59,25 +71,31 @@ def mirror_report(x: SymmetryInput, T: np.ndarray, params: MirrorParams,
     >>> x = gisif.analyze(c.shape, k=20).symmetry_input(20)
     >>> mirror_report(x, c.perms[1], MirrorParams()).accepted
     True
-    >>> for part in mirror_report(x, c.perms[0], MirrorParams()).reason.split("); "):
+    >>> for part in mirror_report(x, c.perms[0], MirrorParams()).reason.split("); ")[:2]:
     ...     print(part)
     it keeps the orientation (+1.00; a mirror reverses it, −1; accepted up to -0.75
     it fixes 100% of the area (at most 30%)
     """
     distortion = distortion or GeodesicDistortion.sampled(x.geodesics, x.spectrum.mass, params.sources, 1000,
                                                           params.seed)
-    fixed = fixed_fraction(T, x.shape.V, x.spectrum.mass, params.fixed_band * x.scale)
-    orientation = None if x.shape.F is None else map_orientation(T, x.shape.V, x.shape.F)
-    d = distortion(T)
-    trust = float(confidence(d, distortion.random_map()))
+    signals = map_signals(x, T, params, distortion)
+    mesh = x.shape.F is not None
+    orientation = signals["orientation"] if mesh else None
+    trust = float(confidence(signals["distortion"], distortion.random_map()))
     reasons = []
-    if orientation is not None and not orientation <= params.max_orientation:
+    if mesh and not orientation <= params.max_orientation:
         what = "keeps" if orientation >= 0 else "reverses only part of"
         reasons.append(f"it {what} the orientation ({orientation:+.2f}; a mirror reverses it, −1; accepted up to "
                        f"{params.max_orientation:+.2f})")
-    if fixed > params.max_fixed:
-        reasons.append(f"it fixes {fixed:.0%} of the area (at most {params.max_fixed:.0%})")
-    return MapReport(fixed, orientation, d, trust, not reasons, "; ".join(reasons))
+    if signals["fixed"] > params.max_fixed:
+        reasons.append(f"it fixes {signals['fixed']:.0%} of the area (at most {params.max_fixed:.0%})")
+    probability = None
+    if mesh:
+        probability, worst = acceptance(signals)
+        if probability < THRESHOLD:
+            reasons.append(f"the acceptance classifier gives {probability:.2f} (at least {THRESHOLD:.2f}): {worst}")
+    return MapReport(signals["fixed"], orientation, signals["distortion"], trust, not reasons, "; ".join(reasons),
+                     signals["involution"], signals["tear"] if mesh else None, signals["residual"], probability)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
