@@ -1,13 +1,35 @@
 """How many cores a numerical stage uses: always what its caller passes (``workers``/``threads`` arguments, a
 ``gisif.symmetry.inputs.SymmetryContext``), one by default, so a library call gives the same bits on an idle and
-on a busy machine. The command line decides the count once (``--threads``, else the cores idle when it starts:
-``gisif.system.idle_cores``) and passes it on; ``blas_threads`` limits BLAS/OpenMP inside a stage. Measured on the
-2-core development machine: docs/experiments/end_to_end.md.
+on a busy machine. The command line gives each stage its count once (``stage_threads``: ``--threads`` where given,
+else what the stage measured fastest with, at most the cores idle when it starts: ``gisif.system.idle_cores``);
+``blas_threads`` limits BLAS/OpenMP inside a stage.
 """
 
 from __future__ import annotations
 
 from contextlib import contextmanager
+from types import MappingProxyType
+
+#: The threads each stage measured fastest with, whole processes on the 2-core development machine, FAUST 000 at 5k,
+#: 20k and 80k vertices (docs/experiments/threads.md): the ARPACK eigensolve (below 30k vertices) took 0.87× the time on
+#: two threads at 20k; the block Lanczos eigensolve (from 30k), the symmetry tools (k-d tree queries, small products)
+#: and the rest were slower on two (``analyze`` at 80k 1.35×, ``mirror`` 1.68×, ``symmetries`` 2.8×).
+STAGE_THREADS = MappingProxyType({"arpack": 2, "lanczos": 1, "lapack-dense": 1, "symmetry": 1, "other": 1})
+
+
+def stage_threads(stage: str, free: int, asked: int | None = None) -> int:
+    """The threads of a stage (a key of ``STAGE_THREADS``): ``asked`` where the user said how many (``--threads``),
+    else what the stage measured fastest with, never more than the ``free`` cores.
+
+    Examples
+    --------
+    >>> stage_threads("arpack", free=8), stage_threads("arpack", free=1), stage_threads("lanczos", free=8)
+    (2, 1, 1)
+    >>> stage_threads("lanczos", free=8, asked=4)
+    4
+    """
+    return asked if asked else max(1, min(free, STAGE_THREADS[stage]))
+
 
 @contextmanager
 def blas_threads(count: int):

@@ -16,9 +16,8 @@ def test_a_library_call_uses_one_core_unless_told(monkeypatch):
     monkeypatch.setattr(system, "idle_cores", lambda: 8)  # the idle cores are not the library's business
     assert SymmetryContext().threads() == 1 and SymmetryContext(workers=3).threads() == 3
     state = [name for name, value in vars(threads).items()
-             if not name.startswith("__") and name != "annotations" and not callable(value)
-             and not isinstance(value, type(threads))]
-    assert state == []  # the module holds functions only: no budget to set
+             if not name.startswith("__") and isinstance(value, (list, dict, set))]
+    assert state == []  # no mutable state: no budget to set (the policy is a read-only mapping)
     with pytest.raises(gisif.ParameterError, match="threads"):
         gisif.analyze(gisif.synthetic.sphere(1).shape, k=5, threads=0)
 
@@ -100,3 +99,12 @@ def test_the_threads_module_is_reached_from_the_package_as_the_readme_shows():
 
     code = "import gisif; print(gisif.threads.blas_threads.__name__)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "blas_threads"
+
+
+def test_each_stage_takes_its_measured_threads_unless_asked():
+    """The command line's default: what each stage measured fastest with, never more than the free cores;
+    ``--threads N`` is N for every stage."""
+    assert threads.stage_threads("arpack", free=2) == 2 and threads.stage_threads("arpack", free=1) == 1
+    assert threads.stage_threads("lanczos", free=2) == 1 and threads.stage_threads("symmetry", free=16) == 1
+    assert threads.stage_threads("symmetry", free=2, asked=2) == 2
+    assert set(threads.STAGE_THREADS) >= {"arpack", "lanczos", "lapack-dense", "symmetry", "other"}

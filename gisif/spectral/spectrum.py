@@ -280,6 +280,18 @@ def certified_spectrum(L: sp.spmatrix, mass: np.ndarray, k: int, values: np.ndar
     return Spectrum(values, vectors, mass, info)
 
 
+def solver_of(n: int) -> str:
+    """The solver ``eigenpairs`` runs by default on ``n`` vertices: ``"lapack-dense"``, ``"arpack"`` or
+    ``"lanczos"`` (a key of ``gisif.threads.STAGE_THREADS``).
+
+    Examples
+    --------
+    >>> solver_of(500), solver_of(5000), solver_of(80_000)
+    ('lapack-dense', 'arpack', 'lanczos')
+    """
+    return "lapack-dense" if n <= DENSE_LIMIT else _checked_method("auto", n)
+
+
 def _checked_method(method: str, n: int) -> str:
     """``method`` with ``"auto"`` resolved for ``n`` vertices (``LANCZOS_MIN_VERTICES``); an unknown one is a
     ``ParameterError``."""

@@ -193,17 +193,18 @@ def _flush_stdout() -> None:
 
 @contextlib.contextmanager
 def _thread_budget(args):
-    """The command's cores (``--threads``, else the idle ones when it starts, kept for the whole command) as
-    ``args.cores``: the BLAS threads of the block and the count the command passes to the eigensolve and the k-d
-    tree queries."""
+    """The command's cores: ``args.cores`` (``--threads``, capped at the machine's, else the ones idle when it
+    starts) and ``args.asked`` (``--threads`` or None); each stage takes ``gisif.threads.stage_threads`` of them
+    (``runner.stage_cores``), the rest of the command runs with that of ``"other"`` BLAS threads."""
     from ... import system, threads
 
     asked, cores = getattr(args, "threads", None), system.machine_cores()
     if asked is not None and asked > cores and args.command != "batch":
         print(f"note: --threads {asked} is more than the {cores} cores this process may use; using {cores}",
               file=sys.stderr)
-    args.cores = min(asked, cores) if asked else system.idle_cores()
-    with threads.blas_threads(args.cores):
+    args.asked = min(asked, cores) if asked else None
+    args.cores = args.asked or system.idle_cores()
+    with threads.blas_threads(threads.stage_threads("other", args.cores, args.asked)):
         yield
 
 

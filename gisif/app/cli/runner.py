@@ -12,7 +12,8 @@ from pathlib import Path
 from ...analysis.result import Analysis
 from ...shapes.shape import Shape
 from ...spectral.cache import CacheWarning, SpectrumCache, default_cache_dir
-from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds
+from ...spectral.spectrum import available_memory_bytes, estimate_solver_bytes, estimate_solver_seconds, solver_of
+from ...threads import stage_threads
 from ...symmetry.inputs import SymmetryContext
 from ..one_shape import quiet_analysis, read_prepared, spectrum_cache_in
 from .arguments import params_from, refine_k_of
@@ -25,9 +26,15 @@ PROGRESS_VERTICES = 20_000
 LARGE_SECONDS, LARGE_BYTES = 60.0, 2 * 2**30
 
 
+def stage_cores(args, stage: str) -> int:
+    """The threads of ``stage`` in this command (``gisif.threads.stage_threads`` of ``args.cores``, ``--threads``
+    where given)."""
+    return stage_threads(stage, args.cores, args.asked)
+
+
 def symmetry_context(args, progress) -> SymmetryContext:
-    """The symmetry tools' context: the command's progress callback and its cores (``args.cores``)."""
-    return SymmetryContext(progress=progress, workers=args.cores)
+    """The symmetry tools' context: the command's progress callback and the symmetry stage's threads."""
+    return SymmetryContext(progress=progress, workers=stage_cores(args, "symmetry"))
 
 
 def spectrum_cache(args) -> SpectrumCache | None:
@@ -89,7 +96,7 @@ def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
     with stages(args, shape.name, shape.n_vertices >= PROGRESS_VERTICES) as progress:
         # GisifWarnings printed once, below, in the command's words; CacheWarnings one line each (``gisif.app.cli``)
         analysis = quiet_analysis(shape, params, spectrum_cache(args), progress, solve_k, shown=(CacheWarning,),
-                                  threads=args.cores)
+                                  threads=stage_cores(args, solver_of(shape.n_vertices)))
     for warning in analysis.warnings:
         print(f"warning: {for_cli(warning)}", file=sys.stderr)
     return analysis

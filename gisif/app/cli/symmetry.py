@@ -15,7 +15,7 @@ from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_s
                         integer, symmetry_params)
 from .messages import for_cli
 from .outputs import finish, say
-from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
+from .runner import read_and_analyze, spectrum_cache, stage_cores, stages, symmetry_context
 
 
 def register(commands) -> None:
@@ -286,7 +286,8 @@ def run_evaluate(args) -> None:
     maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:
         scores = evaluate(analysis, maps, pairs, sources=args.sources, seed=args.seed, cache=spectrum_cache(args),
-                          smoothing=args.smoothing, progress=progress, params=params, threads=args.cores)
+                          smoothing=args.smoothing, progress=progress, params=params,
+                          threads=stage_cores(args, "symmetry"))
         if args.symmetry:
             from ...experiments.evaluate import symmetry_scores
 
