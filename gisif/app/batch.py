@@ -302,6 +302,22 @@ SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls|ws|wss|ucx|inproc)://[^\s/:]+(:\d{1,5
 CONNECT_SECONDS = 10
 
 
+@contextlib.contextmanager
+def _quiet_loggers(names: tuple[str, ...]):
+    """The loggers ``names`` silenced (``CRITICAL``) for the block, their levels restored after it."""
+    import logging
+
+    loggers = [logging.getLogger(name) for name in names]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+
+
 def _dask_client(scheduler, dask_workers, out_dir: Path):
     """A client of the scheduler at ``scheduler``, or of a local cluster whose scratch folder is inside ``out_dir``
     (the batch writes nowhere else) and whose workers keep their shutdown notes to themselves."""
@@ -362,8 +378,8 @@ def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) 
                        "error": f"{type(exc).__name__}: {exc}"}
             finished(path, row)
     finally:
-        with contextlib.suppress(Exception):
-            client.close()
+        with contextlib.suppress(Exception), _quiet_loggers(("distributed", "tornado")):
+            client.close()  # a stopped run's teardown notes (lost keys, cancelled callbacks) are Dask's, not the user's
             if cluster is not None:
                 cluster.close()
         if scratch is not None:

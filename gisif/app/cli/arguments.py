@@ -129,8 +129,8 @@ def command(commands, run, extra: str | None = None, threads: bool = True) -> ar
                         help="print nothing on stdout and no progress (errors and warnings still go to stderr)")
     if threads:
         parser.add_argument("--threads", type=integer(1), default=None,
-                            help="cores for the numerical stages (default: the idle ones, i.e. the machine's cores "
-                                 "less the processes running when it starts; batch: per worker, default 1)")
+                            help="cores of every numerical stage (default: what each stage measured fastest with, at "
+                                 "most the cores idle when it starts; batch: per worker, default 1)")
     parser.add_argument("--json", action="store_true",
                         help="print the machine-readable JSON summary on stdout instead of the text (keys: command, "
                              "shape, files, then the command's own)")
