@@ -10,13 +10,6 @@ from gisif.symmetry.params import SymmetryParams
 from gisif.synthetic import creature
 
 
-@pytest.fixture(scope="module")
-def mirrored():
-    c = creature(2)
-    a = gisif.analyze(c.shape, k=40, solve_k=60)
-    return c, a.symmetry_input(60)
-
-
 def test_input_holds_the_solved_eigenpairs_and_checks_its_parts(mirrored):
     c, x = mirrored
     assert x.spectrum.k == 60 and x.basis <= 40 and x.n == c.shape.n_vertices

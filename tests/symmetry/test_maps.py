@@ -4,7 +4,6 @@ and the sign-pattern starts."""
 import numpy as np
 import pytest
 
-import gisif
 from gisif.symmetry.maps.fmaps import (
     block_orthogonal,
     functional_map,
@@ -26,14 +25,6 @@ from gisif.symmetry.maps.measures import (
 from gisif.symmetry.maps.pointmaps import EXHAUSTIVE_POINTS, KD_TREE_DIMENSIONS, nearest, nearest_rows, point_map
 from gisif.symmetry.maps.signs import pattern_map, plausible_patterns, sign_patterns
 from gisif.symmetry.maps.zoomout import full_map, growing_schedule, zoomout
-from gisif.synthetic import creature
-
-
-@pytest.fixture(scope="module")
-def mirrored():
-    c = creature(2)
-    a = gisif.analyze(c.shape, k=40, solve_k=60)
-    return c, a.symmetry_input(60)
 
 
 def test_projections_give_the_nearest_matrices_of_their_kind():

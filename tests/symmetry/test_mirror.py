@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-import gisif
 from gisif.analysis.pipeline import analyze
 from gisif.experiments.evaluate import mirror_hit_rates
 from gisif.invariants.selfmap import sfd_self_map
@@ -17,13 +16,6 @@ from gisif.symmetry.params import SymmetryParams
 from gisif.synthetic import creature
 
 from ..conftest import shared_file
-
-
-@pytest.fixture(scope="module")
-def mirrored():
-    c = creature(2)
-    a = gisif.analyze(c.shape, k=40, solve_k=60)
-    return c, a.symmetry_input(60)
 
 
 def test_mirror_report_says_why_a_map_is_rejected(mirrored):
