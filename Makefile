@@ -40,7 +40,7 @@ package: $(STAMP)
 
 # The numerics-sensitive tests again, with numpy and OpenBLAS on other kernels than this CPU's (CI runs both).
 PORTABLE_TESTS := tests/test_synthetic.py tests/test_spectrum.py tests/test_groups.py tests/test_multiplicity.py \
-	tests/test_descriptors.py tests/test_applications.py
+	tests/test_descriptors.py tests/symmetry/test_applications.py tests/symmetry/test_maps.py
 test-portable: $(STAMP)
 	env $$($(BIN)/python scripts/checks/other_dispatch.py) $(BIN)/python -m pytest -q $(PORTABLE_TESTS)
 
