@@ -47,15 +47,14 @@ def instance(value, kinds, argument: str, what: str):
     gisif.errors.ArgumentTypeError: params = 'x' must be a Params, not str
     """
     if not isinstance(value, kinds):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be {what}, not {type(value).__name__}",
-                                arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be {what}, not {type(value).__name__}")
     return value
 
 
 def integer(value, argument: str, low: int | None = None, high: int | None = None) -> int:
     """``value`` as an ``int`` (a Python or numpy integer, not a bool) within ``[low, high]``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an integer", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an integer")
     value = int(value)
     _within(value, argument, low, high, strict=False, noun="an integer ")
     return value
@@ -64,10 +63,10 @@ def integer(value, argument: str, low: int | None = None, high: int | None = Non
 def number(value, argument: str, low: float | None = None, high: float | None = None, strict: bool = False) -> float:
     """``value`` as a finite ``float`` within ``[low, high]`` (``(low, high)`` when ``strict``)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be a real number", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be a real number")
     value = float(value)
     if not np.isfinite(value):
-        raise ParameterError(f"{named(argument)} = {value} must be a finite number", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} = {value} must be a finite number")
     _within(value, argument, low, high, strict)
     return value
 
@@ -79,7 +78,7 @@ def _within(value, argument: str, low, high, strict: bool, noun: str = "") -> No
         bound = f"{'>' if strict else '>='} {low:g}" if below else f"{'<' if strict else '<='} {high:g}"
         raise ParameterError(f"{named(argument)} = {value!r} must be {noun}{bound}; pass a "
                              f"{'larger' if below else 'smaller'} "
-                             f"{named(argument)}", arguments=(argument,))
+                             f"{named(argument)}")
 
 
 def replaced(value, changes: dict, what: str):
@@ -126,11 +125,10 @@ def real_array(value, argument: str, ndim: int | tuple[int, ...], rows: int | No
     array = np.asarray(array, dtype=np.float64)
     bad = int(np.count_nonzero(~np.isfinite(array)))
     if bad:
-        raise ParameterError(f"{named(argument)} has {bad} NaN or infinite entries; pass finite numbers",
-                             arguments=(argument,))
+        raise ParameterError(f"{named(argument)} has {bad} NaN or infinite entries; pass finite numbers")
     if low is not None and array.size and (array.min() <= low if strict else array.min() < low):
         raise ParameterError(f"{named(argument)} has entries {'<=' if strict else '<'} {low} (the smallest is "
-                             f"{array.min():.3g}); pass values {'>' if strict else '>='} {low}", arguments=(argument,))
+                             f"{array.min():.3g}); pass values {'>' if strict else '>='} {low}")
     return array
 
 
@@ -150,12 +148,12 @@ def index_array(value, argument: str, ndim: int, size: int, columns: int | None 
     array = _array(value, argument, "biu", "integers")
     _dimensions(array, argument, ndim, None, columns, empty)
     if array.dtype.kind == "b":
-        raise ArgumentTypeError(f"{named(argument)} must be integer ids, not booleans", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} must be integer ids, not booleans")
     outside = (array < 0) | (array >= size)
     if outside.any():
         raise ParameterError(f"{named(argument)} holds ids outside 0..{size - 1} ({array[outside].flat[0]}); "
                              f"pass ids in "
-                             "that range", arguments=(argument,))
+                             "that range")
     return array.astype(np.int64)
 
 
@@ -179,13 +177,13 @@ ranges [start, stop)
         g = empty[0]
         raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) is empty or "
                              f"reversed; pass "
-                             "ranges [start, stop) with start < stop", arguments=(argument,))
+                             "ranges [start, stop) with start < stop")
     overlap = np.flatnonzero(ranges[1:, 0] < ranges[:-1, 1])
     if len(overlap):
         g = overlap[0] + 1
         raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) starts before "
                              f"range {g - 1} "
-                             "ends; pass increasing, non-overlapping ranges [start, stop)", arguments=(argument,))
+                             "ends; pass increasing, non-overlapping ranges [start, stop)")
     return ranges
 
 
@@ -193,23 +191,22 @@ def distinct(array: np.ndarray, argument: str) -> np.ndarray:
     """``array`` if its entries are distinct; ``ParameterError`` naming the first repeat otherwise."""
     values, counts = np.unique(array, return_counts=True)
     if (counts > 1).any():
-        raise ParameterError(f"{named(argument)} lists {values[counts > 1][0]} twice; pass each "
-                             f"once", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} lists {values[counts > 1][0]} twice; pass each once")
     return array
 
 
 def _array(value, argument: str, kinds: str, what: str) -> np.ndarray:
     if value is None or isinstance(value, (str, bytes, dict, set)):
         raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an array of "
-                                f"{what}", arguments=(argument,))
+                                f"{what}")
     try:
         array = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nested lists
         raise ArgumentTypeError(f"{named(argument)} must be an array of {what} "
-                                f"({exc})", arguments=(argument,)) from None
+                                f"({exc})") from None
     if array.dtype.kind not in kinds:
         raise ArgumentTypeError(f"{named(argument)} must be an array of {what}, got "
-                                f"{array.dtype}", arguments=(argument,))
+                                f"{array.dtype}")
     return array
 
 
@@ -217,14 +214,14 @@ def _dimensions(array: np.ndarray, argument: str, ndim, rows, columns, empty: bo
     allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
     if array.ndim not in allowed:
         raise ParameterError(f"{named(argument)} must have {' or '.join(map(str, allowed))} dimension(s), got shape "
-                             f"{array.shape}", arguments=(argument,))
+                             f"{array.shape}")
     if rows is not None and array.shape[0] != rows:
-        raise ParameterError(f"{named(argument)} has {array.shape[0]} rows, expected {rows}", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} has {array.shape[0]} rows, expected {rows}")
     if columns is not None and array.ndim > 1 and array.shape[1] != columns:
         raise ParameterError(f"{named(argument)} has {array.shape[1]} columns, expected "
-                             f"{columns}", arguments=(argument,))
+                             f"{columns}")
     if not empty and array.size == 0:
-        raise ParameterError(f"{named(argument)} is empty", arguments=(argument,))
+        raise ParameterError(f"{named(argument)} is empty")
 
 
 def choice(value, choices: tuple[str, ...], argument: str) -> str:
@@ -240,11 +237,9 @@ def choice(value, choices: tuple[str, ...], argument: str) -> str:
     gisif.errors.ArgumentTypeError: operator = 3 must be one of 'cotangent', 'pbmh'
     """
     if not isinstance(value, str):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be one of {', '.join(map(repr, choices))}",
-                                arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be one of {', '.join(map(repr, choices))}")
     if value not in choices:
-        raise ParameterError(f"{named(argument)} = {value!r} is not one of {', '.join(map(repr, choices))}",
-                             arguments=(argument,))
+        raise ParameterError(f"{named(argument)} = {value!r} is not one of {', '.join(map(repr, choices))}")
     return value
 
 

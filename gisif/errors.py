@@ -98,9 +98,9 @@ class Text(str):
         ``--repair`` (``repair=True``), ``--operator pbmh``; an argument without an option as Python says it, and
         the words only Python needs left out."""
         def words(name, value, after):
-            option = None if name == PYTHON_ONLY else flag(name)
             if name == PYTHON_ONLY:
                 return after
+            option = flag(name)
             if option is None:
                 return python_words(name, value, after)
             if value is not None:

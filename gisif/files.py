@@ -124,8 +124,7 @@ def check_target(target: Path, force: bool = False, inputs: Iterable[Path] = ())
     if target.exists() and not target.is_file():
         raise OutputExistsError(f"{target} is not a regular file (a device, FIFO or socket); write to a file")
     if not force:
-        raise OutputExistsError(f"{target} exists; pass {named('force', True)} to overwrite, or another "
-                                f"path", arguments=("force",))
+        raise OutputExistsError(f"{target} exists; pass {named('force', True)} to overwrite, or another path")
 
 
 def _same_file(a: Path, b: Path) -> bool:

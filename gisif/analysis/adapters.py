@@ -31,8 +31,7 @@ def _shape_of(value, argument: str) -> Shape:
         return value.shape
     if isinstance(value, Shape):
         return value
-    raise ParameterError(f"{named(argument)} = {type(value).__name__} must be a gisif Shape or Analysis",
-                         arguments=(argument,))
+    raise ParameterError(f"{named(argument)} = {type(value).__name__} must be a gisif Shape or Analysis")
 
 
 def from_trimesh(mesh, name: str | None = None) -> Shape:
@@ -57,7 +56,7 @@ def from_trimesh(mesh, name: str | None = None) -> Shape:
     if not isinstance(mesh, (trimesh.Trimesh, trimesh.PointCloud)):
         raise ParameterError(f"{named('mesh')} = {type(mesh).__name__} must be a trimesh.Trimesh or "
                              f"trimesh.PointCloud (a "
-                             "Scene holds several: pass scene.to_mesh())", arguments=("mesh",))
+                             "Scene holds several: pass scene.to_mesh())")
     if name is None:
         name = _name_of(mesh.metadata)
     faces = mesh.faces if isinstance(mesh, trimesh.Trimesh) else None
@@ -114,7 +113,7 @@ def from_pyfm(mesh, name: str | None = None) -> Shape:
     pyfm = _module("pyFM.mesh", "pyfmaps", "from_pyfm")
     if not isinstance(mesh, pyfm.TriMesh):
         raise ParameterError(f"{named('mesh')} = {type(mesh).__name__} must be a "
-                             f"pyFM.mesh.TriMesh", arguments=("mesh",))
+                             f"pyFM.mesh.TriMesh")
     return as_shape(mesh.vertices, mesh.faces, name or mesh.name or "shape")
 
 
@@ -145,8 +144,7 @@ def to_pyfm(shape):
     analysis = shape if isinstance(shape, Analysis) else None
     shape = _shape_of(shape, "shape")
     if shape.is_point_cloud:
-        raise ParameterError(f"{shape.name}: a pyFM TriMesh needs faces; this {named('shape')} is a point cloud",
-                             arguments=("shape",))
+        raise ParameterError(f"{shape.name}: a pyFM TriMesh needs faces; this {named('shape')} is a point cloud")
     mesh = pyfm.TriMesh(shape.V.copy(), shape.F.copy(), name=shape.name)
     if analysis is not None:
         params = analysis.params

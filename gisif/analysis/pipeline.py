@@ -64,7 +64,7 @@ def choose_groups(spectrum: Spectrum, V: np.ndarray, eps: float | str, k: int,
     groups = complete_groups(groups, k)  # a prefix of the groups
     if len(groups) == 0:
         raise ParameterError(f"no group of repeated eigenvalues ends within the first {named('k')} = {k} eigenpairs; "
-                             "pass a larger k", arguments=("k",))
+                             f"pass a larger {named('k')}")
     return groups, evidence[:len(groups)]
 
 
@@ -145,16 +145,14 @@ def analyze(shape, F=None, *, name: str | None = None, params: Params | None = N
     shape = as_shape(shape, F, name)
     if not (cache is None or isinstance(cache, SpectrumCache)):
         raise ParameterError(f"{named('cache')} = {cache!r} must be a SpectrumCache or None; pass "
-                             f"SpectrumCache(folder)",
-                             arguments=("cache",))
+                             f"SpectrumCache(folder)")
     if not (params is None or isinstance(params, Params)):
-        raise ParameterError(f"{named('params')} = {params!r} must be a Params or None", arguments=("params",))
+        raise ParameterError(f"{named('params')} = {params!r} must be a Params or None")
     params = (params or Params()).replace(**changes)
     params = params.replace(operator=params.operator or default_operator(shape))
     threads = integer(threads, "threads", low=1)
     if solve_k is not None and (isinstance(solve_k, bool) or not isinstance(solve_k, numbers.Integral) or solve_k < 1):
-        raise ParameterError(f"{named('solve_k')} = {solve_k!r} must be an integer >= 1 or "
-                             f"None", arguments=("solve_k",))
+        raise ParameterError(f"{named('solve_k')} = {solve_k!r} must be an integer >= 1 or None")
     found = [f.message for f in check_analyzable(shape, params.k)]
     for message in found:
         warnings.warn(message, GisifWarning, stacklevel=2)

@@ -39,7 +39,7 @@ def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) 
     unknown = sorted(set(formats) - set(MESH_FORMATS))
     if unknown:
         raise ParameterError(f"{named('formats')} {unknown} are not among "
-                             f"{', '.join(MESH_FORMATS)}", arguments=("formats",))
+                             f"{', '.join(MESH_FORMATS)}")
     file_stem(stem, "stem")
     return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", *formats, "json")}
 
@@ -188,11 +188,11 @@ def read_analysis(npz_path: Path, shape: Shape | None = None, *, check: bool = T
     if shape is None and "vertices" not in headers:
         raise ShapeFileError(f"{npz_path} holds no vertices (written before gisif 0.2); pass the "
                              f"{named('shape')} it was "
-                             "computed for: read_analysis(npz_path, shape)", arguments=("shape",))
+                             "computed for: read_analysis(npz_path, shape)")
     if shape is not None and vertices != shape.n_vertices:
         raise ShapeFileError(f"{npz_path} holds {vertices} vertices, the {named('shape')} has "
                              f"{shape.n_vertices}; pass the "
-                             "shape it was computed for (or none: the file has its own)", arguments=("shape",))
+                             "shape it was computed for (or none: the file has its own)")
     try:
         record = summary_data["parameters"]
         sizes = {"n": vertices, "k": int(record["k"])}

@@ -203,7 +203,7 @@ def _kept_on_disk(named: dict[Path, str], out_dir: Path, params: BatchParams) ->
 def _check_workers(**counts) -> None:
     for argument, value in counts.items():
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
-            raise ParameterError(f"{named(argument)} = {value!r} must be an integer >= 1", arguments=(argument,))
+            raise ParameterError(f"{named(argument)} = {value!r} must be an integer >= 1")
 
 
 def _in_order(named: dict[Path, str], rows: dict[Path, dict]) -> list[dict]:
@@ -336,8 +336,7 @@ def _dask_client(scheduler, dask_workers, out_dir: Path):
                                    dashboard_address=None, local_directory=str(scratch))
             return Client(cluster), cluster, scratch
     if not SCHEDULER_ADDRESS.match(scheduler):
-        raise ParameterError(f"{named('scheduler')} = {scheduler!r} is not an address such as tcp://host:8786",
-                             arguments=("scheduler",))
+        raise ParameterError(f"{named('scheduler')} = {scheduler!r} is not an address such as tcp://host:8786")
     try:
         return Client(scheduler, timeout=CONNECT_SECONDS), None, None
     except (OSError, TimeoutError) as exc:

@@ -116,8 +116,8 @@ def named_field(analysis, name: str, source: int | None = None, seed: int = 0) -
     if kind == "labels" and i is not None and i >= 1:
         from ..symmetry.applications.segmentation import segment_analysis
 
-        return Field(segment_analysis(analysis.symmetry_input(), i, seed).astype(float), f"{i} "
-                                                                                         f"segments", categorical=True,
+        labels = segment_analysis(analysis.symmetry_input(), i, seed)
+        return Field(labels.astype(float), f"{i} segments", categorical=True,
                      quantity="segment")
     if kind == "sfd" and i is None:
         if source is None or not 0 <= source < analysis.shape.n_vertices:

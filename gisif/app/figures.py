@@ -64,7 +64,7 @@ def camera_axes(view: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     [[-0.615, -0.492, -0.615], [0.707, 0.0, -0.707], [-0.348, 0.87, -0.348]]
     """
     if view not in VIEWS:
-        raise ParameterError(f"{named('view')} = {view!r} is not one of {', '.join(VIEWS)}", arguments=("view",))
+        raise ParameterError(f"{named('view')} = {view!r} is not one of {', '.join(VIEWS)}")
     look = -np.asarray(VIEWS[view], dtype=float) / np.linalg.norm(VIEWS[view])
     up = np.array([0.0, 0.0, -1.0]) if view == "top" else np.array([0.0, 1.0, 0.0])  # top: the front at the bottom
     right = np.cross(look, up)

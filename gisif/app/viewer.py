@@ -91,7 +91,7 @@ def upright(V: np.ndarray, up: str = "y") -> np.ndarray:
     [[2.0, 3.0, 1.0]]
     """
     if up not in UPS:
-        raise ParameterError(f"{named('up')} = {up!r} is not one of {', '.join(UPS)}", arguments=("up",))
+        raise ParameterError(f"{named('up')} = {up!r} is not one of {', '.join(UPS)}")
     axis, sign = up_axis(V) if up == "auto" else ("xyz".index(up), 1.0)
     turned = V[:, [(axis + 2) % 3, axis, (axis + 1) % 3]]  # a cyclic permutation: a rotation
     return turned * [sign, sign, 1.0]  # upside down: half a turn about z

@@ -116,8 +116,7 @@ def _spectrum(spectrum) -> Spectrum:
     """``spectrum`` if it is a ``Spectrum`` of at least two eigenpairs (the descriptors' scales need λ₁)."""
     instance(spectrum, Spectrum, "spectrum", "a gisif Spectrum (gisif.eigenpairs or Analysis.spectrum)")
     if spectrum.k < 2:
-        raise ParameterError(f"{named('spectrum')} has {spectrum.k} eigenpair; the descriptors need at least 2",
-                             arguments=("spectrum",))
+        raise ParameterError(f"{named('spectrum')} has {spectrum.k} eigenpair; the descriptors need at least 2")
     return spectrum
 
 

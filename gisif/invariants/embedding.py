@@ -67,10 +67,10 @@ def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M)
     the result is shorter than ``m``.
     """
     if m < 1:
-        raise ParameterError(f"{named('m')} = {m} must be at least 1; pass a larger {named('m')}", arguments=("m",))
+        raise ParameterError(f"{named('m')} = {m} must be at least 1; pass a larger {named('m')}")
     columns = nonconstant_columns(fields, mass)
     if len(columns) == 0:
-        raise ParameterError("no non-constant GISIF is available for the SFE; pass a larger k", arguments=("k",))
+        raise ParameterError(f"no non-constant GISIF is available for the SFE; pass a larger {named('k')}")
     return columns[:m]
 
 

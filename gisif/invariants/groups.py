@@ -42,8 +42,7 @@ def parse_eps(value) -> float | str:
     except (TypeError, ValueError):
         eps = float("nan")
     if not 0 <= eps <= MAX_EPS:
-        raise ParameterError(f"{named('eps')} = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'",
-                             arguments=("eps",))
+        raise ParameterError(f"{named('eps')} = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'")
     return eps
 
 
@@ -85,7 +84,7 @@ def group_eigenvalues(eigenvalues: np.ndarray, eps: float, area: float) -> np.nd
     if isinstance(eps, str):
         raise ArgumentTypeError(f"{named('eps')} = {eps!r} must be a number of Weyl units; "
                                 f"{named('eps', 'auto')} decides from the "
-                                "eigenfunctions: gisif.auto_groups(spectrum, V)", arguments=("eps",))
+                                "eigenfunctions: gisif.auto_groups(spectrum, V)")
     eps = number(eps, "eps", low=0)
     area = number(area, "area", low=0, strict=True)
     if np.any(np.diff(eigenvalues) < 0):

@@ -131,13 +131,11 @@ def coarse_self_map(spectrum: Spectrum, V: np.ndarray) -> tuple[np.ndarray, np.n
 def _checked_self_map(self_map, n: int) -> tuple[np.ndarray, np.ndarray]:
     """``self_map`` as ``(ids, M)``: vertex ids, and for each the position in ``ids`` of its image."""
     if not isinstance(self_map, (tuple, list)) or len(self_map) != 2:
-        raise ArgumentTypeError(f"{named('self_map')} must be a pair (ids, M), not {type(self_map).__name__}",
-                                arguments=("self_map",))
+        raise ArgumentTypeError(f"{named('self_map')} must be a pair (ids, M), not {type(self_map).__name__}")
     ids = index_array(self_map[0], "self_map", 1, n)
     images = index_array(self_map[1], "self_map", 1, len(ids))
     if len(images) != len(ids):
-        raise ParameterError(f"{named('self_map')} has {len(ids)} ids and {len(images)} images; pass one image per id",
-                             arguments=("self_map",))
+        raise ParameterError(f"{named('self_map')} has {len(ids)} ids and {len(images)} images; pass one image per id")
     return ids, images
 
 

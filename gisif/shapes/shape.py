@@ -53,14 +53,14 @@ def file_stem(name, argument: str = "name") -> str:
 without '/' or '..'
     """
     if not isinstance(name, str):
-        raise ArgumentTypeError(f"{named(argument)} = {name!r} must be a string (a file stem)", arguments=(argument,))
+        raise ArgumentTypeError(f"{named(argument)} = {name!r} must be a string (a file stem)")
     separators = [sep for sep in (os.sep, os.altsep) if sep]
     problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
                else "it holds a path separator" if any(sep in name for sep in separators)
                else "it holds a NUL character" if "\0" in name else None)
     if problem:
         raise ParameterError(f"{named(argument)} = {name!r} is not a file stem ({problem}); pass a name without "
-                             "'/' or '..'", arguments=(argument,))
+                             "'/' or '..'")
     return name
 
 
@@ -205,7 +205,7 @@ def as_shape(shape, F=None, name: str | None = None) -> Shape:
     True
     """
     if name is not None and not isinstance(name, str):
-        raise ParameterError(f"{named('name')} = {name!r} must be a string", arguments=("name",))
+        raise ParameterError(f"{named('name')} = {name!r} must be a string")
     if isinstance(shape, Shape):
         if F is not None:
             raise ParameterError("F was given with a Shape, which has its own faces; pass either a Shape or V and F",
@@ -214,7 +214,7 @@ def as_shape(shape, F=None, name: str | None = None) -> Shape:
     if shape is None or isinstance(shape, (str, bytes)):
         raise ArgumentTypeError(f"{named('shape')} = {shape!r} must be a Shape or an (n, 3) array of vertices "
                                 f"(with F for a "
-                                "mesh); read a file with gisif.read_shape", arguments=("shape",))
+                                "mesh); read a file with gisif.read_shape")
     return Shape(shape, F, name or "shape")
 
 
@@ -234,8 +234,7 @@ def vertex_id(value, n: int, argument: str = "source") -> int:
     """
     integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
     if not integral or not 0 <= value < n:
-        raise ParameterError(f"{named(argument)} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}",
-                             arguments=(argument,))
+        raise ParameterError(f"{named(argument)} = {value!r} is not a vertex id; pass an integer in 0..{n - 1}")
     return int(value)
 
 

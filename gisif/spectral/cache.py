@@ -140,13 +140,13 @@ class SpectrumCache:
 
     def __init__(self, directory: str | os.PathLike):
         if not isinstance(directory, (str, os.PathLike)):
-            raise ParameterError(f"{named('directory')} = {directory!r} must be a path", arguments=("directory",))
+            raise ParameterError(f"{named('directory')} = {directory!r} must be a path")
         self.directory = Path(directory)
 
     def path(self, key: str) -> Path:
         """The file of entry ``key`` (32 hex digits, as ``spectrum_key`` makes them)."""
         if not ENTRY_NAME.match(f"{key}.npz"):
-            raise ParameterError(f"{named('key')} = {key!r} is not a cache key (32 hex digits)", arguments=("key",))
+            raise ParameterError(f"{named('key')} = {key!r} is not a cache key (32 hex digits)")
         return self.directory / f"{key}.npz"
 
     def owned(self) -> bool:

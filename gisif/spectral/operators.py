@@ -61,7 +61,7 @@ def lumped_mass(V: np.ndarray, F: np.ndarray, kind: str = "voronoi") -> np.ndarr
     12.51
     """
     if kind not in MASS_TYPES:
-        raise ParameterError(f"{named('mass')} = {kind!r} is not one of {', '.join(MASS_TYPES)}", arguments=("mass",))
+        raise ParameterError(f"{named('mass')} = {kind!r} is not one of {', '.join(MASS_TYPES)}")
     return np.asarray(igl.massmatrix(V, F, MASS_TYPES[kind]).diagonal(), dtype=np.float64)
 
 
@@ -110,8 +110,7 @@ def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
 def _cotangent(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
     if shape.is_point_cloud:
         raise ParameterError(f"{shape.name}: a point cloud has no faces; pass {named('operator', 'pbmh')} or "
-                             f"{named('operator', 'tufted')}",
-                             arguments=("operator",))
+                             f"{named('operator', 'tufted')}")
     return cotangent_stiffness(shape.V, shape.F), lumped_mass(shape.V, shape.F, mass)
 
 

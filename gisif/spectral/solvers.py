@@ -156,7 +156,7 @@ def arpack(L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, OPinv, v0: np
                          tol=ARPACK_TOL, v0=v0, OPinv=OPinv)
     except (sla.ArpackNoConvergence, sla.ArpackError, RuntimeError, ValueError) as exc:
         raise SolverError(f"the eigensolver failed for {named('k')} = {k} on {n} vertices ({exc}); "
-                          "pass a smaller k", arguments=("k",)) from exc
+                          f"pass a smaller {named('k')}") from exc
 
 
 def shift_invert_eigenpairs(solve, L: sp.spmatrix, mass: np.ndarray, k: int, sigma: float, method: str,

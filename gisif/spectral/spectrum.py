@@ -125,7 +125,7 @@ def check_memory(n: int, k: int) -> None:
     if have is not None and need > 0.9 * have:
         raise ResourceError(
             f"computing {named('k')} = {k} eigenpairs of {n} vertices needs about {need / 2**30:.1f} GiB, "
-            f"{have / 2**30:.1f} GiB are available; pass a smaller {named('k')} or decimate the mesh", arguments=("k",)
+            f"{have / 2**30:.1f} GiB are available; pass a smaller {named('k')} or decimate the mesh"
         )
 
 
@@ -406,11 +406,10 @@ def _checked_problem(L, mass, k) -> tuple[sp.spmatrix, np.ndarray, int]:
     if not sp.issparse(L) or L.ndim != 2 or L.shape[0] != L.shape[1]:
         raise ArgumentTypeError(f"{named('L')} must be a square scipy.sparse matrix, not {type(L).__name__}"
                                 f"{' of shape ' + str(np.shape(L)) if hasattr(L, 'shape') else ''}; pass the "
-                                "stiffness of gisif.laplace_beltrami (or scipy.sparse.csc_matrix(L))",
-                                arguments=("L",))
+                                "stiffness of gisif.laplace_beltrami (or scipy.sparse.csc_matrix(L))")
     n = L.shape[0]
     if L.dtype.kind not in "biuf":
-        raise ArgumentTypeError(f"{named('L')} must hold real numbers, not {L.dtype}", arguments=("L",))
+        raise ArgumentTypeError(f"{named('L')} must hold real numbers, not {L.dtype}")
     mass = real_array(mass, "mass", 1, rows=n)
     k = integer(k, "k")
     _check_problem(L, mass, k)
@@ -421,8 +420,7 @@ def _check_problem(L: sp.spmatrix, mass: np.ndarray, k: int) -> None:
     n = L.shape[0]
     if not 1 <= k < n:
         raise ParameterError(f"{named('k')} = {k} eigenpairs need 1 <= {named('k')} < number of vertices ({n}); "
-                             f"pass {named('k')} <= {n - 1}",
-                             arguments=("k",))
+                             f"pass {named('k')} <= {n - 1}")
     if not np.all(mass > 0):
         bad = np.flatnonzero(~(mass > 0))
         raise ParameterError(

@@ -60,11 +60,10 @@ class SymmetryInput:
         n = self.shape.n_vertices
         if self.spectrum.eigenvectors.shape[0] != n or self.sfe.shape[0] != n:
             raise ParameterError(f"{named('spectrum')} ({self.spectrum.eigenvectors.shape[0]} rows) and {named('sfe')} "
-                                 f"({self.sfe.shape[0]} rows) must have one row per vertex ({n})",
-                                 arguments=("spectrum", "sfe"))
+                                 f"({self.sfe.shape[0]} rows) must have one row per vertex ({n})")
         if len(self.groups) == 0 or int(self.groups[-1, 1]) > self.spectrum.k:
             raise ParameterError(f"{named('groups')} must be non-empty ranges within the spectrum's {self.spectrum.k} "
-                                 "eigenpairs", arguments=("groups",))
+                                 "eigenpairs")
 
     def __repr__(self) -> str:
         return (f"<SymmetryInput of {self.shape.name}: {self.n} vertices, {self.spectrum.k} eigenpairs, "

@@ -37,7 +37,7 @@ def check_fields(params) -> None:
             value = tuple(number(v, f.name, low=low, strict=strict) if isinstance(f.default[0], float)
                           else integer(v, f.name, low=low) for v in items)
             if not value:
-                raise ParameterError(f"{f.name} must hold at least one value", arguments=(f.name,))
+                raise ParameterError(f"{named(f.name)} must hold at least one value")
         object.__setattr__(params, f.name, value)
 
 
@@ -102,7 +102,7 @@ class MirrorParams:
             if getattr(self, name) < self.signs + 2:
                 raise ParameterError(f"{named(name)} = {getattr(self, name)} must be at least {self.signs + 2} "
                                      f"(the refinement starts from signs + 1 = {self.signs + 1} eigenfunctions); "
-                                     f"pass a larger {named(name)}", arguments=(name,))
+                                     f"pass a larger {named(name)}")
 
 
 @dataclass(frozen=True)

@@ -48,19 +48,19 @@ def shape_rows(path: Path, pair_step: int, cache) -> dict:
     params = SymmetryParams().mirror
     x = analyze(shape, eps="auto", select="auto", cache=cache, solve_k=params.refine_k).symmetry_input(params.refine_k)
     context = SymmetryContext()
-
+    start = time.perf_counter()
+    search = Search(x, params, context, starts(x, raw_mirror(x), params), mirror_distortion(x, params),
+                    decision_size(x, params))
     edges = directed_edges(shape.F)
     edges = edges[edges[:, 0] < edges[:, 1]]
 
     def scored(T):
         hit = mirror_hit_rates({"T": T}, a, b, x.geodesics, x.area)["T"]
         variants = {f"tear_{r}": len(torn_edges(T, shape.V, edges, r * x.scale)) / len(edges) for r in (0.05, 0.2, 0.3)}
+        exact = float(np.mean(T[T] == np.arange(len(T))))  # map_signals' involution (the first table's was banded)
         return rounded({"hit": hit, **map_signals(x, T, params, search.distortion), **variants,
-                        "involution_exact": float(np.mean(T[T] == np.arange(len(T))))})
+                        "involution_exact": exact})
 
-    start = time.perf_counter()
-    search = Search(x, params, context, [], mirror_distortion(x, params), decision_size(x, params))
-    search = Search(x, params, context, starts(x, raw_mirror(x), params), search.distortion, search.stop)
     hypotheses = []
     for kept in params.kept:
         rows = []

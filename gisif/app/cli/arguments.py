@@ -239,7 +239,7 @@ refine_k <= 149
     if asked > n - 1:
         raise ParameterError(f"{named('refine_k')} = {asked} eigenpairs need {named('refine_k')} < the shape's "
                              f"{n} vertices; pass "
-                             f"{named('refine_k')} <= {n - 1}", arguments=("refine_k",))
+                             f"{named('refine_k')} <= {n - 1}")
     return asked
 
 

@@ -53,7 +53,7 @@ def _checked_graph(graph, n: int) -> sp.csr_matrix:
         raise ArgumentTypeError(f"{named('graph')} must be an ({n}, {n}) scipy.sparse adjacency, not "
                                 f"{type(graph).__name__}"
                                 f"{' of shape ' + str(graph.shape) if hasattr(graph, 'shape') else ''}; pass "
-                                "gisif.neighbourhood_graph(shape)", arguments=("graph",))
+                                "gisif.neighbourhood_graph(shape)")
     return graph
 
 
@@ -138,8 +138,7 @@ def symmetry_orbit(embedding: np.ndarray, graph: sp.csr_matrix, source: int, noi
         maps = index_array(maps, "maps", 2, len(embedding))
         if maps.shape[1] != len(embedding):
             raise ParameterError(f"{named('maps')} has shape {maps.shape}; pass (s, {len(embedding)}) vertex "
-                                 f"{named('maps')}",
-                                 arguments=("maps",))
+                                 f"{named('maps')}")
     minima = candidate_minima(distance, graph, source, noise, V, basin)[:candidates]
     if maps is None or is_exact(distance[minima], noise):
         threshold = orbit_threshold(distance[minima], noise)

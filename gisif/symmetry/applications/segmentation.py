@@ -33,8 +33,7 @@ def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int =
     clusters = integer(clusters, "clusters")
     if not 1 <= clusters <= len(embedding):
         raise ParameterError(f"{named('clusters')} = {clusters} must be between 1 and the number of vertices "
-                             f"({len(embedding)})",
-                             arguments=("clusters",))
+                             f"({len(embedding)})")
     seed, restarts = integer(seed, "seed", low=0), integer(restarts, "restarts", low=1)
     return kmeans(embedding.reshape(len(embedding), -1), clusters, seed, restarts)[0]
 
@@ -137,7 +136,7 @@ def segment_analysis(x: SymmetryInput, clusters: int, seed: int = 0, smoothing: 
     smoothing = number(smoothing, "smoothing")
     if not 0 <= smoothing <= MAX_SMOOTHING:
         raise ParameterError(f"{named('smoothing')} = {smoothing} must be in [0, {MAX_SMOOTHING:g}] (a fraction of the "
-                             "square root of the area)", arguments=("smoothing",))
+                             "square root of the area)")
     clusters, seed = integer(clusters, "clusters", low=1), integer(seed, "seed", low=0)
     x = checked_input(x)
     embedding = x.sfe

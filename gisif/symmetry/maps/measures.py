@@ -269,36 +269,12 @@ def torn_edges(T: np.ndarray, V: np.ndarray, edges: np.ndarray, radius: float) -
     return edges[image - np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=1) > radius]
 
 
-def fixed_components(T: np.ndarray, V: np.ndarray, edges: np.ndarray, mass: np.ndarray, radius: float,
-                     least: float) -> int:
-    """How many connected pieces (along ``edges``) the vertices that ``T`` moves by at most ``radius`` form, counting
-    those of at least ``least`` of the area: one (the symmetry line) for a mirror of a genus-0 surface, more where
-    a limb is reflected onto itself.
-
-    Examples
-    --------
-    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]])
-    >>> fixed_components(np.array([0, 2, 1, 3]), V, np.array([[0, 1], [1, 2], [2, 3]]), np.ones(4), 0.5, 0.2)
-    2
-    """
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-
-    fixed = displacements(T, V) <= radius
-    keep = edges[fixed[edges[:, 0]] & fixed[edges[:, 1]]]
-    n = len(V)
-    graph = sp.coo_matrix((np.ones(len(keep)), (keep[:, 0], keep[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    areas = np.bincount(labels[fixed], weights=mass[fixed], minlength=n) / mass.sum()
-    return int((areas >= least).sum())
-
-
 def map_signals(x, T: np.ndarray, params, distortion: GeodesicDistortion | None = None) -> dict:
     """Every ground-truth-free measure of a self-map ``T`` of ``x`` (a ``SymmetryInput``) under ``params``
     (``MirrorParams``: ``fixed_band``, ``sources``, ``seed``), as a dict of floats: ``orientation`` (NaN on a point
     cloud), ``distortion`` (``GeodesicDistortion``), ``coverage``, ``fixed`` (``fixed_fraction``), ``involution``
     (``involution_share``), ``tear`` (share of edges ``torn_edges`` at 0.1·√area; NaN on a
-    point cloud), ``fixed_components`` (pieces of ≥ 1% of the area) and ``residual`` (``eigenspace_residual`` of
+    point cloud) and ``residual`` (``eigenspace_residual`` of
     the first 30 eigenfunctions)."""
     from ...shapes.topology import directed_edges
 
@@ -306,12 +282,11 @@ def map_signals(x, T: np.ndarray, params, distortion: GeodesicDistortion | None 
     distortion = distortion or GeodesicDistortion.sampled(x.geodesics, mass, params.sources, 1000, params.seed)
     signals = {"orientation": float("nan"), "distortion": distortion(T), "coverage": coverage(T, mass),
                "fixed": fixed_fraction(T, V, mass, band), "involution": involution_share(T),
-               "tear": float("nan"), "fixed_components": float("nan"),
+               "tear": float("nan"),
                "residual": eigenspace_residual(x.spectrum, x.groups, T, 30)}
     if x.shape.F is not None:
         edges = directed_edges(x.shape.F)
         edges = edges[edges[:, 0] < edges[:, 1]]
         signals.update(orientation=map_orientation(T, V, x.shape.F),
-                       tear=len(torn_edges(T, V, edges, 2 * band)) / len(edges),
-                       fixed_components=float(fixed_components(T, V, edges, mass, band, 0.01)))
+                       tear=len(torn_edges(T, V, edges, 2 * band)) / len(edges))
     return signals
