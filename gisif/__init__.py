@@ -51,7 +51,7 @@ _LAZY = {
     "symmetries": "symmetry.group", "Symmetries": "symmetry.group", "SymmetryParams": "symmetry.params",
 }
 
-#: The layers (and ``threads``, the core budget), imported as ``gisif.NAME`` on first use too.
+#: The layers (and ``threads``, the thread policy), imported as ``gisif.NAME`` on first use too.
 _SUBPACKAGES = ("threads", "shapes", "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic",
                 "app")
 

@@ -1,6 +1,8 @@
 """Arguments checked where they enter the library: each function here returns the value as the library uses it, or
 raises a ``ParameterError`` (a ``ValueError``) or an ``ArgumentTypeError`` (a ``TypeError``) that names the Python
 argument, says what was found and what to pass. Nothing deeper then meets an ``AttributeError`` or a numpy error.
+These checks of single values import no numpy (the command line's option tables use them); the checks of arrays
+are ``gisif.array_checks``.
 
 Examples
 --------
@@ -20,20 +22,26 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+import math
 import os
+import sys
 from pathlib import Path
-
-import numpy as np
 
 from .errors import ArgumentTypeError, ParameterError, named
 
 
-def _shown(value) -> str:
+def shown(value) -> str:
     """``value`` for a message: short reprs as they are, arrays by their shape and dtype."""
-    if isinstance(value, np.ndarray) and value.ndim:
+    if getattr(value, "ndim", 0) and hasattr(value, "shape") and hasattr(value, "dtype"):
         return f"an array of shape {value.shape} ({value.dtype})"
     text = repr(value)
     return text if len(text) <= 40 else f"a {type(value).__name__}"
+
+
+def bool_types() -> tuple[type, ...]:
+    """``bool``, and numpy's bool where numpy is loaded (no numpy value exists before it is)."""
+    numpy = sys.modules.get("numpy")
+    return (bool,) if numpy is None else (bool, numpy.bool_)
 
 
 def instance(value, kinds, argument: str, what: str):
@@ -47,14 +55,14 @@ def instance(value, kinds, argument: str, what: str):
     gisif.errors.ArgumentTypeError: params = 'x' must be a Params, not str
     """
     if not isinstance(value, kinds):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be {what}, not {type(value).__name__}")
+        raise ArgumentTypeError(f"{named(argument)} = {shown(value)} must be {what}, not {type(value).__name__}")
     return value
 
 
 def integer(value, argument: str, low: int | None = None, high: int | None = None) -> int:
     """``value`` as an ``int`` (a Python or numpy integer, not a bool) within ``[low, high]``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an integer")
+    if isinstance(value, bool_types()) or not isinstance(value, numbers.Integral):
+        raise ArgumentTypeError(f"{named(argument)} = {shown(value)} must be an integer")
     value = int(value)
     _within(value, argument, low, high, strict=False, noun="an integer ")
     return value
@@ -62,10 +70,10 @@ def integer(value, argument: str, low: int | None = None, high: int | None = Non
 
 def number(value, argument: str, low: float | None = None, high: float | None = None, strict: bool = False) -> float:
     """``value`` as a finite ``float`` within ``[low, high]`` (``(low, high)`` when ``strict``)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be a real number")
+    if isinstance(value, bool_types()) or not isinstance(value, numbers.Real):
+        raise ArgumentTypeError(f"{named(argument)} = {shown(value)} must be a real number")
     value = float(value)
-    if not np.isfinite(value):
+    if not math.isfinite(value):
         raise ParameterError(f"{named(argument)} = {value} must be a finite number")
     _within(value, argument, low, high, strict)
     return value
@@ -106,124 +114,6 @@ def replaced(value, changes: dict, what: str):
     return dataclasses.replace(value, **changes)
 
 
-def real_array(value, argument: str, ndim: int | tuple[int, ...], rows: int | None = None, columns: int | None = None,
-               low: float | None = None, strict: bool = False, empty: bool = False) -> np.ndarray:
-    """``value`` as a float64 array of ``ndim`` dimensions (one of them, for a tuple), finite, with ``rows`` rows and
-    ``columns`` columns where given, every entry ``>= low`` (``> low`` when ``strict``), not empty unless ``empty``.
-
-    Examples
-    --------
-    >>> real_array([1.0, 2.0], "times", 1, low=0, strict=True).tolist()
-    [1.0, 2.0]
-    >>> real_array([1.0, np.nan], "times", 1)
-    Traceback (most recent call last):
-    ...
-    gisif.errors.ParameterError: times has 1 NaN or infinite entries; pass finite numbers
-    """
-    array = _array(value, argument, "biuf", "real numbers")
-    _dimensions(array, argument, ndim, rows, columns, empty)
-    array = np.asarray(array, dtype=np.float64)
-    bad = int(np.count_nonzero(~np.isfinite(array)))
-    if bad:
-        raise ParameterError(f"{named(argument)} has {bad} NaN or infinite entries; pass finite numbers")
-    if low is not None and array.size and (array.min() <= low if strict else array.min() < low):
-        raise ParameterError(f"{named(argument)} has entries {'<=' if strict else '<'} {low} (the smallest is "
-                             f"{array.min():.3g}); pass values {'>' if strict else '>='} {low}")
-    return array
-
-
-def index_array(value, argument: str, ndim: int, size: int, columns: int | None = None,
-                empty: bool = False) -> np.ndarray:
-    """``value`` as an int64 array of ``ndim`` dimensions whose entries are ids in ``0..size-1``.
-
-    Examples
-    --------
-    >>> index_array([[0, 3]], "groups", 2, 4, columns=2).tolist()
-    [[0, 3]]
-    >>> index_array([-1], "columns", 1, 4)
-    Traceback (most recent call last):
-    ...
-    gisif.errors.ParameterError: columns holds ids outside 0..3 (-1); pass ids in that range
-    """
-    array = _array(value, argument, "biu", "integers")
-    _dimensions(array, argument, ndim, None, columns, empty)
-    if array.dtype.kind == "b":
-        raise ArgumentTypeError(f"{named(argument)} must be integer ids, not booleans")
-    outside = (array < 0) | (array >= size)
-    if outside.any():
-        raise ParameterError(f"{named(argument)} holds ids outside 0..{size - 1} ({array[outside].flat[0]}); "
-                             f"pass ids in "
-                             "that range")
-    return array.astype(np.int64)
-
-
-def group_ranges(value, argument: str, size: int) -> np.ndarray:
-    """``value`` as (g, 2) half-open ranges ``[start, stop)`` into ``size`` eigenpairs: each non-empty, in increasing
-    order, none overlapping another (``ParameterError`` otherwise).
-
-    Examples
-    --------
-    >>> group_ranges([[0, 1], [1, 4]], "groups", 4).tolist()
-    [[0, 1], [1, 4]]
-    >>> group_ranges([[0, 2], [1, 3]], "groups", 4)
-    Traceback (most recent call last):
-    ...
-    gisif.errors.ParameterError: groups: range 1 [1, 3) starts before range 0 ends; pass increasing, non-overlapping \
-ranges [start, stop)
-    """
-    ranges = index_array(value, argument, 2, size + 1, columns=2)
-    empty = np.flatnonzero(ranges[:, 0] >= ranges[:, 1])
-    if len(empty):
-        g = empty[0]
-        raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) is empty or "
-                             f"reversed; pass "
-                             "ranges [start, stop) with start < stop")
-    overlap = np.flatnonzero(ranges[1:, 0] < ranges[:-1, 1])
-    if len(overlap):
-        g = overlap[0] + 1
-        raise ParameterError(f"{named(argument)}: range {g} [{ranges[g, 0]}, {ranges[g, 1]}) starts before "
-                             f"range {g - 1} "
-                             "ends; pass increasing, non-overlapping ranges [start, stop)")
-    return ranges
-
-
-def distinct(array: np.ndarray, argument: str) -> np.ndarray:
-    """``array`` if its entries are distinct; ``ParameterError`` naming the first repeat otherwise."""
-    values, counts = np.unique(array, return_counts=True)
-    if (counts > 1).any():
-        raise ParameterError(f"{named(argument)} lists {values[counts > 1][0]} twice; pass each once")
-    return array
-
-
-def _array(value, argument: str, kinds: str, what: str) -> np.ndarray:
-    if value is None or isinstance(value, (str, bytes, dict, set)):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be an array of "
-                                f"{what}")
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nested lists
-        raise ArgumentTypeError(f"{named(argument)} must be an array of {what} "
-                                f"({exc})") from None
-    if array.dtype.kind not in kinds:
-        raise ArgumentTypeError(f"{named(argument)} must be an array of {what}, got "
-                                f"{array.dtype}")
-    return array
-
-
-def _dimensions(array: np.ndarray, argument: str, ndim, rows, columns, empty: bool) -> None:
-    allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
-    if array.ndim not in allowed:
-        raise ParameterError(f"{named(argument)} must have {' or '.join(map(str, allowed))} dimension(s), got shape "
-                             f"{array.shape}")
-    if rows is not None and array.shape[0] != rows:
-        raise ParameterError(f"{named(argument)} has {array.shape[0]} rows, expected {rows}")
-    if columns is not None and array.ndim > 1 and array.shape[1] != columns:
-        raise ParameterError(f"{named(argument)} has {array.shape[1]} columns, expected "
-                             f"{columns}")
-    if not empty and array.size == 0:
-        raise ParameterError(f"{named(argument)} is empty")
-
-
 def choice(value, choices: tuple[str, ...], argument: str) -> str:
     """``value`` if it is one of the strings ``choices``; ``ParameterError`` listing them otherwise.
 
@@ -237,7 +127,7 @@ def choice(value, choices: tuple[str, ...], argument: str) -> str:
     gisif.errors.ArgumentTypeError: operator = 3 must be one of 'cotangent', 'pbmh'
     """
     if not isinstance(value, str):
-        raise ArgumentTypeError(f"{named(argument)} = {_shown(value)} must be one of {', '.join(map(repr, choices))}")
+        raise ArgumentTypeError(f"{named(argument)} = {shown(value)} must be one of {', '.join(map(repr, choices))}")
     if value not in choices:
         raise ParameterError(f"{named(argument)} = {value!r} is not one of {', '.join(map(repr, choices))}")
     return value
@@ -260,4 +150,33 @@ def path(value, argument: str):
 
 def flag(value, argument: str) -> bool:
     """``value`` if it is a bool (or numpy bool), as a bool."""
-    return bool(instance(value, (bool, np.bool_), argument, "True or False"))
+    return bool(instance(value, bool_types(), argument, "True or False"))
+
+
+def file_stem(name, argument: str = "name") -> str:
+    """``name`` if it can be the stem of an output file: a non-empty string without a path separator or a NUL,
+    and not ``.`` or ``..``; otherwise ``ParameterError`` naming ``argument``.
+
+    A shape's name becomes ``OUT/NAME.npz``: a name from data (a file's content, a trimesh's metadata) must never
+    reach another folder.
+
+    Examples
+    --------
+    >>> file_stem("cat.c0")
+    'cat.c0'
+    >>> file_stem("../../escape")
+    Traceback (most recent call last):
+    ...
+    gisif.errors.ParameterError: name = '../../escape' is not a file stem (it holds a path separator); pass a name \
+without '/' or '..'
+    """
+    if not isinstance(name, str):
+        raise ArgumentTypeError(f"{named(argument)} = {name!r} must be a string (a file stem)")
+    separators = [sep for sep in (os.sep, os.altsep) if sep]
+    problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
+               else "it holds a path separator" if any(sep in name for sep in separators)
+               else "it holds a NUL character" if "\0" in name else None)
+    if problem:
+        raise ParameterError(f"{named(argument)} = {name!r} is not a file stem ({problem}); pass a name without "
+                             "'/' or '..'")
+    return name

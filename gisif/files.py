@@ -14,8 +14,9 @@ Every file gisif writes goes through this module (the base layer, under every ot
   gisif's own writers open their temporaries once with ``O_CREAT | O_EXCL | O_NOFOLLOW``, so nothing is
   written through a planted link, and nothing is ever chmod-ed by name: files get ``0o666 & ~umask``.
 - While a claim is held, ``.NAME.*.stage`` folders of the claimed names can only be dead runs' and are removed.
-- ``read_npz`` reads an ``.npz`` only after its headers show the shapes the caller expects (no zip bomb or
-  forged header allocates more than the expected arrays).
+
+It imports no numpy (the command line claims its outputs before it loads anything numerical); arrays are written and
+read by ``gisif.npz``.
 """
 
 from __future__ import annotations
@@ -26,18 +27,17 @@ import errno
 import glob
 import hashlib
 import json
+import math
 import os
 import shutil
 import socket
 import stat
+import sys
 import tempfile
 import time
 import warnings
-import zipfile
 from collections.abc import Iterable
 from pathlib import Path
-
-import numpy as np
 
 from .errors import GisifWarning, OutputExistsError, ShapeFileError, named
 
@@ -310,33 +310,12 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     write_bytes(path, text.encode())
 
 
-def write_npz(path: str | os.PathLike, arrays: dict, atomic: bool = True, compressed: bool = False) -> None:
-    """Write arrays to ``path`` as an ``.npz`` (deflated when ``compressed``).
-
-    Staged and renamed (``staged``); ``atomic=False`` writes a new file at ``path`` itself
-    (a temporary path inside ``staged``).
-
-    Examples
-    --------
-    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
-    >>> write_npz(path, {"x": np.arange(3)})
-    >>> np.load(path)["x"].tolist()
-    [0, 1, 2]
-    """
-    if atomic:
-        with staged([path]) as (tmp,):
-            write_npz(tmp, arrays, atomic=False, compressed=compressed)
-        return
-    save = np.savez_compressed if compressed else np.savez
-    with create(path) as fh:
-        save(fh, **arrays)
-
-
 def to_json(data: dict) -> str:
     """Indented, valid JSON text: numpy scalars and arrays become plain numbers and lists, NaN and ±inf ``null``.
 
     Examples
     --------
+    >>> import numpy as np
     >>> to_json({"a": float("nan"), "b": np.array([1.0, np.inf]), "c": np.int64(3)}).split()
     ['{', '"a":', 'null,', '"b":', '[', '1.0,', 'null', '],', '"c":', '3', '}']
     """
@@ -347,19 +326,23 @@ def _finite(obj):
     """``obj`` with every non-finite float replaced by None (JSON has no NaN)."""
     if isinstance(obj, dict):
         return {key: _finite(value) for key, value in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
+    if isinstance(obj, (list, tuple)):
         return [_finite(value) for value in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
+    if _is_numpy(obj):
+        return _finite(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj
 
 
+def _is_numpy(obj) -> bool:
+    """Whether ``obj`` is a numpy array or scalar (told without importing numpy: none exists before it is)."""
+    numpy = sys.modules.get("numpy")
+    return numpy is not None and isinstance(obj, (numpy.ndarray, numpy.generic))
+
+
 def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
+    if _is_numpy(obj):
         return obj.tolist()
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
@@ -404,105 +387,6 @@ def read_json(path: str | os.PathLike, max_bytes: int = 64 * 2**20) -> dict:
     if not isinstance(data, dict):
         raise ShapeFileError(f"{path}: expected a JSON object, found {type(data).__name__}")
     return data
-
-
-#: Expected array shapes for ``read_npz``: a tuple per array, ``None`` for a dimension any size may take.
-Shapes = dict[str, tuple]
-
-
-def npz_headers(path: str | os.PathLike) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
-    """Each array's shape and dtype from the headers of an ``.npz``, reading no array data.
-
-    Raises ``ShapeFileError`` for a file that is not an npz of plain arrays, or whose
-    members' sizes do not match their headers (a forged or damaged file).
-
-    Examples
-    --------
-    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
-    >>> write_npz(path, {"x": np.zeros((2, 3))})
-    >>> npz_headers(path)
-    {'x': ((2, 3), dtype('float64'))}
-    """
-    path = Path(path)
-    headers = {}
-    try:
-        with zipfile.ZipFile(path) as archive:
-            for member in archive.infolist():
-                if not member.filename.endswith(".npy"):
-                    raise ValueError(f"member {member.filename!r} is not an array")
-                with archive.open(member) as fh:
-                    shape, dtype = _array_header(fh)
-                    offset = fh.tell()
-                if dtype.hasobject:
-                    raise ValueError(f"array {member.filename!r} holds Python objects")
-                if member.file_size != offset + int(np.prod(shape, dtype=np.int64)) * dtype.itemsize:
-                    raise ValueError(f"array {member.filename!r}: its size does not match its header")
-                headers[member.filename[:-4]] = (tuple(shape), dtype)
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise ShapeFileError(f"{path}: not a valid .npz of arrays ({exc})") from exc
-    return headers
-
-
-def _array_header(fh) -> tuple[tuple[int, ...], np.dtype]:
-    """Shape and dtype from an ``.npy`` stream's header (versions 1.0 and 2.0; 3.0 is 2.0 in UTF-8)."""
-    version = np.lib.format.read_magic(fh)
-    read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-    shape, _, dtype = read(fh)
-    return tuple(shape), dtype
-
-
-def read_npz(path: str | os.PathLike, expected: Shapes, optional: Shapes | None = None) -> dict:
-    """The arrays of an ``.npz`` named in ``expected``, after their headers showed the expected shapes.
-
-    Parameters
-    ----------
-    path : the file
-    expected : ``{name: shape}``; a shape is a tuple whose entries are ints, ``None`` (any size), or
-        a name (a string) for a size that must agree wherever the name appears.
-    optional : arrays read, with the same checks, when the file has them.
-
-    Raises
-    ------
-    ShapeFileError
-        An expected array is missing, or an array has another number of dimensions or sizes.
-
-    Examples
-    --------
-    >>> path = Path(tempfile.mkdtemp()) / "a.npz"
-    >>> write_npz(path, {"values": np.zeros(3), "vectors": np.zeros((5, 3))})
-    >>> read_npz(path, {"values": ("k",), "vectors": (None, "k")})["vectors"].shape
-    (5, 3)
-    >>> read_npz(path, {"values": ("k",), "vectors": (None, 2)})
-    Traceback (most recent call last):
-    ...
-    gisif.errors.ShapeFileError: ...a.npz: array 'vectors' has shape (5, 3), expected (*, 2)
-    """
-    path = Path(path)
-    headers = npz_headers(path)
-    missing = [name for name in expected if name not in headers]
-    if missing:
-        raise ShapeFileError(f"{path}: no array {missing[0]!r}; not the file expected")
-    wanted = {**expected, **{name: shape for name, shape in (optional or {}).items() if name in headers}}
-    sizes: dict[str, int] = {}
-    for name, want in wanted.items():
-        shape = headers[name][0]
-        if len(shape) != len(want) or not all(_fits(have, size, sizes) for have, size in zip(shape, want)):
-            shown = ", ".join("*" if size is None else str(sizes.get(size, size)) for size in want)
-            shown += "," * (len(want) == 1)
-            raise ShapeFileError(f"{path}: array {name!r} has shape {shape}, expected ({shown})")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            return {name: data[name] for name in wanted}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise ShapeFileError(f"{path}: damaged ({type(exc).__name__}: {exc})") from exc
-
-
-def _fits(have: int, size, sizes: dict[str, int]) -> bool:
-    if size is None:
-        return True
-    if isinstance(size, str):
-        return sizes.setdefault(size, have) == have
-    return have == size
 
 
 def file_sha256(path: str | os.PathLike) -> str:

@@ -26,7 +26,8 @@ from gisif.app.batch import expand_inputs, run
 from gisif.app.cli import main
 from gisif.errors import (GisifError, InvalidShapeError, OutputExistsError, ParameterError, ResourceError,
                           ShapeFileError)
-from gisif.files import claim, to_json, write_npz
+from gisif.files import claim, to_json
+from gisif.npz import write_npz
 from gisif.shapes.io import read_shape, write_mesh
 from gisif.shapes.shape import Shape
 from gisif.spectral import spectrum as spectral

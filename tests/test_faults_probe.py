@@ -208,7 +208,8 @@ def test_a_command_refuses_a_claimed_output_before_it_computes(tmp_path, command
 
 
 def test_a_file_created_during_a_run_is_not_replaced_without_force(tmp_path):
-    from gisif.files import claim, write_npz
+    from gisif.files import claim
+    from gisif.npz import write_npz
 
     target = tmp_path / "m.npz"
     with claim([target]):
@@ -282,7 +283,8 @@ def test_a_planted_link_is_never_written_through(tmp_path):
 
 
 def test_temporaries_live_in_a_private_folder_and_nothing_is_chmod_ed(tmp_path, monkeypatch):
-    from gisif.files import staged, write_npz
+    from gisif.files import staged
+    from gisif.npz import write_npz
 
     def no_chmod(*args, **kwargs):
         raise AssertionError("chmod by name")

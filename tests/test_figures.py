@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gisif.app.figures import (MARGIN, MIN_PANEL_EMS, VIEWS, camera_axes, cielab, compose, facing, fit_camera,
+from gisif.app.camera import VIEWS
+from gisif.app.figures import (MARGIN, MIN_PANEL_EMS, camera_axes, cielab, compose, facing, fit_camera,
                                mark_colour, panel_boxes, picture_size, project)
 from gisif.shapes.io import read_shape
 from gisif.synthetic import star

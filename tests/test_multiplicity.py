@@ -15,7 +15,8 @@ from gisif.experiments.evaluate import exact_groups, grouping_scores, transferre
 from gisif.experiments.perturb import gaussian_noise, mean_edge_length
 from gisif.invariants.embedding import select_sfe_columns
 from gisif.invariants.selection import STABLE, informative_columns, stable_columns
-from gisif.invariants.groups import group_eigenvalues, parse_eps
+from gisif.analysis.params import parse_eps
+from gisif.invariants.groups import group_eigenvalues
 from gisif.invariants.multiplicity import auto_groups
 from gisif.spectral.operators import laplace_beltrami
 from gisif.spectral.spectrum import eigenpairs
@@ -99,7 +100,7 @@ def test_analyze_auto_records_evidence_and_regroup_agrees(exact_star):
 
 def test_select_auto_keeps_every_invariant_gisif_of_an_exact_shape(star_analysis):
     fields, mass = star_analysis.gisifs, star_analysis.spectrum.mass
-    columns, errors = stable_columns(fields, mass, star_analysis.shape.V)
+    columns, errors = stable_columns(fields, mass, star_analysis.shape.V, 15)
     assert np.array_equal(columns, informative_columns(fields, mass))
     assert set(select_sfe_columns(fields, mass, 15)) <= set(columns)
     assert np.nanmax(errors) < STABLE

@@ -2,13 +2,18 @@ import numpy as np
 import pytest
 
 from gisif.errors import ParameterError
-from gisif.spectral.operators import cotangent_stiffness, laplace_beltrami, lumped_mass
+from gisif.analysis.params import MASSES, OPERATORS
+from gisif.spectral.operators import BUILDERS, MASS_TYPES, cotangent_stiffness, laplace_beltrami, lumped_mass
 from gisif.synthetic import sphere, star
 
 
 @pytest.fixture(scope="module")
 def mesh():
     return star(2).shape
+
+
+def test_the_choices_name_the_operators_and_masses_that_are_built():
+    assert list(OPERATORS) == list(BUILDERS) and MASSES == tuple(MASS_TYPES)
 
 
 def test_stiffness_is_symmetric_psd_with_constant_kernel(mesh):

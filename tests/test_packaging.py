@@ -3,12 +3,13 @@ command (the built wheel itself is checked by ``make package``, scripts/checks/c
 
 from __future__ import annotations
 
+import argparse
 import re
 import tomllib
 
 import pytest
 
-from gisif.app.cli import COMMANDS
+from gisif.app.cli import build_parser
 
 from .conftest import ROOT
 
@@ -42,7 +43,8 @@ def test_the_extras_table_lists_what_each_extra_brings():
 def test_the_extras_table_names_every_command():
     listed = {word for _, used in extras_table().values() for word in re.findall(r"`([a-z -]+)", used)
               for word in word.split() if not word.startswith("-")}
-    assert set(COMMANDS) <= listed
+    commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
+    assert set(commands) <= listed
 
 
 def test_all_is_every_user_extra():

@@ -9,7 +9,7 @@ import pytest
 import gisif
 from gisif.analysis.saved import read_analysis, write_analysis
 from gisif.errors import ParameterError, ShapeFileError
-from gisif.files import write_npz
+from gisif.npz import write_npz
 from gisif.invariants.descriptors import gisifs
 from gisif.invariants.embedding import sfe
 from gisif.shapes.shape import Shape

@@ -1,12 +1,12 @@
-"""Start-up: ``import gisif``, ``gisif --help`` and ``--version`` load no numerical module (timed in
-scripts/bench/bench_startup.py); every public name still imports; the placeholder commands say what their modules
-say."""
+"""Start-up: ``import gisif``, every command's ``--help``, ``--version`` and a refusal before the work load no
+numerical module (timed in scripts/bench/bench_startup.py); every public name still imports."""
 
 from __future__ import annotations
 
-import importlib
+import argparse
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -56,16 +56,38 @@ def test_from_import_star_gives_every_public_name():
     assert set(gisif.__all__) <= set(namespace)
 
 
-@pytest.mark.parametrize("name", list(cli.COMMANDS))
-def test_each_placeholder_says_what_its_command_says(name):
-    module, summary = cli.COMMANDS[name]
-    run = getattr(importlib.import_module(f"gisif.app.cli.{module}"), f"run_{name}")
-    first = run.__doc__.partition("\n\n")[0].strip().rstrip(".")
-    assert summary == first[0].lower() + first[1:]
+COMMANDS = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
 
 
-def test_the_lazy_parser_has_every_command_in_order():
-    full, lazy = cli.build_parser(), cli.build_parser(["analyze", "x.off"])
-    names = [list(p._subparsers._group_actions[0].choices) for p in (full, lazy)]
-    assert names == [list(cli.COMMANDS)] * 2
-    assert lazy.parse_args(["analyze", "x.off", "--k", "7"]).k == 7
+def exited(argv: list[str]) -> str:
+    """Code that runs ``gisif ARGV`` in a fresh interpreter and prints its exit status."""
+    return (f"from gisif.app.cli import main\ntry:\n    status = main({argv!r})\nexcept SystemExit as exc:\n"
+            "    status = exc.code\nprint('status', status)")
+
+
+@pytest.mark.parametrize("name", list(COMMANDS))
+def test_every_commands_help_loads_no_numerical_module(name):
+    assert loaded_after(exited([name, "--help"])) == []
+
+
+def refusals(folder: Path) -> list[list[str]]:
+    """Commands refused before any shape data is read: an existing output, a bad option."""
+    shape, npz, json = str(folder / "star.off"), str(folder / "old.npz"), str(folder / "old.json")
+    return [["mirror", shape, "--out", npz], ["symmetries", shape, "--out", npz],
+            ["orbits", shape, "--source", "0", "--out", json], ["groups", shape, "--out", json],
+            ["evaluate", shape, "--symmetry", npz, "--out", json], ["analyze", shape, "--out", str(folder)],
+            ["segment", shape, "--clusters", "2", "--out", str(folder)], ["perturb", shape, "--noise", "0.1", "--out",
+                                                                            str(folder / "old.off")],
+            ["synth", "star", "--out", str(folder / "old.off")], ["mirror", shape, "--k", "0", "--out", npz]]
+
+
+def test_a_refusal_before_the_work_loads_no_numerical_module(tmp_path):
+    for name in ("star.off", "old.npz", "old.json", "old.off", "star.npz", "star.json", "star.ply",
+                 "star.segments.ply", "star.segments.npz"):
+        (tmp_path / name).write_text("kept")
+    for argv in refusals(tmp_path):
+        probe = f"import sys\n{exited(argv)}\nprint('loaded:', *(m for m in {HEAVY!r} if m in sys.modules))"
+        run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+        assert run.stdout.splitlines()[-2:] == ["status 2", "loaded:"], (argv, run.stdout, run.stderr)
+        assert "exists" in run.stderr or "must be" in run.stderr, (argv, run.stderr)
+    assert all(path.read_text() == "kept" for path in tmp_path.iterdir() if path.is_file())

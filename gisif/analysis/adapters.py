@@ -12,7 +12,8 @@ import importlib
 from pathlib import PurePath
 
 from ..errors import MissingExtraError, ParameterError, named
-from ..shapes.shape import Shape, as_shape, file_stem
+from ..checks import file_stem
+from ..shapes.shape import Shape, as_shape
 from ..spectral.operators import stiffness_and_mass
 from .result import Analysis
 

@@ -4,6 +4,10 @@
 ``Params``; the defaults live here and nowhere else. ``Params()`` gives the
 measured best choices (automatic multiplicities and GISIF selection, see the
 docs/grouping.md, "Defaults"), ``Params.paper()`` the paper's fixed ε = 0.1 and first m GISIFs.
+
+The names a user chooses from (operators, lumpings, GISIF selections, component policies) are
+here too, and nothing numerical is imported: the command line builds its option tables and ``--help`` from this
+module without loading numpy.
 """
 
 from __future__ import annotations
@@ -12,12 +16,51 @@ import dataclasses
 from dataclasses import dataclass
 
 from ..checks import choice, integer, replaced
-from ..invariants.embedding import DEFAULT_M, SELECTIONS
-from ..invariants.groups import AUTO, PAPER_EPS, parse_eps
-from ..spectral.operators import MASS_TYPES, OPERATORS
+from ..errors import ParameterError, named
 
 #: Eigenpairs computed by default.
 DEFAULT_K = 100
+#: Non-constant GISIFs of the symmetry-factored embedding by default.
+DEFAULT_M = 15
+#: The paper's threshold, in units of the Weyl mean spacing 4π/area (``Params.paper()``).
+PAPER_EPS = 0.1
+#: The ``eps`` (and ``select``) value that decides from the eigenfunctions (``gisif.invariants.multiplicity``,
+#: ``gisif.invariants.selection``).
+AUTO = "auto"
+#: Largest fixed grouping threshold: eigenvalues this many mean spacings apart are never one repeated value.
+MAX_EPS = 10.0
+#: Ways to choose the SFE's GISIFs: the paper's first m, or the informative, measurably invariant ones.
+SELECTIONS = ("first", AUTO)
+#: The lumped masses of the cotangent operator (``gisif.spectral.operators.MASS_TYPES`` computes each).
+MASSES = ("voronoi", "barycentric")
+#: The Laplace–Beltrami operators by name, with their line in ``--help`` (``gisif.spectral.operators.BUILDERS``
+#: builds each); ``None`` picks ``gisif.spectral.operators.default_operator``.
+OPERATORS = {
+    "cotangent": "cotangent stiffness and lumped mass (meshes, the default)",
+    "pbmh": "point-based manifold harmonics, Liu et al. 2012 (the default for point clouds)",
+    "tufted": "the tufted robust Laplacian, Sharp & Crane 2020 (meshes and point clouds)",
+}
+#: Of a shape with several connected components, ``analyze`` takes the largest or each one.
+COMPONENT_POLICIES = ("largest", "all")
+
+
+def parse_eps(value) -> float | str:
+    """A grouping threshold as given by a user: ``"auto"`` or a number in ``[0, MAX_EPS]`` (Weyl units).
+
+    Examples
+    --------
+    >>> parse_eps("0.25"), parse_eps("auto")
+    (0.25, 'auto')
+    """
+    if isinstance(value, str) and value.strip().lower() == AUTO:
+        return AUTO
+    try:
+        eps = float(value) if not isinstance(value, (bool, complex)) else float("nan")
+    except (TypeError, ValueError):
+        eps = float("nan")
+    if not 0 <= eps <= MAX_EPS:
+        raise ParameterError(f"{named('eps')} = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'")
+    return eps
 
 
 @dataclass(frozen=True)
@@ -67,7 +110,7 @@ class Params:
             object.__setattr__(self, name, integer(getattr(self, name), name, low=1))
         object.__setattr__(self, "eps", parse_eps(self.eps))
         choice(self.select, SELECTIONS, "select")
-        choice(self.mass, tuple(MASS_TYPES), "mass")
+        choice(self.mass, MASSES, "mass")
         if self.operator is not None:
             choice(self.operator, tuple(OPERATORS), "operator")
 

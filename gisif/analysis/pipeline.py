@@ -19,7 +19,7 @@ from ..checks import choice, instance, integer
 from ..errors import GisifWarning, InvalidShapeError, ParameterError, SolverError, Text, named, template_of
 from ..invariants.descriptors import gisifs
 from ..invariants.embedding import select_sfe_columns, sfe
-from ..invariants.groups import AUTO, complete_groups, group_eigenvalues, weyl_spacing
+from ..invariants.groups import complete_groups, group_eigenvalues, weyl_spacing
 from ..invariants.multiplicity import MAX_GAP, auto_groups, coarse_self_map
 from ..invariants.selection import stable_columns
 from ..shapes.shape import Shape, as_shape, scale_exponent, unit_scaled
@@ -28,10 +28,9 @@ from ..shapes.validation import REPAIR, check_analyzable, validate
 from ..spectral.cache import SpectrumCache, cached_eigenpairs, spectrum_key
 from ..spectral.operators import default_operator, laplace_beltrami
 from ..spectral.spectrum import Spectrum, check_memory
-from .params import DEFAULT_K, Params
+from .params import AUTO, COMPONENT_POLICIES, DEFAULT_K, Params
 from .result import Analysis
 
-COMPONENT_POLICIES = ("largest", "all")
 #: The advice in place of ``REPAIR`` for what is left after a repair.
 UNREPAIRABLE = "the repair could not fix it; edit these faces in a mesh editor"
 

@@ -10,38 +10,21 @@ import numpy as np
 
 from .. import checks
 from ..checks import flag, instance
-from ..errors import ArgumentTypeError, ParameterError, ShapeFileError, named
-from ..files import claim, npz_headers, read_json, read_npz, staged, to_json, write_npz, write_text
+from ..errors import ArgumentTypeError, ShapeFileError, named
+from ..files import claim, read_json, staged, to_json, write_text
+from ..npz import npz_headers, read_npz, write_npz
 from .field_files import write_fields_ply, write_fields_vtu
-from ..shapes.shape import Shape, file_stem
+from ..shapes.shape import Shape
 from ..spectral.spectrum import Spectrum
 from ..version import versions
+from .layout import output_paths
 from .params import Params
 from .result import Analysis
 
 
-#: Mesh formats ``write_analysis`` writes the fields in: PLY (MeshLab) and VTU (ParaView).
-MESH_FORMATS = ("ply", "vtu")
-
 #: The mesh files are for viewing: their field columns are single precision (7 digits; half the bytes, and less
 #: time: docs/experiments/implementation_choices.md). The npz keeps double precision unless ``float32``.
 MESH_FLOAT32 = True
-
-
-def output_paths(out_dir: Path, stem: str, formats: tuple[str, ...] = ("ply",)) -> dict[str, Path]:
-    """Where ``write_analysis`` puts each file.
-
-    Examples
-    --------
-    >>> sorted(output_paths(Path("out"), "star", ("ply", "vtu")))
-    ['json', 'npz', 'ply', 'vtu']
-    """
-    unknown = sorted(set(formats) - set(MESH_FORMATS))
-    if unknown:
-        raise ParameterError(f"{named('formats')} {unknown} are not among "
-                             f"{', '.join(MESH_FORMATS)}")
-    file_stem(stem, "stem")
-    return {ext: Path(out_dir) / f"{stem}.{ext}" for ext in ("npz", *formats, "json")}
 
 
 def write_analysis(analysis: Analysis, out_dir: Path, force: bool = False, extra: dict | None = None,

@@ -166,7 +166,7 @@ def read_maps(path, n: int) -> list[tuple[np.ndarray, str]]:
     [([1, 0], 'the mirror map')]
     """
     from ..errors import ShapeFileError
-    from ..files import npz_headers, read_npz
+    from ..npz import npz_headers, read_npz
 
     headers = npz_headers(path)
     if "refined" in headers:

@@ -12,11 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, named
+from .camera import VIEWS
 
-#: Camera directions (from the shape towards the camera) in the shape's frame (``shape_frame``): +y is the
-#: shape's up, +z its broadest side (``front``), +x the side 90° from it; ``iso`` between the three.
-VIEWS = {"front": (0.0, 0.0, 1.0), "back": (0.0, 0.0, -1.0), "side": (1.0, 0.0, 0.0), "top": (0.0, 1.0, 0.0),
-         "iso": (1.0, 0.8, 1.0)}
 #: Vertical field of view of the headless camera, in degrees (narrow: little perspective distortion).
 FOV_DEGREES = 30.0
 #: Blank border around the shape, as a fraction of the picture's half width and half height.

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import time
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.params import Params
 from ..analysis.pipeline import analyze, prepare
 from ..analysis.result import Analysis
-from ..analysis.saved import output_paths, write_analysis
+from ..analysis.saved import write_analysis
 from ..errors import GisifWarning
 from ..shapes.io import read_shape
 from ..shapes.shape import Shape
@@ -82,18 +82,6 @@ def read_prepared(path: Path, k: int, as_points: bool = False, repair: bool = Fa
     return Prepared(shapes, notes, report, {"read": read - start, "check": time.perf_counter() - read})
 
 
-def result_files(out_dir: Path, names: Iterable[str], formats: tuple[str, ...] = ("ply",)) -> list[Path]:
-    """Every file ``write_results`` writes for the shapes ``names`` into ``out_dir``: the files to claim
-    (``gisif.files.claim``) before the first shape is analyzed.
-
-    Examples
-    --------
-    >>> [p.name for p in result_files(Path("out"), ["cat.c0", "cat.c1"])]
-    ['cat.c0.npz', 'cat.c0.ply', 'cat.c0.json', 'cat.c1.npz', 'cat.c1.ply', 'cat.c1.json']
-    """
-    return [path for name in names for path in output_paths(out_dir, name, formats).values()]
-
-
 def spectrum_cache_in(folder: str | Path | None) -> SpectrumCache | None:
     """The spectrum cache in ``folder``; None (no cache) when ``folder`` is None.
 
@@ -140,6 +128,7 @@ def write_results(analysis: Analysis, out_dir: Path, force: bool = False, extra:
     >>> import tempfile
     >>> from gisif.synthetic import sphere
     >>> paths, seconds = write_results(quiet_analysis(sphere(2).shape, Params(k=10)), Path(tempfile.mkdtemp()))
+    >>> from gisif.analysis.layout import result_files
     >>> [p.name for p in paths.values()] == [p.name for p in result_files(Path("."), ["sphere"])], seconds > 0
     (True, True)
     """

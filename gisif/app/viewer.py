@@ -15,18 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.params import Params
+from ..analysis.params import AUTO, PAPER_EPS, Params
 from ..analysis.pipeline import regroup
 from ..errors import GisifError, ParameterError, named
 from ..invariants.descriptors import SCALES
-from ..invariants.groups import AUTO, PAPER_EPS
+from .camera import UPS
 from .fields import Field, colors, field_names, gisif_label, named_field, pulled_back
 from .figures import (DEFAULT_CMAP, FOV_DEGREES, compose, facing, fit_camera, font_points, mark_colour,
                       picture_size)
-
-#: The shape's up axis in a picture: a coordinate axis, or ``auto`` (``up_axis``).
-UPS = ("x", "y", "z", "auto")
-
 
 #: ImGui's ini file name: empty, so it neither reads nor writes one (the empty string lives as long as the process).
 NO_FILE = ""

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..checks import group_ranges, instance, number, real_array
+from ..array_checks import group_ranges, real_array
+from ..checks import instance, number
 from ..errors import ParameterError, named
 from ..spectral.spectrum import Spectrum
 from .groups import multiplicities

@@ -4,15 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks import distinct, index_array, real_array
+from ..array_checks import distinct, index_array, real_array
 from ..errors import ParameterError, named
 from ..shapes.shape import vertex_id
 
-DEFAULT_M = 15
-
-#: Ways to choose the SFE's GISIFs: the paper's first m, or the informative, measurably invariant ones
-#: (``gisif.invariants.selection``).
-SELECTIONS = ("first", "auto")
 #: Coefficient of variation below which a GISIF counts as nearly constant.
 MIN_VARIATION = 0.05
 
@@ -59,7 +54,7 @@ def support_fractions(fields: np.ndarray, mass: np.ndarray, level: float = 0.05)
     return (mass @ (magnitude > level * magnitude.max(axis=0))) / mass.sum()
 
 
-def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int = DEFAULT_M) -> np.ndarray:
+def select_sfe_columns(fields: np.ndarray, mass: np.ndarray, m: int) -> np.ndarray:
     """The first ``m`` non-constant GISIFs (the paper's choice), as column indices.
 
     A shape with many repeated eigenvalues (a sphere) can have fewer than ``m``

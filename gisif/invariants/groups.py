@@ -13,38 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks import number, real_array
+from ..array_checks import real_array
+from ..checks import number
 from ..errors import ArgumentTypeError, ParameterError, named
-
-#: The paper's threshold, in units of the Weyl mean spacing 4π/area (``gisif.Params.paper()``).
-PAPER_EPS = 0.1
-
-#: The ``eps`` value that decides multiplicities from the eigenfunctions (``gisif.invariants.multiplicity``).
-AUTO = "auto"
-
-
-#: Largest fixed grouping threshold: eigenvalues this many mean spacings apart are never one repeated value.
-MAX_EPS = 10.0
-
-
-def parse_eps(value) -> float | str:
-    """A grouping threshold as given by a user: ``"auto"`` or a number in ``[0, MAX_EPS]`` (Weyl units).
-
-    Examples
-    --------
-    >>> parse_eps("0.25"), parse_eps("auto")
-    (0.25, 'auto')
-    """
-    if isinstance(value, str) and value.strip().lower() == AUTO:
-        return AUTO
-    try:
-        eps = float(value) if not isinstance(value, (bool, complex)) else float("nan")
-    except (TypeError, ValueError):
-        eps = float("nan")
-    if not 0 <= eps <= MAX_EPS:
-        raise ParameterError(f"{named('eps')} = {value!r} must be a number in [0, {MAX_EPS:g}] (Weyl units) or 'auto'")
-    return eps
-
 
 def weyl_spacing(area: float) -> float:
     """Mean eigenvalue spacing ``4π / area`` of a closed surface (Weyl's law ``λ_j ≈ 4πj/A``).

@@ -38,7 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks import index_array, instance, real_array
+from ..array_checks import index_array, real_array
+from ..checks import instance
 from ..errors import ArgumentTypeError, ParameterError, named
 from ..spectral.spectrum import Spectrum
 from .embedding import MIN_VARIATION, coefficient_of_variation, l2_norms

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .embedding import (DEFAULT_M, MIN_VARIATION, coefficient_of_variation, l2_norms, nonconstant_columns,
+from .embedding import (MIN_VARIATION, coefficient_of_variation, l2_norms, nonconstant_columns,
                         select_sfe_columns, sfe, support_fractions)
 from .selfmap import EXCLUDE, sample_vertices, sfd_self_map
 
@@ -27,7 +27,7 @@ def informative_columns(fields: np.ndarray, mass: np.ndarray) -> np.ndarray:
     return columns[keep]
 
 
-def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int = DEFAULT_M,
+def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int,
                    self_map: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``--select auto``: the informative GISIFs that are measurably invariant on this shape.
 
@@ -65,7 +65,7 @@ def stable_columns(fields: np.ndarray, mass: np.ndarray, V: np.ndarray, m: int =
     >>> from gisif.analysis.pipeline import analyze
     >>> from gisif.synthetic import creature
     >>> a = analyze(creature(2).shape, k=40)
-    >>> columns, errors = stable_columns(a.gisifs, a.spectrum.mass, a.shape.V)
+    >>> columns, errors = stable_columns(a.gisifs, a.spectrum.mass, a.shape.V, m=15)
     >>> bool(len(columns) > 0 and np.nanmax(errors[columns]) < STABLE)
     True
     """

@@ -20,7 +20,8 @@ import plyfile
 from .. import checks
 from ..checks import flag, instance
 from ..errors import GisifWarning, InvalidShapeError, ShapeFileError
-from ..files import claim, create, staged, write_npz
+from ..files import claim, create, staged
+from ..npz import write_npz
 from .shape import Shape
 
 MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
@@ -550,7 +551,7 @@ def read_symmetry(path: str | os.PathLike, n: int | None = None, shape=None) -> 
     ...
     gisif.errors.ShapeFileError: ...s.symmetry.npz: its maps are of 3 vertices, the shape has 4
     """
-    from ..files import npz_headers, read_npz
+    from ..npz import npz_headers, read_npz
 
     path = Path(path)
     perms_shape = npz_headers(path).get("perms", ((),))[0]

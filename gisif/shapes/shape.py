@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..checks import file_stem
 from ..errors import ArgumentTypeError, InvalidShapeError, ParameterError, named
 
 #: Larger coordinates would overflow squared areas (~coordinate⁴) in double precision.
@@ -33,35 +33,6 @@ def compact_repr(kind: str, **parts) -> str:
              else f"{key}={value:.4g}" if isinstance(value, float) else f"{key}={value!r}"
              for key, value in parts.items()]
     return f"<gisif.{kind}({', '.join(shown)})>"
-
-
-def file_stem(name, argument: str = "name") -> str:
-    """``name`` if it can be the stem of an output file: a non-empty string without a path separator or a NUL,
-    and not ``.`` or ``..``; otherwise ``ParameterError`` naming ``argument``.
-
-    A shape's name becomes ``OUT/NAME.npz``: a name from data (a file's content, a trimesh's metadata) must never
-    reach another folder.
-
-    Examples
-    --------
-    >>> file_stem("cat.c0")
-    'cat.c0'
-    >>> file_stem("../../escape")
-    Traceback (most recent call last):
-    ...
-    gisif.errors.ParameterError: name = '../../escape' is not a file stem (it holds a path separator); pass a name \
-without '/' or '..'
-    """
-    if not isinstance(name, str):
-        raise ArgumentTypeError(f"{named(argument)} = {name!r} must be a string (a file stem)")
-    separators = [sep for sep in (os.sep, os.altsep) if sep]
-    problem = ("it is empty" if not name else "it names a folder" if name in (".", "..")
-               else "it holds a path separator" if any(sep in name for sep in separators)
-               else "it holds a NUL character" if "\0" in name else None)
-    if problem:
-        raise ParameterError(f"{named(argument)} = {name!r} is not a file stem ({problem}); pass a name without "
-                             "'/' or '..'")
-    return name
 
 
 @dataclass(frozen=True, eq=False)

@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GisifWarning, OutputExistsError, ParameterError, ShapeFileError, named
-from ..files import claim, npz_headers, read_npz, staged, write_npz, write_text
+from ..files import claim, staged, write_text
+from ..npz import npz_headers, read_npz, write_npz
 from ..shapes.shape import Shape
 from .spectrum import (MAX_BACKWARD_ERROR, MAX_GRAM_ERROR, Spectrum, backward_errors, count_shift, eigenpairs,
                        eigenvalue_count)

@@ -8,7 +8,6 @@ The generalized eigenproblem is ``L φ = λ S φ``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import igl
 import numpy as np
@@ -102,9 +101,9 @@ def laplace_beltrami(shape, F=None, *, mass: str = "voronoi",
     ((162, 162), (162,))
     """
     shape = as_shape(shape, F)
-    operator = default_operator(shape) if operator is None else choice(operator, tuple(OPERATORS), "operator")
+    operator = default_operator(shape) if operator is None else choice(operator, tuple(BUILDERS), "operator")
     mass = choice(mass, tuple(MASS_TYPES), "mass")
-    return OPERATORS[operator].build(shape, mass)
+    return BUILDERS[operator](shape, mass)
 
 
 def _cotangent(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
@@ -127,20 +126,12 @@ def _tufted(shape: Shape, mass: str) -> tuple[sp.csc_matrix, np.ndarray]:
     return sp.csc_matrix(L), np.asarray(M.diagonal(), dtype=np.float64)
 
 
-@dataclass(frozen=True)
-class Operator:
-    """A Laplace–Beltrami operator: ``build(shape, mass)`` gives ``(L, s)`` (``mass``: a ``MASS_TYPES`` name, for the
-    operators that lump one), and one line about it for ``--help``."""
-
-    build: Callable[[Shape, str], tuple[sp.csc_matrix, np.ndarray]]
-    about: str
-
-
-#: The operators by name (a new one is a function and a line here); ``None`` picks ``default_operator``.
-OPERATORS = {
-    "cotangent": Operator(_cotangent, "cotangent stiffness and lumped mass (meshes, the default)"),
-    "pbmh": Operator(_pbmh, "point-based manifold harmonics, Liu et al. 2012 (the default for point clouds)"),
-    "tufted": Operator(_tufted, "the tufted robust Laplacian, Sharp & Crane 2020 (meshes and point clouds)"),
+#: How each operator of ``gisif.analysis.params.OPERATORS`` is built: a new one is a function here and its line
+#: there. ``None`` picks ``default_operator``.
+BUILDERS: dict[str, Callable[[Shape, str], tuple[sp.csc_matrix, np.ndarray]]] = {
+    "cotangent": _cotangent,
+    "pbmh": _pbmh,
+    "tufted": _tufted,
 }
 
 

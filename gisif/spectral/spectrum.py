@@ -9,7 +9,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from ..checks import choice, integer, real_array
+from ..array_checks import real_array
+from ..checks import choice, integer
 from ..errors import ArgumentTypeError, ParameterError, ResourceError, SolverError, named
 from ..system import available_memory_bytes
 from ..shapes.shape import compact_repr

@@ -1,6 +1,7 @@
 """The parameters of the symmetry tools: one small frozen value per pipeline (``MirrorParams`` for the mirror
 search, ``GroupParams`` for the group search) and ``SymmetryParams``, the flat value a user sets and a result
-records, which holds both (``SymmetryParams.mirror``, ``SymmetryParams.group``).
+records, which holds both (``SymmetryParams.mirror``, ``SymmetryParams.group``). Nothing numerical is imported
+(the command line's option tables read the defaults here).
 
 Each field's lower bound is written beside it (``bounded``), so a new parameter is one line; ``check_fields``
 validates every field by its type and bound. Which shapes each default was chosen on is in
@@ -14,6 +15,12 @@ from dataclasses import dataclass, field
 
 from ..checks import instance, integer, number, replaced
 from ..errors import ParameterError, named
+
+#: Diffusion length of the SFE before the segmentation's k-means, as a fraction of √area
+#: (``gisif.symmetry.applications.segmentation.segment_analysis``).
+SMOOTHING = 0.05
+#: Largest diffusion length, as a fraction of √area: one as long as the shape itself already makes the SFE constant.
+MAX_SMOOTHING = 1.0
 
 
 def bounded(default, low, strict: bool = False):

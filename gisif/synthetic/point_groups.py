@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..shapes.shape import Shape
 
@@ -69,6 +68,8 @@ def close_group(generators: list[np.ndarray], max_order: int = 1000) -> np.ndarr
 
 def vertex_permutation(V: np.ndarray, R: np.ndarray, tolerance: float) -> np.ndarray:
     """``perm`` with ``V @ R.T ≈ V[perm]``; raises ``ValueError`` if ``R`` does not map vertices onto vertices."""
+    from scipy.spatial import cKDTree
+
     distance, perm = cKDTree(V).query(V @ R.T)
     if distance.max() > tolerance:
         raise ValueError(f"not a vertex symmetry: a vertex lands {distance.max():.2e} from the nearest vertex")
@@ -120,6 +121,8 @@ def with_symmetry(shape: Shape, generators: list[np.ndarray]) -> SymmetricShape:
 def nearest_vertex_maps(shape: Shape, matrices: np.ndarray, names: list) -> SymmetricShape:
     """The group of ``matrices`` on a tessellation that does not have it: each map sends vertex i to the
     vertex nearest to ``R·V[i]`` (not one-to-one in general)."""
+    from scipy.spatial import cKDTree
+
     tree = cKDTree(shape.V)
     perms = np.array([tree.query(shape.V @ R.T)[1] for R in matrices])
     return SymmetricShape(shape, matrices, perms, list(names), exact=False)

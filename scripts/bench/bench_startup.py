@@ -1,20 +1,23 @@
 """Benchmark: start-up time of the command and of the library (whole processes, as a user times them).
 
-Targets (issue 29): ``gisif --help`` and ``gisif --version`` at most 0.3 s, ``import gisif`` at most 0.5 s.
+Targets: ``gisif --help``, ``gisif --version`` (issue 29), every ``gisif COMMAND --help`` and every refusal that
+needs no shape data (an existing output, a bad option; issue 37) at most 0.3 s, ``import gisif`` at most 0.5 s.
 Each is the median wall time of ``--repeats`` whole processes, beside a bare ``python -c pass`` (the floor
 that no package can go below); ``import gisif`` is also measured inside the process by ``python -X importtime``.
 The first library call that needs numerical work loads numpy, scipy and libigl: ``from gisif import analyze``
-and ``gisif analyze --help`` show that cost (reported, no target). Writes ``benchmarks/startup.csv`` and
-``.json`` and exits with status 1 when a target is missed.
+shows that cost (reported, no target). Writes ``benchmarks/startup.csv`` and ``.json`` and exits with status 1
+when a target is missed.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -22,15 +25,36 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common
 
 from common import ROOT, write_rows
 
-#: What is timed: label, command line, target in seconds (None: reported only).
-CASES = (
-    ("python -c pass", [sys.executable, "-c", "pass"], None),
-    ("gisif --version", ["gisif", "--version"], 0.3),
-    ("gisif --help", ["gisif", "--help"], 0.3),
-    ("import gisif", [sys.executable, "-c", "import gisif"], 0.5),
-    ("from gisif import analyze", [sys.executable, "-c", "from gisif import analyze"], None),
-    ("gisif analyze --help", ["gisif", "analyze", "--help"], None),
-)
+#: Every command, for its ``--help``.
+COMMANDS = ("analyze", "groups", "repair", "demo", "batch", "orbits", "segment", "mirror", "symmetries", "evaluate",
+            "render", "view", "perturb", "synth", "cache")
+
+
+def cases(folder: Path) -> list[tuple[str, list[str], float | None, int]]:
+    """What is timed: label, command line, target in seconds (None: reported only), expected exit status. The
+    refusals run on the bundled star and outputs that exist in ``folder``."""
+    shape, old = str(folder / "star.off"), str(folder / "old.npz")
+    refusals = {"mirror, existing --out": ["mirror", shape, "--out", old],
+                "symmetries, existing --out": ["symmetries", shape, "--out", old],
+                "analyze, existing results": ["analyze", shape, "--out", str(folder)],
+                "perturb, existing --out": ["perturb", shape, "--noise", "0.1", "--out", str(folder / "old.off")],
+                "mirror --k 0": ["mirror", shape, "--k", "0", "--out", old]}
+    return [("python -c pass", [sys.executable, "-c", "pass"], None, 0),
+            ("gisif --version", ["gisif", "--version"], 0.3, 0),
+            ("gisif --help", ["gisif", "--help"], 0.3, 0),
+            ("import gisif", [sys.executable, "-c", "import gisif"], 0.5, 0),
+            ("from gisif import analyze", [sys.executable, "-c", "from gisif import analyze"], None, 0),
+            *((f"gisif {name} --help", ["gisif", name, "--help"], 0.3, 0) for name in COMMANDS),
+            *((f"refused: {label}", ["gisif", *argv], 0.3, 2) for label, argv in refusals.items())]
+
+
+def refusal_folder() -> Path:
+    """A folder with the bundled star and the outputs the refusals find existing."""
+    folder = Path(tempfile.mkdtemp(prefix="gisif-startup-"))
+    shutil.copy(ROOT / "data_synthetic" / "star.off", folder / "star.off")
+    for name in ("old.npz", "old.off", "star.npz", "star.ply", "star.json"):
+        (folder / name).write_text("kept")
+    return folder
 
 
 def gisif_command() -> list[str]:
@@ -39,13 +63,16 @@ def gisif_command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "gisif"]
 
 
-def wall_seconds(argv: list[str], repeats: int) -> list[float]:
-    """Wall times of ``repeats`` whole processes running ``argv`` (output discarded; a failure stops the run)."""
+def wall_seconds(argv: list[str], repeats: int, status: int = 0) -> list[float]:
+    """Wall times of ``repeats`` whole processes running ``argv`` (output discarded; another exit status than
+    ``status`` stops the run)."""
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
+        run = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=ROOT)
         times.append(time.perf_counter() - start)
+        if run.returncode != status:
+            raise SystemExit(f"{' '.join(argv)}: exit status {run.returncode}, expected {status}: {run.stderr!r}")
     return times
 
 
@@ -63,9 +90,10 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=11)
     args = parser.parse_args()
     rows, missed = [], []
-    for label, argv, target in CASES:
+    folder = refusal_folder()
+    for label, argv, target, status in cases(folder):
         argv = gisif_command() + argv[1:] if argv[0] == "gisif" else argv
-        times = wall_seconds(argv, args.repeats)
+        times = wall_seconds(argv, args.repeats, status)
         row = {"what": label, "median_s": round(statistics.median(times), 3), "min_s": round(min(times), 3),
                "max_s": round(max(times), 3), "target_s": target, "repeats": args.repeats}
         if target is not None:
@@ -80,6 +108,7 @@ def main() -> int:
     for row in rows:
         row["load"] = " ".join(load)
         row["cpus"] = os.cpu_count()
+    shutil.rmtree(folder)
     write_rows(rows, args.out, "startup")
     print(f"load {' '.join(load)} on {os.cpu_count()} cores, gisif run as {' '.join(gisif_command())}")
     if missed:

@@ -22,27 +22,11 @@ from ...errors import GisifError, GisifWarning, Interrupted
 from ...version import __version__
 from .messages import for_cli, one_line, os_error_message
 
-#: Every command in the order ``gisif --help`` lists them: the module (a command group, ``gisif.app.cli.MODULE``)
-#: that registers it, and its line in ``gisif --help`` (the first line of that module's ``run_NAME`` docstring,
-#: as tests/test_cli_behaviour.py checks). Only the group of the command being run is imported (numpy, scipy and
-#: libigl with it), so that ``gisif --help`` and ``gisif --version`` start at once.
-COMMANDS = {
-    "analyze": ("analyze", "spectrum, groups, GISIFs and SFE of a shape"),
-    "groups": ("analyze", "the group table with the evidence for each multiplicity"),
-    "repair": ("analyze", "repair a broken mesh and report what changed"),
-    "demo": ("analyze", "analyze the bundled synthetic star and sphere"),
-    "batch": ("batch", "analyze many shapes on local processes or a Dask cluster"),
-    "orbits": ("symmetry", "symmetry orbits of source vertices (automatic threshold, verified by the mirror map)"),
-    "segment": ("symmetry", "symmetry-aware segmentation (k-means on the SFE)"),
-    "mirror": ("symmetry", "mirror map of a shape with a dominant reflection"),
-    "symmetries": ("symmetry", "every intrinsic symmetry as a map, and the group they form"),
-    "evaluate": ("symmetry", "scores against ground-truth symmetries"),
-    "render": ("pictures", "headless picture of fields (polyscope EGL)"),
-    "view": ("pictures", "interactive viewer (polyscope window)"),
-    "perturb": ("shapes", "noise, remeshing, decimation, point sampling or gluing of a mesh"),
-    "synth": ("shapes", "write a synthetic shape with its exact symmetry group"),
-    "cache": ("cache", "show or clear the spectrum cache"),
-}
+#: The command groups (``gisif.app.cli.MODULE``) in the order ``gisif --help`` lists their commands. Each registers
+#: its commands, the help line of each the first line of its ``run_NAME`` docstring. None imports anything numerical
+#: (a command loads numpy, scipy and libigl once its options are checked and its outputs claimed), so the parser is
+#: built whole and ``--help``, ``--version`` and a refused option start at once (docs/experiments/startup.md).
+COMMAND_GROUPS = ("analyze", "batch", "symmetry", "pictures", "shapes", "cache")
 #: Exit status when the reader of stdout went away (128 + SIGPIPE).
 BROKEN_PIPE = 141
 
@@ -55,38 +39,16 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The argument parser of the ``gisif`` command.
-
-    Given the ``argv`` it will parse, only the group of the command named there registers its options; the
-    other commands are placeholders with their ``--help`` line. Without ``argv``, every command is complete.
-    """
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``gisif`` command, every command with its options (``COMMAND_GROUPS``)."""
     parser = Parser(prog="gisif", description="Spectral Global Intrinsic Symmetry Invariant "
                     "Functions (GISIFs) of 3D shapes.")
     parser.add_argument("--version", action="version", version=f"gisif {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    groups = {module for module, _ in COMMANDS.values()}
-    if argv is not None:
-        groups = {COMMANDS[name][0] for name in [command_named(argv)] if name in COMMANDS}
-    for name, (module, summary) in COMMANDS.items():
-        if module in groups:
-            groups.discard(module)
-            importlib.import_module(f".{module}", __name__).register(commands)
-        elif name not in commands.choices:
-            commands.add_parser(name, help=summary, add_help=False)
+    for module in COMMAND_GROUPS:
+        importlib.import_module(f".{module}", __name__).register(commands)
     return parser
-
-
-def command_named(argv: list[str]) -> str | None:
-    """The command ``argv`` names: its first word that is not an option (``gisif``'s own take no value).
-
-    Examples
-    --------
-    >>> command_named(["--debug", "analyze", "x.off", "--k", "10"]), command_named(["--help"])
-    ('analyze', None)
-    """
-    return next((word for word in argv if not word.startswith("-")), None)
 
 
 def _interrupting(received: list[int]):
@@ -118,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
         argv = json_file_option(sys.argv[1:] if argv is None else list(argv))
-        args = build_parser(argv).parse_args(argv)
+        args = build_parser().parse_args(argv)
         return _run(args)
     except KeyboardInterrupt as exc:
         return _stopped(getattr(exc, "signum", signal.SIGINT), getattr(exc, "message", ""))

@@ -4,18 +4,17 @@ from __future__ import annotations
 
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ...analysis.pipeline import COMPONENT_POLICIES
-from ...analysis.result import Analysis
-from ...analysis.saved import summary
+from ...analysis.layout import result_files
+from ...analysis.params import COMPONENT_POLICIES
 from ...files import file_sha256, staged, to_json, write_json, write_text
-from ...shapes.io import check_mesh_path, read_shape, write_mesh
-from ...spectral.operators import default_operator
-from ..one_shape import read_prepared, result_files, write_results
 from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
                         output_formats, params_from, require_extra)
 from .outputs import claim_outputs, finish, say
-from .runner import analyze_with_options, print_notes, read_and_analyze
+
+if TYPE_CHECKING:
+    from ...analysis.result import Analysis
 
 #: Groups ``gisif analyze`` lists without ``--groups``.
 SUMMARY_GROUPS = 8
@@ -57,14 +56,18 @@ def _add_groups_option(parser) -> None:
                              f"with the first {SUMMARY_GROUPS}; 'gisif groups' adds the evidence for each")
 
 
-def claim_results(args, shapes) -> None:
-    """Claim the result files of every shape (``claim_outputs``), before the first is analyzed."""
-    claim_outputs(args, result_files(args.out, [shape.name for shape in shapes], output_formats(args)["formats"]))
+def claim_results(args, names: list[str]) -> None:
+    """Claim the result files of the shapes ``names`` (``claim_outputs``), before the first is analyzed."""
+    claim_outputs(args, result_files(args.out, names, output_formats(args)["formats"]))
 
 
 def _analyze_and_write(shape, args, extra: dict | None = None, before: dict | None = None) -> dict:
     """Analyze and write one shape (its results claimed by ``claim_results``); its summary with the files
     written and the seconds of every stage (``before``: stages already timed, e.g. reading)."""
+    from ...analysis.saved import summary
+    from ..one_shape import write_results
+    from .runner import analyze_with_options
+
     analysis = analyze_with_options(shape, args)
     paths, written = write_results(analysis, args.out, force=args.force, extra=extra, **output_formats(args))
     report = format_report(analysis) if args.groups else format_summary(analysis)
@@ -81,10 +84,15 @@ def run_analyze(args) -> None:
     """
     if args.repair:
         require_extra(args, "perturb", "analyze --repair")
+    known = [args.shape.stem] if args.components == "largest" else []  # named by the file's stem (read_shape)
+    claim_results(args, known)
+    from ..one_shape import read_prepared
+    from .runner import print_notes
+
     ready = read_prepared(args.shape, params_from(args).k, args.as_points, args.repair, args.components)
     source = {"input": str(args.shape), "input_sha256": file_sha256(args.shape), "notes": ready.notes,
               "repair": ready.repair}
-    claim_results(args, ready.shapes)
+    claim_results(args, [shape.name for shape in ready.shapes if shape.name not in known])
     print_notes(ready.notes)
     summaries = [_analyze_and_write(shape, args, source, ready.seconds) for shape in ready.shapes]
     finish(args, [path for row in summaries for path in row["outputs"].values()], shapes=summaries)
@@ -97,12 +105,13 @@ def run_repair(args) -> None:
     vertices with pymeshlab. Writes the mesh and FILE.repair.json with what changed and, for each output
     vertex, its id in the input (source_vertex_ids).
     """
+    report_path = args.out.with_name(args.out.name + ".repair.json")
+    claim_outputs(args, [args.out, report_path])
+    from ...shapes.io import check_mesh_path, read_shape, write_mesh
     from ...shapes.repair import repair
 
     check_mesh_path(args.out)
     shape = read_shape(args.shape)
-    report_path = args.out.with_name(args.out.name + ".repair.json")
-    claim_outputs(args, [args.out, report_path])
     fixed, report = repair(shape)
     with staged([args.out, report_path]) as (mesh_file, report_file):
         write_mesh(mesh_file, fixed, atomic=False)
@@ -122,7 +131,7 @@ def run_demo(args) -> None:
     from ...synthetic import sphere, star
 
     shapes = [symmetric.shape for symmetric in (star(), sphere(5))]
-    claim_results(args, shapes)
+    claim_results(args, [shape.name for shape in shapes])
     summaries = []
     for shape in shapes:
         summaries.append(_analyze_and_write(shape, args))
@@ -139,7 +148,10 @@ def run_groups(args) -> None:
     cancellation ratio of the merge that formed it, what decided and a confidence in [0, 1]. --out writes the
     table as JSON.
     """
-    analysis = read_and_analyze(args, lambda shape: [] if args.out is None else [args.out])
+    claim_outputs(args, [] if args.out is None else [args.out])
+    from .runner import read_and_analyze
+
+    analysis = read_and_analyze(args)
     say(args, format_groups(analysis))
     table = {"shape": str(args.shape), "eps": analysis.params.eps, "select": analysis.params.select,
              "groups": analysis.group_table()}
@@ -185,6 +197,8 @@ def format_summary(analysis: Analysis) -> str:
     sphere: 642 vertices, k = 25, 5 groups (multiplicity 1 ×1, 3 ×1, 5 ×1, 7 ×1, 9 ×1), SFE of 4 GISIFs
     groups: [0,1) 0 ×1, [1,4) 2 ×3, [4,9) 5.97 ×5, [9,16) 11.8 ×7, [16,25) 19.5 ×9
     """
+    from ...spectral.operators import default_operator
+
     shape, rows = analysis.shape, analysis.group_table()
     counts = ", ".join(f"{m} ×{c}" for m, c in sorted(Counter(analysis.multiplicities.tolist()).items()))
     top = max(abs(r["eigenvalue"]) for r in rows)

@@ -1,5 +1,6 @@
 """The commands' arguments: argument types, the option blocks several commands share, and the library parameters
-the parsed options give (``params_from``, ``symmetry_params``)."""
+the parsed options give (``params_from``, ``symmetry_params``). It imports nothing numerical (the parameters'
+modules import no numpy), so ``--help`` and a refused option take no time."""
 
 from __future__ import annotations
 
@@ -8,14 +9,10 @@ import functools
 import math
 from pathlib import Path
 
-from ...analysis.params import Params
-from ...analysis.saved import MESH_FORMATS
+from ...analysis.layout import MESH_FORMATS
+from ...analysis.params import MASSES, OPERATORS, PAPER_EPS, SELECTIONS, Params, parse_eps
 from ...errors import ParameterError, named, require
-from ...invariants.embedding import SELECTIONS
-from ...invariants.groups import PAPER_EPS, parse_eps
-from ...spectral.operators import MASS_TYPES, OPERATORS
-from ...symmetry.params import SymmetryParams, default_refine_k
-from ...symmetry.applications.segmentation import MAX_SMOOTHING, SMOOTHING
+from ...symmetry.params import MAX_SMOOTHING, SMOOTHING, SymmetryParams, default_refine_k
 from .messages import for_cli
 
 DEFAULT_OUT = Path("gisif-out")
@@ -171,11 +168,11 @@ def add_analysis_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--paper", action="store_true",
                         help=f"the paper's choices, --eps {PAPER_EPS} --select first (an explicit --eps or "
                              "--select still wins)")
-    parser.add_argument("--mass", choices=tuple(MASS_TYPES), default=None,
+    parser.add_argument("--mass", choices=MASSES, default=None,
                         help=f"lumped mass matrix (default {default.mass})")
     parser.add_argument("--operator", choices=tuple(OPERATORS), default=None,
-                        help="Laplace-Beltrami operator: " + "; ".join(f"{name}: {operator.about}"
-                                                                      for name, operator in OPERATORS.items()))
+                        help="Laplace-Beltrami operator: " + "; ".join(f"{name}: {about}"
+                                                                      for name, about in OPERATORS.items()))
     parser.add_argument("--no-cache", action="store_true",
                         help="do not reuse or store spectra in the cache ($GISIF_CACHE_DIR, default "
                              "~/.cache/gisif/spectra)")

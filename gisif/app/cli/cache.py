@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ...spectral.cache import SpectrumCache, default_cache_dir, max_cache_bytes
 from .arguments import command
 from .outputs import finish, say
 
@@ -18,6 +17,8 @@ def run_cache(args) -> None:
     The cache ($GISIF_CACHE_DIR, else ~/.cache/gisif/spectra) keeps computed spectra, verified when read, below
     $GISIF_CACHE_MAX_MB (default 2048) by removing the least recently used entries.
     """
+    from ...spectral.cache import SpectrumCache, default_cache_dir, max_cache_bytes
+
     cache = SpectrumCache(default_cache_dir())
     if args.action == "clear":
         removed = cache.clear()

@@ -6,14 +6,10 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from ...analysis.saved import read_analysis
 from ...errors import ParameterError
-from ...shapes.io import read_shape
-from ..figures import VIEWS
-from ..viewer import UPS
+from ..camera import UPS, VIEWS
 from .arguments import add_shape_options, command, integer
-from .outputs import finish, say
-from .runner import read_and_analyze
+from .outputs import claim_outputs, finish, say
 
 #: Largest picture side in pixels (GPU framebuffers are at most 16384; 8192 keeps a picture below 256 MB).
 MAX_PIXELS = 8192
@@ -66,11 +62,13 @@ def run_render(args) -> None:
     Render one or more fields of a shape headlessly (polyscope's EGL backend) to a PNG. FIELD names: gisif:G,
     sfe:J, hks:T, wks:E (T, E index the 100 default scales), labels:K, sfd (with --source), agd, mgd, x, y, z.
     """
-    from ..fields import check_field_name, named_field, pulled_back
-    from ..viewer import render
-
     if args.out.suffix.lower() != ".png":
         raise ParameterError(f"--out {args.out}: render writes PNG pictures; name the file .png")
+    claim_outputs(args, [args.out])
+    from ..fields import check_field_name, named_field, pulled_back
+    from ..viewer import render
+    from .runner import read_and_analyze
+
     for name in args.field:
         check_field_name(name)
     if args.map is not None and len(args.field) != 1:
@@ -79,7 +77,7 @@ def run_render(args) -> None:
         raise ParameterError("--element picks an element of --map; pass --map FILE.npz")
     if args.map is None and args.title is not None and len(args.title) != len(args.field):
         raise ParameterError(f"{len(args.title)} --title for {len(args.field)} --field; give one title per panel")
-    analysis = read_and_analyze(args, lambda shape: [args.out])
+    analysis = read_and_analyze(args)
     fields = [named_field(analysis, name, args.source) for name in args.field]
     if args.map is not None:
         fields = fields + [pulled_back(fields[0], T, what) for T, what in chosen_maps(args, analysis.shape.n_vertices)]
@@ -114,7 +112,10 @@ def run_view(args) -> None:
     vertex for SFD and its orbit (shift-click adds sources); regroup with another eps/m without a new solve.
     RESULTS.npz (from analyze) is reused when given.
     """
+    from ...analysis.saved import read_analysis
+    from ...shapes.io import read_shape
     from ..viewer import check_display, view
+    from .runner import read_and_analyze
 
     check_display()
     if args.results is not None:

@@ -1,5 +1,6 @@
 """The runner: parsed options turned into an analysis (``gisif.app.one_shape``: read, prepare, analyze with the
-spectrum cache), with the commands' progress, estimates, notes and warnings on stderr."""
+spectrum cache), with the commands' progress, estimates, notes and warnings on stderr. The numerical modules come
+with it: a command imports it once its options are checked and its outputs claimed."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ import contextlib
 import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 from ...analysis.result import Analysis
 from ...shapes.shape import Shape
@@ -18,7 +18,6 @@ from ...symmetry.inputs import SymmetryContext
 from ..one_shape import quiet_analysis, read_prepared, spectrum_cache_in
 from .arguments import params_from, refine_k_of
 from .messages import for_cli
-from .outputs import claim_outputs
 
 #: Meshes at least this large show the analysis stages on stderr as they run (smaller ones take < 2 s).
 PROGRESS_VERTICES = 20_000
@@ -102,19 +101,19 @@ def analyze_with_options(shape, args, solve_k: int | None = None) -> Analysis:
     return analysis
 
 
-def read_and_analyze(args, outputs: Callable[[Shape], list[Path]] | None = None,
-                     refine: bool = False) -> Analysis:
+def read_and_analyze(args, check: Callable[[Shape], None] | None = None, refine: bool = False) -> Analysis:
     """Read ``args.shape``, keep its largest component, and analyze it with the options (``analyze_with_options``).
 
-    ``outputs(shape)`` names the command's output files; they are claimed (``claim_outputs``) after the
-    shape is read and before it is analyzed. ``refine``: solve the eigenpairs of ``--refine-k`` (checked against
-    the shape, ``refine_k_of``) with the analysis's, in one solve (a symmetry command's).
+    The command claims its output files before (``claim_outputs``: a refusal comes before anything is read);
+    ``check(shape)`` checks what needs the shape (source ids, ground truth) after it is read and before it is
+    analyzed. ``refine``: solve the eigenpairs of ``--refine-k`` (checked against the shape, ``refine_k_of``) with
+    the analysis's, in one solve (a symmetry command's).
     """
     ready = read_prepared(args.shape, params_from(args).k, as_points=args.as_points)
     shape = ready.shapes[0]
     solve_k = refine_k_of(args, shape.n_vertices) if refine else None
-    if outputs is not None:
-        claim_outputs(args, outputs(shape))
+    if check is not None:
+        check(shape)
     print_notes(ready.notes)
     return analyze_with_options(shape, args, solve_k)
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...errors import ParameterError
-from ...files import staged, write_npz
-from ...shapes.io import check_mesh_path, read_shape, write_mesh
+from ...files import staged
+from ...synthetic import SHAPE_NAMES
 from .arguments import command, integer, number, require_extra
 from .outputs import claim_outputs, finish, say
 
@@ -38,10 +38,8 @@ def register(commands) -> None:
     p.add_argument("--out", type=Path, required=True, help="output mesh (.off, .obj, .ply)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
 
-    from ...synthetic import SHAPES
-
     p = command(commands, run_synth, threads=False)
-    p.add_argument("name", choices=sorted(SHAPES), help="which shape")
+    p.add_argument("name", choices=sorted(SHAPE_NAMES), help="which shape")
     p.add_argument("--resolution", type=integer(1), default=None,
                    help="tessellation resolution (each shape's default when omitted)")
     p.add_argument("--remeshed", action="store_true",
@@ -76,9 +74,12 @@ def run_perturb(args) -> None:
     """
     if not (args.noise is not None or args.points):
         require_extra(args, "perturb", f"perturb {_how(args)}")
-    check_mesh_path(args.out, bool(args.points))
     map_path = args.out.with_name(args.out.name + ".map.npz")
     claim_outputs(args, [args.out, map_path])
+    from ...npz import write_npz
+    from ...shapes.io import check_mesh_path, read_shape, write_mesh
+
+    check_mesh_path(args.out, bool(args.points))
     shape = read_shape(args.shape)
     if shape.is_point_cloud:
         raise ParameterError(f"{args.shape}: perturb needs a mesh")
@@ -127,15 +128,16 @@ def run_synth(args) -> None:
     Write a synthetic shape and the sidecar FILE.symmetry.npz with its symmetry group: perms (|G|, n) vertex
     permutations, matrices (|G|, 3, 3) and names of the elements.
     """
-    from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
-
     if args.remeshed:
         require_extra(args, "perturb", "synth --remeshed")
+    sidecar = claim_outputs(args, [args.out, args.out.with_name(args.out.name + ".symmetry.npz")])[1]
+    from ...shapes.io import check_mesh_path
+    from ...synthetic import SHAPES, as_point_cloud, remeshed, write_symmetric_shape
+
     make = SHAPES[args.name]
     if args.resolution is not None:
         check_resolution(args.name, args.resolution)
     check_mesh_path(args.out, args.points)
-    sidecar = claim_outputs(args, [args.out, args.out.with_name(args.out.name + ".symmetry.npz")])[1]
     symmetric = make() if args.resolution is None else make(resolution=args.resolution)
     if args.remeshed:
         symmetric = remeshed(symmetric)

@@ -4,18 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from ...errors import ParameterError
-from ...analysis.field_files import write_fields_ply
-from ...files import staged, write_json, write_npz
-from ...shapes.io import read_symmetry, read_vts
-from ...symmetry.mirror.report import ADVICE
+from ...files import staged, write_json
 from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, folder,
                         integer, symmetry_params)
 from .messages import for_cli
-from .outputs import finish, say
-from .runner import read_and_analyze, spectrum_cache, stage_cores, stages, symmetry_context
+from .outputs import claim_outputs, finish, say
 
 
 def register(commands) -> None:
@@ -64,6 +58,12 @@ def register(commands) -> None:
     p.add_argument("--out", type=Path, default=None, help="also write the scores to this JSON file")
 
 
+def shape_name(args) -> str:
+    """The name of the shape the command reads, known before it is read (``read_shape`` names a shape, and
+    ``read_and_analyze`` its largest component, by the file's stem): its output files are claimed first."""
+    return args.shape.stem
+
+
 def check_sources(sources: list[int], n: int) -> None:
     """Raise ``ParameterError`` for source ids outside the shape."""
     bad = [s for s in sources if not 0 <= s < n]
@@ -81,17 +81,14 @@ def run_orbits(args) -> None:
     among the first minima). Writes JSON with the orbit ids, their SFD, the threshold, a confidence per orbit
     point and which rule made it ('by': sfd or maps).
     """
-    from ...symmetry.mirror import accepted_mirror
-
     params = symmetry_params(args)
+    out = claim_outputs(args, [args.out or DEFAULT_OUT / f"{shape_name(args)}.orbits.json"])[0]
+    from ...symmetry.mirror import accepted_mirror
+    from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
 
-    def outputs(shape):
-        check_sources(args.source, shape.n_vertices)
-        return [args.out or DEFAULT_OUT / f"{shape.name}.orbits.json"]
-
-    analysis = read_and_analyze(args, outputs, refine=not args.no_mirror)
+    analysis = read_and_analyze(args, lambda shape: check_sources(args.source, shape.n_vertices),
+                                refine=not args.no_mirror)
     params = symmetry_params(args, analysis.shape.n_vertices)
-    out = outputs(analysis.shape)[0]
     maps = None
     if not args.no_mirror:
         with stages(args, f"gisif orbits {analysis.shape.name}") as progress:
@@ -113,10 +110,15 @@ def run_segment(args) -> None:
     k-means on the symmetry-factored embedding (seeded, several restarts), after a short heat diffusion of the
     embedding (--smoothing); writes DIR/STEM.segments.ply (property 'label') and .npz ('labels').
     """
-    analysis = read_and_analyze(args, lambda shape: [args.out / f"{shape.name}.segments.{ext}"
-                                                     for ext in ("ply", "npz")])
+    paths = claim_outputs(args, [args.out / f"{shape_name(args)}.segments.{ext}" for ext in ("ply", "npz")])
+    import numpy as np
+
+    from ...analysis.field_files import write_fields_ply
+    from ...npz import write_npz
+    from .runner import read_and_analyze
+
+    analysis = read_and_analyze(args)
     labels = analysis.segment(args.clusters, args.seed, args.smoothing)
-    paths = [args.out / f"{analysis.shape.name}.segments.{ext}" for ext in ("ply", "npz")]
     with staged(paths) as (ply, npz):
         write_fields_ply(ply, analysis.shape, {"label": labels.astype(float)}, quality=labels, atomic=False)
         write_npz(npz, {"labels": labels, "clusters": args.clusters, "seed": args.seed, "smoothing": args.smoothing},
@@ -149,7 +151,11 @@ def computed_and_written(args, command: str, method):
     analysis's ``method(analysis)(params, cache, context)`` (``Analysis.mirror_maps`` or ``.symmetries``) run with
     progress, and its npz form written to ``--out``; the analysis, the parameters and the result."""
     symmetry_params(args)
-    analysis = read_and_analyze(args, lambda shape: [args.out], refine=True)
+    claim_outputs(args, [args.out])
+    from ...npz import write_npz
+    from .runner import read_and_analyze, spectrum_cache, stages, symmetry_context
+
+    analysis = read_and_analyze(args, refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     with stages(args, f"gisif {command} {analysis.shape.name}") as progress:
         found = method(analysis)(params, spectrum_cache(args), symmetry_context(args, progress))
@@ -159,6 +165,8 @@ def computed_and_written(args, command: str, method):
 
 def mirror_summary(report) -> str:
     """One line about a refined mirror map's report: its numbers, accepted or why not and what to try."""
+    from ...symmetry.mirror.report import ADVICE
+
     orientation = "n/a" if report.orientation is None else f"{report.orientation:+.2f}"
     line = (f"refined map fixes {report.fixed_fraction:.1%} of the area, orientation {orientation}, distortion "
             f"{report.distortion:.4f}*sqrt(area), confidence {report.confidence:.2f}")
@@ -253,6 +261,7 @@ def _map_line(report: dict, verdict: bool) -> str:
 def _ground_truth(args, shape):
     """The ground-truth maps of ``shape`` and, with ``--pairs``, the pairs themselves."""
     from ...experiments.evaluate import pair_maps
+    from ...shapes.io import read_symmetry, read_vts
 
     n = shape.n_vertices
     if not args.pairs:
@@ -272,16 +281,17 @@ def run_evaluate(args) -> None:
     and the pairs' own map); with --symmetry also the symmetries found by 'gisif symmetries' against the true
     group. Prints JSON and writes it with --out.
     """
-    from ...experiments.evaluate import evaluate
-
     params = symmetry_params(args)
+    claim_outputs(args, [args.out] if args.out else [])
+    from ...experiments.evaluate import evaluate
+    from .runner import read_and_analyze, spectrum_cache, stage_cores, stages, symmetry_context
+
     truth = {}
 
-    def outputs(shape):
+    def check(shape):
         truth["maps"], truth["pairs"] = _ground_truth(args, shape)  # checked before the analysis
-        return [args.out] if args.out else []
 
-    analysis = read_and_analyze(args, outputs, refine=True)
+    analysis = read_and_analyze(args, check, refine=True)
     params = symmetry_params(args, analysis.shape.n_vertices)
     maps, pairs = truth["maps"], truth["pairs"]
     with stages(args, f"gisif evaluate {analysis.shape.name}") as progress:

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ...checks import index_array, integer, number, real_array
+from ...array_checks import index_array, real_array
+from ...checks import integer, number
 from ...errors import ArgumentTypeError, ParameterError, named
 from ...invariants.embedding import sfd
 from ..inputs import SymmetryInput

@@ -4,16 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...checks import integer, number, real_array
+from ...array_checks import real_array
+from ...checks import integer, number
 from ...errors import ParameterError, named
 from ...threads import blas_threads
 from ...spectral.operators import laplace_beltrami
 from ..inputs import SymmetryInput, checked_input
+from ..params import MAX_SMOOTHING, SMOOTHING
 
-#: Diffusion length of the SFE before k-means, as a fraction of √area (``segment_analysis``).
-SMOOTHING = 0.05
-#: Largest diffusion length, as a fraction of √area: one as long as the shape itself already makes the SFE constant.
-MAX_SMOOTHING = 1.0
 
 
 def segment(embedding: np.ndarray, clusters: int, seed: int = 0, restarts: int = 10) -> np.ndarray:
