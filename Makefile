@@ -67,6 +67,7 @@ $(BENCH_STAMP): $(STAMP)
 bench: $(BENCH_STAMP)
 	$(BIN)/python scripts/bench/bench_startup.py
 	$(BIN)/python scripts/bench/bench_end_to_end.py
+	$(BIN)/python scripts/bench/bench_threads.py
 	$(BIN)/python scripts/bench/bench_spectrum.py
 	$(BIN)/python scripts/bench/bench_pointcloud.py
 	$(BIN)/python scripts/bench/bench_batch.py

@@ -13,14 +13,15 @@ Loop-subdivided to 20k, 80k and 320k vertices
 - ``pyfm``: ``pyFM.mesh.TriMesh(path).process(k=100)``;
 - ``lapy``: ``lapy.Solver(TriaMesh.read_off(path), lump=True).eigs(k=100)``.
 
-``--modes idle,busy``: ``busy`` repeats everything with a competing CPU-bound process (a Python busy loop)
-running. With the shared shapes present it also times ``gisif mirror`` and ``gisif evaluate --pairs`` (every
-pair) on faust_000 and the two slowest shapes of ``bench_symmetry.py``, each process with an empty spectrum
-cache (issue 19's timing targets).
+``--modes idle,busy``: ``busy`` repeats everything with ``--competitors`` (default 2, issue 37's load) competing
+CPU-bound processes (Python busy loops) running. With the shared shapes present it also times ``gisif mirror``
+and ``gisif evaluate --pairs`` (every pair) on faust_000 and the two slowest shapes of ``bench_symmetry.py``, each
+process with an empty spectrum cache (issue 19's timing targets).
 Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
 peer). Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
 
-Run: ``python scripts/bench/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--repeats 1]``.
+Run: ``python scripts/bench/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--competitors 2]
+[--repeats 1] [--no-symmetry]``.
 """
 
 from __future__ import annotations
@@ -154,7 +155,8 @@ def symmetry_rows(mode: str, work: Path) -> list[dict]:
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
     mesh_arguments(parser, "20k,80k,320k")
-    parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (a competing CPU-bound process)")
+    parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (competing CPU-bound processes)")
+    parser.add_argument("--competitors", type=int, default=2, help="competing processes in busy mode (default 2)")
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=True,
                         help="also time gisif mirror and gisif evaluate on three shared 5k shapes (default on)")
@@ -162,7 +164,8 @@ def main() -> None:
     args.work.mkdir(parents=True, exist_ok=True)
     rows = []
     for mode in args.modes.split(","):
-        competitor = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if mode == "busy" else None
+        competitors = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
+                       for _ in range(args.competitors if mode == "busy" else 0)]
         try:
             for size in args.sizes.split(","):
                 path = mesh_file(size, args.work)
@@ -177,7 +180,7 @@ def main() -> None:
                 rows += symmetry_rows(mode, args.work)
                 write_rows(rows, args.out, "end_to_end")
         finally:
-            if competitor is not None:
+            for competitor in competitors:
                 competitor.kill()
                 competitor.wait()
     write_rows(rows, args.out, "end_to_end")
