@@ -15,10 +15,10 @@ from ..invariants.groups import group_means, multiplicities
 from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
 from ..symmetry.inputs import SymmetryContext, SymmetryInput, settings
-from ..symmetry.params import SymmetryParams, default_refine_k
+from ..symmetry.params import SMOOTHING, SymmetryParams, default_refine_k
 from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
 from ..symmetry.applications.orbits import Orbit, orbit_of
-from ..symmetry.applications.segmentation import SMOOTHING, segment_analysis
+from ..symmetry.applications.segmentation import segment_analysis
 from ..version import __version__
 from .params import Params
 

@@ -9,11 +9,11 @@ import numpy as np
 from ..invariants.groups import ranges
 from ..shapes.geodesics import GeodesicDistances
 from ..symmetry.inputs import SymmetryContext
-from ..symmetry.params import SymmetryParams
+from ..symmetry.params import SMOOTHING, SymmetryParams
 from ..symmetry.maps.measures import GeodesicDistortion
 from ..symmetry.mirror import accepted_mirror
 from ..symmetry.applications.orbits import orbit_of
-from ..symmetry.applications.segmentation import SMOOTHING, segment_analysis
+from ..symmetry.applications.segmentation import segment_analysis
 
 #: Seeded source vertices of the ``mirror_distortion`` score.
 DISTORTION_SOURCES = 200

@@ -148,7 +148,8 @@ def segmentation_rows(paper, auto, a, b) -> dict:
     """Segmentation symmetry (K = 6, over the vertices the pairs list) of both analyses, with the default
     SFE diffusion and without it (the paper's plain k-means)."""
     from gisif.experiments.evaluate import listed_vertices, pair_maps, segmentation_symmetry
-    from gisif.symmetry.applications.segmentation import SMOOTHING, segment_analysis
+    from gisif.symmetry.applications.segmentation import segment_analysis
+    from gisif.symmetry.params import SMOOTHING
 
     n = paper.shape.n_vertices
     known, maps = listed_vertices(a, b, n), pair_maps(a, b, n)
