@@ -304,29 +304,28 @@ CONNECT_SECONDS = 10
 
 @contextlib.contextmanager
 def _quiet_loggers(names: tuple[str, ...]):
-    """The loggers ``names`` silenced (``CRITICAL``) for the block, their levels restored after it."""
+    """The records of the loggers ``names`` and their children dropped for the block (each gets a ``NullHandler``
+    and stops propagating; a child's records reach its parent's handlers whatever the parent's level), their
+    handlers and propagation restored after it."""
     import logging
 
     loggers = [logging.getLogger(name) for name in names]
-    levels = [logger.level for logger in loggers]
+    kept = [(logger.handlers, logger.propagate) for logger in loggers]
     for logger in loggers:
-        logger.setLevel(logging.CRITICAL)
+        logger.handlers, logger.propagate = [logging.NullHandler()], False
     try:
         yield
     finally:
-        for logger, level in zip(loggers, levels):
-            logger.setLevel(level)
+        for logger, (handlers, propagate) in zip(loggers, kept):
+            logger.handlers, logger.propagate = handlers, propagate
 
 
 def _dask_client(scheduler, dask_workers, out_dir: Path):
     """A client of the scheduler at ``scheduler``, or of a local cluster whose scratch folder is inside ``out_dir``
     (the batch writes nowhere else) and whose workers keep their shutdown notes to themselves."""
-    import logging
-
     import dask
     from distributed import Client, LocalCluster
 
-    logging.getLogger("distributed").setLevel(logging.ERROR)
     if not scheduler:
         scratch = Path(tempfile.mkdtemp(dir=out_dir, prefix=".dask-"))
         quiet = {"logging.distributed": "error", "temporary-directory": str(scratch)}
@@ -362,24 +361,27 @@ def _environment(variables: dict[str, str]):
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:
     from distributed import as_completed as dask_completed
 
-    client, cluster, scratch = _dask_client(scheduler, dask_workers, out_dir)
-    try:
-        paths = list(named)
-        each = [[value] * len(paths) for value in (out_dir, params, force)]
-        futures = client.map(process_one, paths, *each, list(named.values()), pure=False)
-        index = {f.key: p for f, p in zip(futures, paths)}
-        for future in dask_completed(futures):
-            path = index[future.key]
-            try:
-                row = future.result()
-            except Exception as exc:  # a worker lost for good
-                row = {"shape": str(path), "name": named[path], "status": "failed",
-                       "error": f"{type(exc).__name__}: {exc}"}
-            finished(path, row)
-    finally:
-        with contextlib.suppress(Exception), _quiet_loggers(("distributed", "tornado")):
-            client.close()  # a stopped run's teardown notes (lost keys, cancelled callbacks) are Dask's, not the user's
-            if cluster is not None:
-                cluster.close()
-        if scratch is not None:
-            shutil.rmtree(scratch, ignore_errors=True)
+    # Dask's and tornado's own records (lost keys, cancelled callbacks of a stopped wait, teardown notes) are theirs,
+    # not the user's: a shape whose worker is lost for good is a failed row of the summary
+    with _quiet_loggers(("distributed", "tornado")):
+        client, cluster, scratch = _dask_client(scheduler, dask_workers, out_dir)
+        try:
+            paths = list(named)
+            each = [[value] * len(paths) for value in (out_dir, params, force)]
+            futures = client.map(process_one, paths, *each, list(named.values()), pure=False)
+            index = {f.key: p for f, p in zip(futures, paths)}
+            for future in dask_completed(futures):
+                path = index[future.key]
+                try:
+                    row = future.result()
+                except Exception as exc:  # a worker lost for good
+                    row = {"shape": str(path), "name": named[path], "status": "failed",
+                           "error": f"{type(exc).__name__}: {exc}"}
+                finished(path, row)
+        finally:
+            with contextlib.suppress(Exception):
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+            if scratch is not None:
+                shutil.rmtree(scratch, ignore_errors=True)
