@@ -11,7 +11,7 @@ from ...analysis.params import COMPONENT_POLICIES
 from ...files import file_sha256, staged, to_json, write_json, write_text
 from .arguments import (DEFAULT_OUT, add_analysis_options, add_output_options, add_shape_options, command,
                         output_formats, params_from, require_extra)
-from .outputs import claim_outputs, finish, say
+from .outputs import claim_outputs, finish, say, shape_name
 
 if TYPE_CHECKING:
     from ...analysis.result import Analysis
@@ -84,7 +84,7 @@ def run_analyze(args) -> None:
     """
     if args.repair:
         require_extra(args, "perturb", "analyze --repair")
-    known = [args.shape.stem] if args.components == "largest" else []  # named by the file's stem (read_shape)
+    known = [shape_name(args)] if args.components == "largest" else []
     claim_results(args, known)
     from ..one_shape import read_prepared
     from .runner import print_notes

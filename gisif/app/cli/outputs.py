@@ -64,6 +64,12 @@ def protected_names(args) -> tuple[str, ...]:
     return tuple(sorted(n for n in names if any(c in "='\"" or c.isspace() or not c.isprintable() for c in n)))
 
 
+def shape_name(args) -> str:
+    """The name of the shape the command reads, known before it is read (``read_shape`` names a shape, and
+    ``read_and_analyze`` its largest component, by the file's stem): its output files are claimed first."""
+    return args.shape.stem
+
+
 def claim_outputs(args, paths, force: bool | None = None, role: str = "") -> list[Path]:
     """Claim the command's output files until it ends (``gisif.files.claim``): call it before the long work.
 

@@ -9,7 +9,7 @@ from ...files import staged, write_json
 from .arguments import (DEFAULT_OUT, add_refine_option, add_shape_options, add_smoothing_option, command, folder,
                         integer, symmetry_params)
 from .messages import for_cli
-from .outputs import claim_outputs, finish, say
+from .outputs import claim_outputs, finish, say, shape_name
 
 
 def register(commands) -> None:
@@ -56,12 +56,6 @@ def register(commands) -> None:
     add_smoothing_option(p)
     p.add_argument("--seed", type=integer(0), default=0, help="random seed of the sources and the k-means (default 0)")
     p.add_argument("--out", type=Path, default=None, help="also write the scores to this JSON file")
-
-
-def shape_name(args) -> str:
-    """The name of the shape the command reads, known before it is read (``read_shape`` names a shape, and
-    ``read_and_analyze`` its largest component, by the file's stem): its output files are claimed first."""
-    return args.shape.stem
 
 
 def check_sources(sources: list[int], n: int) -> None:
