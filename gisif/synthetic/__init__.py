@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 SHAPE_NAMES = ("star", "wheel", "sphere", "torus", "rounded_box", "cup", "octopus", "creature", "bird", "cone",
                "ribbed_cone")
 #: The other public names and the module each is imported from.
-_LAZY = {"SymmetricShape": "point_groups", "as_point_cloud": "variants", "remeshed": "variants",
+_LAZY = {"BUNDLED": "bundled", "SymmetricShape": "point_groups", "as_point_cloud": "variants", "remeshed": "variants",
          "sampled_point_cloud": "variants", **dict.fromkeys(SHAPE_NAMES, "shapes")}
 
 __all__ = ["BUNDLED", "SHAPES", "SHAPE_NAMES", "SymmetricShape", "as_point_cloud", "bird", "cone", "creature", "cup",
@@ -28,12 +28,10 @@ __all__ = ["BUNDLED", "SHAPES", "SHAPE_NAMES", "SymmetricShape", "as_point_cloud
 
 
 def __getattr__(name: str):
-    """``SHAPES`` (each shape's function by name), ``BUNDLED`` and the names of ``_LAZY``, imported on first use."""
+    """``SHAPES`` (each shape's function by name) and the names of ``_LAZY``, imported on first use."""
     if name == "SHAPES":
         shapes = importlib.import_module(".shapes", __name__)
         value = {shape: getattr(shapes, shape) for shape in SHAPE_NAMES}
-    elif name == "BUNDLED":
-        value = importlib.import_module(".bundled", __name__).BUNDLED
     elif name in _LAZY:
         value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     else:
