@@ -10,7 +10,9 @@ Every file gisif writes goes through this module (the base layer, under every ot
 - ``staged(targets)`` yields temporary paths inside a private folder (mode 0700, ``.NAME.RANDOM.stage``)
   beside the targets and renames them onto the targets when the block succeeds. The last target is the
   set's *manifest*: an existing one is removed before anything is renamed and the new one is renamed last,
-  so a reader sees the old set, the new set, or a set without its manifest (incomplete), never a mix.
+  so a reader sees the old set, the new set, or a set without its manifest (incomplete), never a mix. Ctrl-C and
+  SIGTERM are held back while the files are renamed (``gisif.system.signals_deferred``, main thread), so only a
+  SIGKILL or a crash of the machine can leave a set without its manifest.
   gisif's own writers open their temporaries once with ``O_CREAT | O_EXCL | O_NOFOLLOW``, so nothing is
   written through a planted link, and nothing is ever chmod-ed by name: files get ``0o666 & ~umask``.
 - While a claim is held, ``.NAME.*.stage`` folders of the claimed names can only be dead runs' and are removed.
@@ -30,6 +32,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import socket
 import stat
 import sys
@@ -40,6 +43,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from .errors import GisifWarning, OutputExistsError, ShapeFileError, named
+from .system import signals_deferred
 
 #: The claims the running code holds, as (lock file, ``force``) pairs: a context variable (each thread has its own, as
 #: ``decimal`` keeps its context), so that code inside a claim may take it again and a claim taken again keeps the
@@ -249,7 +253,8 @@ def staged(targets: Iterable[str | os.PathLike]):
     replaced) while they are staged. On an error nothing is renamed and the temporaries are removed. Before
     anything is renamed the
     last target (the set's manifest) is removed when it exists, so an interrupted commit leaves a
-    set without its manifest, never old and new files side by side.
+    set without its manifest, never old and new files side by side; SIGINT and SIGTERM wait until the renames
+    are done (in the main thread), so only a SIGKILL can interrupt them.
 
     Examples
     --------
@@ -279,10 +284,11 @@ def _commit(pairs: list[tuple[Path, Path]]) -> None:
     for _, target in pairs:  # a folder or device put in the way, or a file created without force, during the run
         check_target(target, force=may_replace(target))
     manifest = pairs[-1][1]
-    if len(pairs) > 1 and os.path.lexists(manifest):
-        manifest.unlink()
-    for tmp, target in pairs:
-        os.replace(tmp, target)
+    with signals_deferred((signal.SIGINT, signal.SIGTERM)):
+        if len(pairs) > 1 and os.path.lexists(manifest):
+            manifest.unlink()
+        for tmp, target in pairs:
+            os.replace(tmp, target)
 
 
 def create(path: str | os.PathLike):

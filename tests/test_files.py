@@ -2,6 +2,11 @@
 claim path truncated a file outside the output folder)."""
 
 import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +15,8 @@ from gisif.errors import OutputExistsError
 from gisif.files import claim, lock_path, write_json
 from gisif.spectral.cache import CacheWarning, SpectrumCache
 from gisif.spectral.spectrum import Spectrum
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _planted(tmp_path, kind: str):
@@ -56,3 +63,32 @@ def test_writes_through_the_cache_refuse_a_planted_claim(tmp_path):
     with pytest.warns(CacheWarning, match="not one gisif made"):
         cache.put("1" * 32, spectrum)
     assert outside.read_text() == "keep"
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_during_the_renames_waits_until_the_whole_set_is_in_place(tmp_path, signum):
+    """A batch worker stopped while it renamed a shape's set left files without their manifest, and the rerun took
+    them for another command's results; now the signal is delivered after the last rename."""
+    script = textwrap.dedent(f"""
+        import os, signal, sys
+        from pathlib import Path
+        from gisif import files
+        rename = os.replace
+        def interrupted(src, dst):
+            rename(src, dst)
+            os.kill(os.getpid(), {int(signum)})  # the signal arrives after the first rename
+        files.os.replace = interrupted
+        out = Path(sys.argv[1])
+        with files.staged([out / "s.npz", out / "s.json", out / "s.manifest.json"]) as paths:
+            for path in paths:
+                path.write_text(path.name)
+        print("not reached")
+    """)
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path)], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert "not reached" not in done.stdout
+    assert done.returncode in (-signum, 1), done.stderr  # killed by SIGTERM, or KeyboardInterrupt's exit status
+    # (a SIGTERM leaves its claims and stage folder behind, hidden: the next claim of these names removes them)
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == [
+        "s.json", "s.manifest.json", "s.npz"]
+    assert (tmp_path / "s.manifest.json").read_text() == "s.manifest.json"

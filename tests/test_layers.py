@@ -8,7 +8,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "gisif"
 
 #: Lowest first; a module may import from its own layer and the ones before it.
-LAYERS = ("version", "errors", "checks", "array_checks", "files", "npz", "system", "threads", "linalg", "shapes",
+LAYERS = ("version", "errors", "checks", "array_checks", "system", "files", "npz", "threads", "linalg", "shapes",
           "spectral", "invariants", "symmetry", "analysis", "experiments", "synthetic", "app")
 #: The package's front door and entry point sit above every layer.
 TOP = ("__init__", "__main__")

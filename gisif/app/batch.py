@@ -53,8 +53,8 @@ def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = Fa
     if reason == FOREIGN:
         return {**row, "status": "failed", "seconds": time.perf_counter() - start,
                 "error": Text(f"{paths['npz'].parent / Path(name).name}.* exist and no batch manifest describes them "
-                         f"(from gisif analyze?); pass {named('force', True)} to replace them, or another output "
-                         "folder")}
+                              "(another command's results, or a batch killed by SIGKILL while it wrote them); pass "
+                              f"{named('force', True)} to replace them, or another output folder")}
     if reason not in ("no results yet", "forced"):
         row["redone"] = reason
     try:
