@@ -27,6 +27,58 @@ FAUST_000 = SHARED / "meshes" / "faust_000.off"
 GOOD_HIT_RATE = 0.90
 
 
+#: The conditions of the robustness benchmarks (``perturbed``).
+CONDITIONS = ("clean", "noise 5%", "noise 10%", "noise 20%", "remesh", "decimate 50%", "bridge")
+
+
+def condition_slug(condition: str) -> str:
+    """A condition as a file name's part.
+
+    >>> condition_slug("noise 10%"), condition_slug("decimate 50%")
+    ('noise10', 'decimate50')
+    """
+    return condition.replace(" ", "").replace("%", "")
+
+
+def perturbed(shape, condition: str, seed: int):
+    """The perturbed shape, its map back (nearest original vertex) and the perturbation actually applied."""
+    import numpy as np
+
+    from gisif.errors import InvalidShapeError
+    from gisif.experiments import perturb
+
+    if condition == "clean":
+        return shape, np.arange(shape.n_vertices), "none"
+    if condition.startswith("noise"):
+        level = float(condition.split()[1].rstrip("%")) / 100
+        new, back = perturb.gaussian_noise(shape, level, seed=seed)
+        return new, back, f"normal noise {level:g} x mean edge, seed {seed}"
+    if condition == "remesh":
+        return (*perturb.remesh(shape), "isotropic remesh to the mean edge length, 10 iterations")
+    if condition == "decimate 50%":
+        return (*perturb.decimate(shape, 0.5), "quadric edge collapse to 50% of the faces")
+    if condition == "bridge":
+        try:
+            return (*perturb.bridge(shape, seed=seed), "bridge (tube between two close, distant parts)")
+        except InvalidShapeError:
+            return (*perturb.glue(shape, seed=seed), "glue (bridge impossible: mesh too coarse there)")
+    raise ValueError(condition)
+
+
+def transfer_pairs(original, new, a, b):
+    """Ground-truth pairs on ``new``: the same ids when the vertices are the same, else each vertex's nearest
+    vertex of ``new`` to its original position; repeated pairs dropped. Also returns how far each listed vertex
+    moved (Euclidean, in the original's units)."""
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    if new.n_vertices == original.n_vertices and np.array_equal(new.F, original.F):
+        return a, b, np.linalg.norm(new.V[np.concatenate([a, b])] - original.V[np.concatenate([a, b])], axis=1)
+    distance, nearest = cKDTree(new.V).query(original.V)
+    pairs = np.unique(np.column_stack([nearest[a], nearest[b]]), axis=0)
+    return pairs[:, 0], pairs[:, 1], distance[np.concatenate([a, b])]
+
+
 #: The TOSCA classes (a body each: an animal, a person, a non-isometric body), in the order their halves alternate.
 TOSCA_CLASSES = ("cat", "centaur", "david", "dog", "horse", "michael", "noniso_gorilla", "noniso_man",
                  "noniso_woman", "victoria", "wolf")

@@ -37,12 +37,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, shared_shapes, write_rows
-from scipy.spatial import cKDTree
+from common import (CONDITIONS, GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, perturbed, shared_shapes,
+                    transfer_pairs, write_rows)
 
 from gisif.analysis.pipeline import analyze
-from gisif.errors import InvalidShapeError
-from gisif.experiments import perturb
 from gisif.experiments.baselines import agd, agd_images, mgd
 from gisif.experiments.evaluate import HIT_RADIUS, evaluate, mirror_errors, pair_maps
 from gisif.shapes.geodesics import GeodesicDistances
@@ -53,41 +51,8 @@ from gisif.symmetry.params import SymmetryParams
 from gisif.symmetry.applications.orbits import SOURCE_BASIN
 from gisif.symmetry.minima import neighbourhood_graph
 
-CONDITIONS = ("clean", "noise 5%", "noise 10%", "noise 20%", "remesh", "decimate 50%", "bridge")
-
 #: Area-weighted AGD samples (``gisif.experiments.baselines.agd``), as in ``gisif picture``'s agd field.
 AGD_SAMPLES = 200
-
-
-def perturbed(shape, condition: str, seed: int):
-    """The perturbed shape, its map back (nearest original vertex) and the perturbation actually applied."""
-    if condition == "clean":
-        return shape, np.arange(shape.n_vertices), "none"
-    if condition.startswith("noise"):
-        level = float(condition.split()[1].rstrip("%")) / 100
-        new, back = perturb.gaussian_noise(shape, level, seed=seed)
-        return new, back, f"normal noise {level:g} x mean edge, seed {seed}"
-    if condition == "remesh":
-        return (*perturb.remesh(shape), "isotropic remesh to the mean edge length, 10 iterations")
-    if condition == "decimate 50%":
-        return (*perturb.decimate(shape, 0.5), "quadric edge collapse to 50% of the faces")
-    if condition == "bridge":
-        try:
-            return (*perturb.bridge(shape, seed=seed), "bridge (tube between two close, distant parts)")
-        except InvalidShapeError:
-            return (*perturb.glue(shape, seed=seed), "glue (bridge impossible: mesh too coarse there)")
-    raise ValueError(condition)
-
-
-def transfer_pairs(original, new, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Ground-truth pairs on ``new``: the same ids when the vertices are the same, else each vertex's nearest
-    vertex of ``new`` to its original position; repeated pairs dropped. Also returns how far each listed vertex
-    moved (Euclidean, in the original's units)."""
-    if new.n_vertices == original.n_vertices and np.array_equal(new.F, original.F):
-        return a, b, np.linalg.norm(new.V[np.concatenate([a, b])] - original.V[np.concatenate([a, b])], axis=1)
-    distance, nearest = cKDTree(new.V).query(original.V)
-    pairs = np.unique(np.column_stack([nearest[a], nearest[b]]), axis=0)
-    return pairs[:, 0], pairs[:, 1], distance[np.concatenate([a, b])]
 
 
 def condition_row(path: Path, shape, condition: str, args, cache) -> dict:

@@ -11,7 +11,13 @@ then the other half's final maps are classified: right maps accepted, wrong maps
 ROC's area, and the rule of the run that made the table (``accepted``) beside it. The coefficients fitted on
 half 0 are the library's (``gisif.symmetry.mirror.acceptance``): this prints them in that form.
 
-Writes ``benchmarks/mirror_acceptance.json``. ``python scripts/checks/check_mirror_acceptance.py``.
+``--train "noise 10%" remesh`` fits on the fitting half's perturbed shapes too (``check_mirror_candidates.py
+--condition``: ``benchmarks/mirror_candidates_noise10.json``, ``_remesh.json``), and every condition whose table
+exists is scored on the other half.
+
+Writes ``benchmarks/mirror_acceptance.json`` (``mirror_acceptance_noise10_remesh.json`` with
+``--train "noise 10%" remesh``).
+``python scripts/checks/check_mirror_acceptance.py [--train CONDITION ...]``.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import GOOD_HIT_RATE, ROOT
+from common import CONDITIONS, GOOD_HIT_RATE, ROOT, condition_slug
 
 from gisif.symmetry.mirror.acceptance import FEATURES
 from gisif.symmetry.params import MirrorParams
@@ -105,21 +111,51 @@ def scored(model: dict, rows: list[dict]) -> dict:
             "false_accepted": [r["shape"] for r, a, g in zip(rows, accepted, right) if a and not g]}
 
 
+def tables() -> dict[str, list[dict]]:
+    """The candidates' tables there are, by condition (``check_mirror_candidates.py``'s files)."""
+    found = {}
+    for condition in CONDITIONS:
+        suffix = "" if condition == "clean" else "_" + condition_slug(condition)
+        path = ROOT / "benchmarks" / f"mirror_candidates{suffix}.json"
+        if path.is_file():
+            found[condition] = json.loads(path.read_text())
+    return found
+
+
 def main() -> None:
-    rows = json.loads((ROOT / "benchmarks" / "mirror_candidates.json").read_text())
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--train", nargs="*", default=[], choices=CONDITIONS[1:], metavar="C",
+                        help="fit on the fitting half's shapes under these perturbations too (default clean only)")
+    args = parser.parse_args()
+    rows = tables()
+    missing = [c for c in ["clean", *args.train] if c not in rows]
+    if missing:
+        raise SystemExit(f"no candidates' table for {', '.join(missing)}: run check_mirror_candidates.py --condition")
     results = {}
     for fitted, tested in ((0, 1), (1, 0)):
-        model = trained(half_rows(rows, fitted))
-        results[f"fitted on half {fitted}"] = {"model": model, f"half {tested}": scored(model, half_rows(rows, tested)),
-                                               f"half {fitted} (training)": scored(model, half_rows(rows, fitted))}
-        print(f"fitted on half {fitted}: {json.dumps(results[f'fitted on half {fitted}'][f'half {tested}'])}")
+        model = trained([r for c in ["clean", *args.train] for r in half_rows(rows[c], fitted)])
+        result = {"model": model, "trained on": ["clean", *args.train],
+                  f"half {tested}": scored(model, half_rows(rows["clean"], tested)),
+                  f"half {fitted} (training)": scored(model, half_rows(rows["clean"], fitted))}
+        for condition in (c for c in rows if c != "clean"):
+            for half in (tested, fitted):
+                if half_rows(rows[condition], half):
+                    label = f"half {half}{' (training)' * (half == fitted and condition in args.train)}, {condition}"
+                    result[label] = scored(model, half_rows(rows[condition], half))
+        results[f"fitted on half {fitted}"] = result
+        for label, score in result.items():
+            if label.startswith(f"half {tested}"):
+                print(f"fitted on half {fitted}, {label}: {json.dumps(score)}")
     model = results["fitted on half 0"]["model"]
     print("library form (fitted on half 0):")
     print(f"MEAN = {tuple(round(v, 6) for v in model['mean'])}")
     print(f"SCALE = {tuple(round(v, 6) for v in model['scale'])}")
     print(f"WEIGHTS = {tuple(round(v, 4) for v in model['weights'])}")
     print(f"INTERCEPT = {model['intercept']:.4f}\nTHRESHOLD = {model['threshold']:.4f}")
-    (ROOT / "benchmarks" / "mirror_acceptance.json").write_text(json.dumps(results, indent=1))
+    name = "mirror_acceptance" + "".join("_" + condition_slug(c) for c in args.train)
+    (ROOT / "benchmarks" / f"{name}.json").write_text(json.dumps(results, indent=1))
 
 
 if __name__ == "__main__":

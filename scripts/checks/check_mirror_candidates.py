@@ -8,8 +8,14 @@ one is (to the groups' basis), and for both the coarse and the refined map its h
 selection and the acceptance of issue 39 are chosen on: the *oracle rate* (a candidate whose refined map is right
 exists) and the *chosen rate* (the search picks one), per half (by FAUST subject and TOSCA class, ``shape_half``).
 
-Writes ``benchmarks/mirror_candidates.json`` after every shape (``--resume`` skips those there).
-``python scripts/checks/check_mirror_candidates.py [--shapes NAME ...] [--resume] [--pair-step 5]``.
+``--condition`` perturbs each shape first as the robustness benchmark does (``common.perturbed``: e.g. ``"noise 10%"``,
+``remesh``; the ground-truth pairs moved to the nearest vertex, ``common.transfer_pairs``): the candidates under
+noise and remeshing that ``check_mirror_acceptance.py --train`` may fit the acceptance on.
+
+Writes ``benchmarks/mirror_candidates.json`` (``mirror_candidates_CONDITION.json`` under a condition) after every
+shape (``--resume`` skips those there).
+``python scripts/checks/check_mirror_candidates.py [--shapes NAME ...] [--half 0] [--condition C] [--resume]
+[--pair-step 5]``.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import ROOT, SHARED, shape_half, shared_shapes
+from common import CONDITIONS, ROOT, condition_slug, SHARED, perturbed, shape_half, shared_shapes, transfer_pairs
 
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import mirror_hit_rates
@@ -41,10 +47,12 @@ def rounded(values: dict) -> dict:
     return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in values.items()}
 
 
-def shape_rows(path: Path, pair_step: int, cache) -> dict:
+def shape_rows(path: Path, pair_step: int, cache, condition: str = "clean", seed: int = 0) -> dict:
     truth = SHARED / "symmetry" / path.stem
     a, b = (read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts"))
-    shape = prepare(read_shape(path), 100)[0][0]
+    original = prepare(read_shape(path), 100)[0][0]
+    shape = perturbed(original, condition, seed)[0]
+    a, b = transfer_pairs(original, shape, a, b)[:2]
     params = SymmetryParams().mirror
     x = analyze(shape, eps="auto", select="auto", cache=cache, solve_k=params.refine_k).symmetry_input(params.refine_k)
     context = SymmetryContext()
@@ -72,9 +80,17 @@ def shape_rows(path: Path, pair_step: int, cache) -> dict:
                          "coarse": scored(candidate.map), "refined": scored(refined)})
         hypotheses.append({"kept": kept, "candidates": rows})
     found = mirror_maps(x, params)
-    return {"shape": path.stem, "half": shape_half(path.stem), "vertices": x.n, "hypotheses": hypotheses,
+    return {"shape": path.stem, "half": shape_half(path.stem), "condition": condition, "vertices": x.n,
+            "hypotheses": hypotheses,
             "chosen": found.chosen, "kept": found.kept, "final": scored(found.refined),
             "accepted": found.reports["refined"].accepted, "seconds": round(time.perf_counter() - start, 1)}
+
+
+def candidates_file(condition: str) -> str:
+    """The candidates' table of a condition: ``mirror_candidates.json`` clean, ``mirror_candidates_noise10.json``
+    for ``"noise 10%"``."""
+    return "mirror_candidates.json" if condition == "clean" else (
+        f"mirror_candidates_{condition_slug(condition)}.json")
 
 
 def main() -> None:
@@ -85,19 +101,27 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--shapes", nargs="*", default=None, help="file stems (default: every one with ground truth)")
     parser.add_argument("--pair-step", type=int, default=5, help="score every N-th ground-truth pair (default 5)")
+    parser.add_argument("--half", type=int, choices=(0, 1), default=None, help="only this half (default both)")
+    parser.add_argument("--condition", default="clean", choices=CONDITIONS, metavar="C",
+                        help=f"perturb each shape first (default clean; one of {', '.join(CONDITIONS)})"
+                        .replace("%", "%%"))
+    parser.add_argument("--seed", type=int, default=0, help="seed of the perturbation (default 0)")
     parser.add_argument("--resume", action="store_true", help="keep the shapes already in the output, skip them")
-    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "mirror_candidates.json")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="output (default benchmarks/mirror_candidates.json, mirror_candidates_CONDITION.json)")
     args = parser.parse_args()
+    args.out = args.out or ROOT / "benchmarks" / candidates_file(args.condition)
     threadpool_limits(1)
     cache = SpectrumCache(default_cache_dir())
     rows = json.loads(args.out.read_text()) if args.resume and args.out.is_file() else []
     done = {r["shape"] for r in rows}
     for path in shared_shapes():
-        if path.stem in done or (args.shapes is not None and path.stem not in args.shapes):
+        if path.stem in done or (args.shapes is not None and path.stem not in args.shapes) or (
+                args.half is not None and shape_half(path.stem) != args.half):
             continue
         if not (SHARED / "symmetry" / f"{path.stem}.vts").is_file():
             continue
-        rows.append(shape_rows(path, args.pair_step, cache))
+        rows.append(shape_rows(path, args.pair_step, cache, args.condition, args.seed))
         best = max(c["refined"]["hit"] for h in rows[-1]["hypotheses"] for c in h["candidates"])
         print(f"{path.stem}: final {rows[-1]['final']['hit']:.3f} (accepted {rows[-1]['accepted']}), best candidate "
               f"{best:.3f}, {rows[-1]['seconds']} s", flush=True)
