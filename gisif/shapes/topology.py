@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .shape import Shape
@@ -39,9 +41,56 @@ def unique_rows(rows: np.ndarray, return_index: bool = False, return_counts: boo
     return result if len(result) > 1 else result[0]
 
 
+class HalfEdges(NamedTuple):
+    """The half-edges of a mesh (face ``f``'s ``j``-th runs from corner ``3f + j`` to corner ``3f + (j + 1) % 3``),
+    sorted once by undirected edge: the edges, how many faces use each, and the half-edges that share one."""
+
+    #: (3m,) the first and last vertex of each half-edge, face by face (``F.ravel()`` order).
+    start: np.ndarray
+    end: np.ndarray
+    #: (E, 2) the undirected edges as sorted pairs, in lexicographic order, and (E,) the faces using each.
+    edges: np.ndarray
+    counts: np.ndarray
+    #: Half-edges ``first[i]`` and ``second[i]`` run along the same undirected edge (consecutive in the sort: an
+    #: edge of c faces gives c - 1 such pairs).
+    first: np.ndarray
+    second: np.ndarray
+
+
+def half_edges(F: np.ndarray) -> HalfEdges:
+    """The half-edges of the triangles ``F``, sorted by undirected edge once (``HalfEdges``).
+
+    Examples
+    --------
+    >>> he = half_edges(np.array([[0, 1, 2], [0, 2, 3]]))  # two triangles sharing the edge 0-2
+    >>> he.edges.tolist(), he.counts.tolist()
+    ([[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]], [1, 2, 1, 1, 1])
+    >>> he.first.tolist(), he.second.tolist()  # half-edge 2 runs 2 -> 0, half-edge 3 runs 0 -> 2
+    ([2], [3])
+    """
+    start, end = F.ravel().astype(np.int64), F[:, [1, 2, 0]].ravel().astype(np.int64)
+    low, high = np.minimum(start, end), np.maximum(start, end)
+    order = np.argsort(low * (int(high.max(initial=0)) + 1) + high, kind="stable")
+    low, high = low[order], high[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = (low[1:] != low[:-1]) | (high[1:] != high[:-1])
+    heads = np.flatnonzero(new)
+    paired = np.flatnonzero(~new[1:])
+    return HalfEdges(start, end, np.column_stack([low[heads], high[heads]]), np.diff(heads, append=len(order)),
+                     order[paired], order[paired + 1])
+
+
 def edge_face_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unique undirected edges (sorted pairs) and how many faces use each."""
-    return unique_rows(np.sort(directed_edges(F), axis=1), return_counts=True)
+    """Unique undirected edges (sorted pairs, in lexicographic order) and how many faces use each.
+
+    Examples
+    --------
+    >>> edges, counts = edge_face_counts(np.array([[0, 1, 2], [0, 2, 3]]))
+    >>> edges[counts == 2].tolist()
+    [[0, 2]]
+    """
+    he = half_edges(F)
+    return he.edges, he.counts
 
 
 def euler_characteristic(shape: Shape) -> int:

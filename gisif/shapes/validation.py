@@ -9,7 +9,7 @@ import numpy as np
 from ..checks import instance, integer
 from ..errors import InvalidShapeError, Text, named, python_only
 from .shape import Shape, unit_scaled
-from .topology import directed_edges, edge_face_counts, mesh_components, unique_rows
+from .topology import HalfEdges, half_edges, mesh_components, unique_rows
 
 
 @dataclass(frozen=True)
@@ -125,7 +125,8 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     shape = unit_scaled(shape)  # areas of a tiny shape would underflow
     V, F, name = shape.V, shape.F, shape.name
     found = []
-    edges, counts = edge_face_counts(F)
+    he = half_edges(F)
+    edges, counts = he.edges, he.counts
     over = edges[counts > 2]
     if len(over):
         pairs = ", ".join(f"{a}-{b}" for a, b in over[:5])
@@ -144,10 +145,9 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     referenced[F.ravel()] = True
     found.append(_finding("unreferenced_vertex", "error", ~referenced, "vertices belong to no face", REPAIR, name))
     if len(over) == 0 and not repeated.any():
-        found.append(_finding("non_manifold_vertex", "error", _pinch_vertices(F, shape.n_vertices),
+        found.append(_finding("non_manifold_vertex", "error", _pinch_vertices(he, shape.n_vertices),
                               "non-manifold (pinch) vertices where separate sheets of faces touch", REPAIR, name))
-        _, dcounts = unique_rows(directed_edges(F), return_counts=True)
-        flipped = int((dcounts > 1).sum())
+        flipped = int((he.start[he.first] == he.start[he.second]).sum())  # one pair per interior edge here
         if flipped:
             found.append(Finding("inconsistent_orientation", "warning", flipped, (),
                                  f"{name}: {flipped} edges are traversed in the same direction by both faces "
@@ -171,7 +171,7 @@ def _mesh_findings(shape: Shape) -> list[Finding | None]:
     return found
 
 
-def _pinch_vertices(F: np.ndarray, n: int) -> np.ndarray:
+def _pinch_vertices(he: HalfEdges, n: int) -> np.ndarray:
     """Vertices whose incident faces form more than one fan (assumes an edge-manifold mesh).
 
     Corners (a face at one of its vertices) are joined when their faces share an edge at
@@ -180,26 +180,21 @@ def _pinch_vertices(F: np.ndarray, n: int) -> np.ndarray:
     Examples
     --------
     >>> bowtie = np.array([[0, 1, 2], [0, 3, 4]])  # two triangles touching at vertex 0
-    >>> np.flatnonzero(_pinch_vertices(bowtie, 5)).tolist()
+    >>> np.flatnonzero(_pinch_vertices(half_edges(bowtie), 5)).tolist()
     [0]
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    corners = 3 * np.arange(len(F))[:, None]
-    start, end = F.ravel(), F[:, [1, 2, 0]].ravel()  # half-edge j of a face runs from corner j to corner j + 1
-    start_corner, end_corner = (corners + [0, 1, 2]).ravel(), (corners + [1, 2, 0]).ravel()
-    keys = np.minimum(start, end).astype(np.int64) * n + np.maximum(start, end)
-    order = np.argsort(keys, kind="stable")
-    paired = np.flatnonzero(keys[order][1:] == keys[order][:-1])
-    a, b = order[paired], order[paired + 1]
-    same = start[a] == start[b]  # both faces run the edge the same way (inconsistent orientation)
-    rows = np.concatenate([start_corner[a], end_corner[a]])
-    cols = np.concatenate([np.where(same, start_corner[b], end_corner[b]),
-                           np.where(same, end_corner[b], start_corner[b])])
-    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * len(F), 3 * len(F)))
+    corners = len(he.start)  # half-edge h starts at corner h and ends at the next corner of its face
+    end_corner = np.arange(corners) + np.tile([1, 1, -2], corners // 3)
+    a, b = he.first, he.second
+    same = he.start[a] == he.start[b]  # both faces run the edge the same way (inconsistent orientation)
+    rows = np.concatenate([a, end_corner[a]])
+    cols = np.concatenate([np.where(same, b, end_corner[b]), np.where(same, end_corner[b], b)])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(corners, corners))
     labels = connected_components(graph, directed=False)[1]
-    fans = unique_rows(np.column_stack([F.ravel(), labels]))[:, 0]
+    fans = unique_rows(np.column_stack([he.start, labels]))[:, 0]
     return np.bincount(fans, minlength=n)[:n] > 1
 
 
