@@ -7,7 +7,7 @@ import scipy.linalg
 from gisif.analysis.pipeline import analyze
 from gisif.errors import ParameterError, SolverError
 from gisif.spectral.operators import laplace_beltrami
-from gisif.spectral.spectrum import eigenpairs, eigenvalue_count
+from gisif.spectral.spectrum import backward_errors, eigenpairs, eigenvalue_count
 from gisif.synthetic import BUNDLED, sphere
 
 
@@ -132,6 +132,21 @@ def test_a_dropped_eigenvector_is_fetched_again(monkeypatch):
     np.testing.assert_allclose(spec.eigenvalues, dense[:20], rtol=0, atol=1e-8 * dense[19])
     gram = spec.eigenvectors.T @ (s[:, None] * spec.eigenvectors)
     assert np.abs(gram - np.eye(20)).max() < 1e-10
+    assert_recorded_error_is_the_pairs(spec, L, s)
+
+
+def assert_recorded_error_is_the_pairs(spec, L, s):
+    """The recorded largest backward error is that of the pairs returned (reused from the check, not recomputed):
+    the same up to rounding (a backward error is relative already; at machine precision it is rounding noise)."""
+    recomputed = backward_errors(L, s, spec.eigenvalues, spec.eigenvectors).max()
+    assert abs(spec.info["max_backward_error"] - recomputed) < 100 * np.finfo(float).eps
+
+
+def test_the_recorded_backward_error_is_the_returned_pairs():
+    L, s = laplace_beltrami(sphere(3).shape)
+    spec = eigenpairs(L, s, 30)
+    assert spec.info["filled"] == 0
+    assert_recorded_error_is_the_pairs(spec, L, s)
 
 
 def test_a_spectrum_that_cannot_be_completed_is_an_error(monkeypatch):

@@ -272,12 +272,15 @@ def certified_spectrum(L: sp.spmatrix, mass: np.ndarray, k: int, values: np.ndar
     SolverError
         If a pair is non-finite or inaccurate, or the count cannot be matched.
     """
-    values, vectors = _checked_pairs(L, mass, values, vectors)
+    values, vectors, errors = _checked_pairs(L, mass, values, vectors)
     if len(values) < k:
-        values, vectors = extended_pairs(L, mass, values, vectors, k)
+        values, vectors, errors = extended_pairs(L, mass, values, vectors, k)
+    checked = len(values)
     values, vectors, certificate = certify_complete(L, mass, values, vectors)
     values, vectors = values[:k], vectors[:, :k]
-    info = {**info, "max_backward_error": float(backward_errors(L, mass, values, vectors).max()), **certificate}
+    if len(values) > checked:  # pairs were fetched and sorted in: the errors' order changed
+        errors = backward_errors(L, mass, values, vectors)
+    info = {**info, "max_backward_error": float(errors[:k].max()), **certificate}
     return Spectrum(values, vectors, mass, info)
 
 
@@ -302,9 +305,9 @@ def _checked_method(method: str, n: int) -> str:
 
 
 def extended_pairs(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray, vectors: np.ndarray,
-                   k: int) -> tuple[np.ndarray, np.ndarray]:
+                   k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``values``/``vectors`` and the next ``k − len(values)`` smallest pairs not among them
-    (``deflated_eigenpairs``)."""
+    (``deflated_eigenpairs``), checked (``_checked_pairs``: with their backward errors)."""
     with blas_threads(1):
         solve = shifted_solver(L, mass, lanczos_shift(mass))
         new_values, new_vectors = deflated_eigenpairs(solve, L, mass, vectors, k - len(values))
@@ -357,8 +360,8 @@ def certify_complete(L: sp.spmatrix, mass: np.ndarray, values: np.ndarray,
         below = new_values < sigma
         if not below.any():
             break
-        values, vectors = _checked_pairs(L, mass, np.append(values, new_values[below]),
-                                         np.hstack([vectors, new_vectors[:, below]]))
+        values, vectors, _ = _checked_pairs(L, mass, np.append(values, new_values[below]),
+                                            np.hstack([vectors, new_vectors[:, below]]))
         filled += int(below.sum())
     raise SolverError(f"{count} eigenvalues lie below {sigma:.6g} but only {found} eigenpairs were found there "
                       f"after {filled} more were fetched; the spectrum cannot be certified complete")
@@ -433,7 +436,7 @@ def _check_problem(L: sp.spmatrix, mass: np.ndarray, k: int) -> None:
 
 
 def _checked_pairs(L, mass, values, vectors):
-    """Finite, accurate, S-orthonormal pairs, sorted ascending; else ``SolverError``."""
+    """Finite, accurate, S-orthonormal pairs, sorted ascending, and their backward errors; else ``SolverError``."""
     if not (np.isfinite(values).all() and np.isfinite(vectors).all()):
         raise SolverError("the eigensolver returned NaN or infinite eigenpairs; the operator is likely degenerate")
     order = np.argsort(values)
@@ -448,7 +451,7 @@ def _checked_pairs(L, mass, values, vectors):
     gram_error = np.abs(vectors.T @ (mass[:, None] * vectors) - np.eye(len(values))).max()
     if gram_error > MAX_GRAM_ERROR:
         raise SolverError(f"the eigenvectors are not S-orthonormal (ΦᵀSΦ − I up to {gram_error:.1e})")
-    return values, vectors
+    return values, vectors, errors
 
 
 def _dense_eigenpairs(L, mass, k):
