@@ -306,3 +306,22 @@ def test_fuzz_edited_valid_files(tmp_path, small_files, suffix, cut, length, ins
     path = tmp_path / f"edited{suffix}"
     path.write_bytes(data[:cut] + insert + data[cut + length:])
     outcome(path, tmp_path)
+
+
+def test_a_shape_validated_again_is_not_recomputed_unless_its_arrays_changed(monkeypatch):
+    """``prepare`` and then ``analyze`` validate the same shape: the second time costs a hash, and a change made
+    through a view of the caller's array that stayed writable is still found."""
+    import gisif.shapes.validation as validation
+
+    base = sphere(2).shape
+    V = base.V.copy()
+    writable = V[:]  # a view made before the Shape took (and froze) the caller's array
+    shape = Shape(V, base.F, "s")
+    assert shape.V is V and not V.flags.writeable and writable.flags.writeable
+    computed = []
+    full = validation._findings
+    monkeypatch.setattr(validation, "_findings", lambda s: computed.append(s) or full(s))
+    assert validate(shape) == [] and validate(shape, k=10) == [] and len(computed) == 1
+    writable[base.F[0, 1]] = writable[base.F[0, 0]]  # two corners of face 0 now coincide
+    codes = {f.code for f in validate(shape)}
+    assert len(computed) == 2 and {"degenerate_face", "duplicate_vertex"} <= codes

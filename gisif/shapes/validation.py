@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,20 +82,45 @@ def validate(shape: Shape, k: int | None = None) -> list[Finding]:
         found.append(Finding("too_few_vertices", "error", shape.n_vertices, (),
                              Text(f"{name}: {shape.n_vertices} vertices cannot give {named('k')} = {k} eigenpairs; "
                                   f"pass {named('k')} <= {max(shape.n_vertices - 2, 1)}"), ("k",)))
+    found += _shape_findings(shape)
+    return sorted(found, key=lambda f: f.severity != "error")
+
+
+def _shape_findings(shape: Shape) -> tuple[Finding, ...]:
+    """What ``validate`` finds apart from ``k``, remembered on the shape beside a hash of its arrays: a shape
+    validated again (``prepare``, then ``analyze``) costs a hash (3 ms at 80k vertices instead of 150 ms), and one
+    whose arrays were changed meanwhile (through a view that stayed writable) is validated afresh.
+
+    Examples
+    --------
+    >>> from gisif.synthetic import sphere
+    >>> s = sphere(1).shape
+    >>> _shape_findings(s) is _shape_findings(s)
+    True
+    """
+    digest = hashlib.sha256(f"{shape.V.shape} {None if shape.F is None else shape.F.shape}".encode())
+    for array in (shape.V, shape.F):
+        if array is not None:
+            digest.update(np.ascontiguousarray(array))
+    remembered = getattr(shape, "_validated", None)
+    if remembered is not None and remembered[0] == digest.digest():
+        return remembered[1]
+    found = tuple(f for f in _findings(shape) if f is not None)
+    object.__setattr__(shape, "_validated", (digest.digest(), found))  # a memo of its content, not a field
+    return found
+
+
+def _findings(shape: Shape) -> list[Finding | None]:
+    name = shape.name
     rows = np.ascontiguousarray(shape.V + 0.0)  # one byte string per position (+0.0: −0.0 equals 0.0)
     _, first = np.unique(rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel(), return_index=True)
     duplicate = np.ones(shape.n_vertices, dtype=bool)
     duplicate[first] = False
     advice = (f"unwelded, they cut the surface open ({named('repair', True)} welds them; a split pinch vertex stays "
               "doubled on purpose)" if shape.F is not None else "remove the duplicate points")
-    found.append(_finding("duplicate_vertex", "warning" if shape.F is not None else "error", duplicate,
-                          "vertices repeat the position of another vertex", advice, name))
-    if shape.F is not None:
-        found += _mesh_findings(shape)
-    else:
-        found.append(_flat_cloud(shape))
-    found = [f for f in found if f is not None]
-    return sorted(found, key=lambda f: f.severity != "error")
+    found = [_finding("duplicate_vertex", "warning" if shape.F is not None else "error", duplicate,
+                      "vertices repeat the position of another vertex", advice, name)]
+    return found + (_mesh_findings(shape) if shape.F is not None else [_flat_cloud(shape)])
 
 
 #: A point cloud whose second principal extent is below this fraction of its first lies on a line (to rounding).
