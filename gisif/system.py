@@ -150,6 +150,31 @@ def signals_deferred(signums=(signal.SIGTERM,)):
             os.kill(os.getpid(), signum)
 
 
+@contextlib.contextmanager
+def environment(variables: dict[str, str]):
+    """Environment variables set for the block (libraries loaded and processes started in it read them), then as
+    they were. The environment is the process's: for a command's own process, not for library code.
+
+    Examples
+    --------
+    >>> with environment({"GISIF_EXAMPLE": "1"}):
+    ...     os.environ["GISIF_EXAMPLE"]
+    '1'
+    >>> "GISIF_EXAMPLE" in os.environ
+    False
+    """
+    previous = {name: os.environ.get(name) for name in variables}
+    os.environ.update(variables)
+    try:
+        yield
+    finally:
+        for name, value in previous.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def machine_cores() -> int:
     """Cores this process may run on (its CPU affinity, else ``os.cpu_count()``).
 

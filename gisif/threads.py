@@ -10,11 +10,17 @@ from __future__ import annotations
 from contextlib import contextmanager
 from types import MappingProxyType
 
+from .system import environment
+
 #: The threads each stage measured fastest with, whole processes on the 2-core development machine, FAUST 000 at 5k,
 #: 20k and 80k vertices (docs/experiments/threads.md): the ARPACK eigensolve (below 30k vertices) took 0.87× the time on
 #: two threads at 20k; the block Lanczos eigensolve (from 30k), the symmetry tools (k-d tree queries, small products)
 #: and the rest were slower on two (``analyze`` at 80k 1.35×, ``mirror`` 1.68×, ``symmetries`` 2.8×).
 STAGE_THREADS = MappingProxyType({"arpack": 2, "lanczos": 1, "lapack-dense": 1, "symmetry": 1, "other": 1})
+
+
+#: The environment variables BLAS and OpenMP libraries take their thread count from when they load.
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def stage_threads(stage: str, free: int, asked: int | None = None) -> int:
@@ -45,4 +51,22 @@ def blas_threads(count: int):
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=max(1, int(count))):
+        yield
+
+
+@contextmanager
+def process_threads(count: int):
+    """At most ``count`` BLAS/OpenMP threads in the block for the whole process: in the libraries loaded now
+    (``blas_threads``) and in those that load during the block, and processes it starts (``THREAD_VARIABLES``; a
+    command imports numpy and scipy only after it has claimed its outputs, when ``threadpoolctl`` alone would find
+    nothing to limit). For a command's own process: the environment is shared by all its threads.
+
+    Examples
+    --------
+    >>> import os
+    >>> with process_threads(1):
+    ...     os.environ["OPENBLAS_NUM_THREADS"]
+    '1'
+    """
+    with environment(dict.fromkeys(THREAD_VARIABLES, str(max(1, int(count))))), blas_threads(count):
         yield

@@ -1,12 +1,19 @@
 """gisif.threads and gisif.system: cores as arguments (one by default) and what the OS says about the machine."""
 
+import json
+import os
 import subprocess
 import sys
+import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gisif import system, threads
+from gisif.threads import THREAD_VARIABLES
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_a_library_call_uses_one_core_unless_told(monkeypatch):
@@ -23,7 +30,6 @@ def test_a_library_call_uses_one_core_unless_told(monkeypatch):
 
 
 def test_own_running_threads_are_counted():
-    import os
     import threading
 
     if not os.path.isdir("/proc/self/task"):
@@ -108,3 +114,25 @@ def test_each_stage_takes_its_measured_threads_unless_asked():
     assert threads.stage_threads("lanczos", free=2) == 1 and threads.stage_threads("symmetry", free=16) == 1
     assert threads.stage_threads("symmetry", free=2, asked=2) == 2
     assert set(threads.STAGE_THREADS) >= {"arpack", "lanczos", "lapack-dense", "symmetry", "other"}
+
+
+@pytest.mark.parametrize("threads", [None, "1"])
+def test_the_commands_thread_limit_reaches_libraries_loaded_after_it(threads):
+    """A command imports numpy only after it has claimed its outputs, inside its thread budget: the budget must
+    limit the BLAS loaded then (it did not, and ``gisif symmetries --threads 1`` ran 23 s instead of 3 s beside two
+    busy processes: its small SVDs on two spinning OpenBLAS threads)."""
+    script = textwrap.dedent(f"""
+        import argparse, json, sys
+        assert "numpy" not in sys.modules
+        from gisif.app.cli import _thread_budget
+        with _thread_budget(argparse.Namespace(threads={threads}, command="symmetries")):
+            import numpy, scipy.linalg
+            from threadpoolctl import threadpool_info
+            print(json.dumps([pool["num_threads"] for pool in threadpool_info()]))
+    """)
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                          env={**env, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr
+    counts = json.loads(done.stdout)
+    assert counts and set(counts) == {1}

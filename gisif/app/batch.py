@@ -26,11 +26,10 @@ from pathlib import Path
 
 from ..errors import GisifError, Interrupted, OutputExistsError, ParameterError, Text, named, template_of
 from ..files import claim, write_json
-from ..system import die_with_parent, signals_deferred, stop_pool
+from ..system import die_with_parent, environment, signals_deferred, stop_pool
+from ..threads import THREAD_VARIABLES
 from .batch_files import (FOREIGN, BatchParams, expand_inputs, ground_truth, left_out, manifest, result_paths,
                           stale_reason, write_summary)
-
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def process_one(path: Path, out_dir: Path, params: BatchParams, force: bool = False, name: str | None = None) -> dict:
@@ -279,7 +278,7 @@ def _spawning(threads: int):
     """Around submits, which start the pool's workers: Ctrl-C ignored during their start-up (``_sigint_ignored``),
     SIGTERM held back until they have their start-up data (``gisif.system.signals_deferred``), and ``threads``
     BLAS threads each (read when numpy loads in the new process)."""
-    with _sigint_ignored(), signals_deferred(), _environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
+    with _sigint_ignored(), signals_deferred(), environment(dict.fromkeys(THREAD_VARIABLES, str(threads))):
         yield
 
 
@@ -329,7 +328,7 @@ def _dask_client(scheduler, dask_workers, out_dir: Path):
     if not scheduler:
         scratch = Path(tempfile.mkdtemp(dir=out_dir, prefix=".dask-"))
         quiet = {"logging.distributed": "error", "temporary-directory": str(scratch)}
-        with dask.config.set(quiet), _environment({"DASK_LOGGING__DISTRIBUTED": "error",
+        with dask.config.set(quiet), environment({"DASK_LOGGING__DISTRIBUTED": "error",
                                                    "DASK_TEMPORARY_DIRECTORY": str(scratch)}):
             cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address=None, local_directory=str(scratch))
@@ -341,21 +340,6 @@ def _dask_client(scheduler, dask_workers, out_dir: Path):
     except (OSError, TimeoutError) as exc:
         raise ParameterError(f"nothing answered at {scheduler} within {CONNECT_SECONDS} s ({exc}); start the Dask "
                              "cluster or pass another address", arguments=("scheduler",)) from None
-
-
-@contextlib.contextmanager
-def _environment(variables: dict[str, str]):
-    """Environment variables set for the processes started in the block (then as they were)."""
-    previous = {name: os.environ.get(name) for name in variables}
-    os.environ.update(variables)
-    try:
-        yield
-    finally:
-        for name, value in previous.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
 
 
 def _run_dask(named, out_dir, params, force, scheduler, dask_workers, finished) -> None:

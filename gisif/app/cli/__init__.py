@@ -157,7 +157,8 @@ def _flush_stdout() -> None:
 def _thread_budget(args):
     """The command's cores: ``args.cores`` (``--threads``, capped at the machine's, else the ones idle when it
     starts) and ``args.asked`` (``--threads`` or None); each stage takes ``gisif.threads.stage_threads`` of them
-    (``runner.stage_cores``), the rest of the command runs with that of ``"other"`` BLAS threads."""
+    (``runner.stage_cores``), the rest of the command runs with that of ``"other"`` BLAS threads, the libraries that
+    load later included (``gisif.threads.process_threads``)."""
     from ... import system, threads
 
     asked, cores = getattr(args, "threads", None), system.machine_cores()
@@ -166,7 +167,7 @@ def _thread_budget(args):
               file=sys.stderr)
     args.asked = min(asked, cores) if asked else None
     args.cores = args.asked or system.idle_cores()
-    with threads.blas_threads(threads.stage_threads("other", args.cores, args.asked)):
+    with threads.process_threads(threads.stage_threads("other", args.cores, args.asked)):
         yield
 
 
