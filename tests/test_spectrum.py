@@ -135,6 +135,29 @@ def test_a_dropped_eigenvector_is_fetched_again(monkeypatch):
     assert_recorded_error_is_the_pairs(spec, L, s)
 
 
+def test_the_recorded_backward_error_is_recomputed_when_pairs_were_fetched(monkeypatch):
+    """When the count fetches pairs they are sorted in among the checked ones, so the check's errors no longer
+    line up with the pairs: the recorded error is then computed afresh (a large one, injected, must not be kept)."""
+    import gisif.spectral.spectrum as spectrum
+
+    L, s, _ = problem_and_dense_eigenvalues("sphere4")
+    solve_all, check = spectrum.shift_invert_eigenpairs, spectrum._checked_pairs
+
+    def drop_one(solve, L, mass, k, sigma, method):
+        values, vectors, used = solve_all(solve, L, mass, k + 1, sigma, method)
+        keep = np.delete(np.arange(k + 1), 6)
+        return values[keep], vectors[:, keep], used
+
+    def checked_with_a_marked_last_error(L, mass, values, vectors):
+        values, vectors, errors = check(L, mass, values, vectors)
+        return values, vectors, np.where(np.arange(len(errors)) == len(errors) - 1, 1.0, errors)
+
+    monkeypatch.setattr(spectrum, "shift_invert_eigenpairs", drop_one)
+    monkeypatch.setattr(spectrum, "_checked_pairs", checked_with_a_marked_last_error)
+    spec = eigenpairs(L, s, 20)
+    assert spec.info["filled"] >= 1 and spec.info["max_backward_error"] < 1e-12
+
+
 def assert_recorded_error_is_the_pairs(spec, L, s):
     """The recorded largest backward error is that of the pairs returned (reused from the check, not recomputed):
     the same up to rounding (a backward error is relative already; at machine precision it is rounding noise)."""

@@ -277,10 +277,10 @@ def certified_spectrum(L: sp.spmatrix, mass: np.ndarray, k: int, values: np.ndar
         values, vectors, errors = extended_pairs(L, mass, values, vectors, k)
     checked = len(values)
     values, vectors, certificate = certify_complete(L, mass, values, vectors)
+    fetched = len(values) > checked  # pairs were sorted in among the checked ones: the errors' order changed
     values, vectors = values[:k], vectors[:, :k]
-    if len(values) > checked:  # pairs were fetched and sorted in: the errors' order changed
-        errors = backward_errors(L, mass, values, vectors)
-    info = {**info, "max_backward_error": float(errors[:k].max()), **certificate}
+    errors = backward_errors(L, mass, values, vectors) if fetched else errors[:k]
+    info = {**info, "max_backward_error": float(errors.max()), **certificate}
     return Spectrum(values, vectors, mass, info)
 
 
