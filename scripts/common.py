@@ -40,6 +40,15 @@ def condition_slug(condition: str) -> str:
     return condition.replace(" ", "").replace("%", "")
 
 
+def candidates_file(condition: str) -> str:
+    """The mirror candidates' table of a condition (``checks/check_mirror_candidates.py``).
+
+    >>> candidates_file("clean"), candidates_file("noise 10%")
+    ('mirror_candidates.json', 'mirror_candidates_noise10.json')
+    """
+    return "mirror_candidates.json" if condition == "clean" else f"mirror_candidates_{condition_slug(condition)}.json"
+
+
 def perturbed(shape, condition: str, seed: int):
     """The perturbed shape, its map back (nearest original vertex) and the perturbation actually applied."""
     import numpy as np

@@ -29,7 +29,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import CONDITIONS, GOOD_HIT_RATE, ROOT, condition_slug
+from common import CONDITIONS, GOOD_HIT_RATE, ROOT, candidates_file, condition_slug
 
 from gisif.symmetry.mirror.acceptance import FEATURES
 from gisif.symmetry.params import MirrorParams
@@ -115,8 +115,7 @@ def tables() -> dict[str, list[dict]]:
     """The candidates' tables there are, by condition (``check_mirror_candidates.py``'s files)."""
     found = {}
     for condition in CONDITIONS:
-        suffix = "" if condition == "clean" else "_" + condition_slug(condition)
-        path = ROOT / "benchmarks" / f"mirror_candidates{suffix}.json"
+        path = ROOT / "benchmarks" / candidates_file(condition)
         if path.is_file():
             found[condition] = json.loads(path.read_text())
     return found

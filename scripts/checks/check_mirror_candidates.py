@@ -28,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import CONDITIONS, ROOT, condition_slug, SHARED, perturbed, shape_half, shared_shapes, transfer_pairs
+from common import CONDITIONS, ROOT, SHARED, candidates_file, perturbed, shape_half, shared_shapes, transfer_pairs
 
 from gisif.analysis.pipeline import analyze, prepare
 from gisif.experiments.evaluate import mirror_hit_rates
@@ -84,13 +84,6 @@ def shape_rows(path: Path, pair_step: int, cache, condition: str = "clean", seed
             "hypotheses": hypotheses,
             "chosen": found.chosen, "kept": found.kept, "final": scored(found.refined),
             "accepted": found.reports["refined"].accepted, "seconds": round(time.perf_counter() - start, 1)}
-
-
-def candidates_file(condition: str) -> str:
-    """The candidates' table of a condition: ``mirror_candidates.json`` clean, ``mirror_candidates_noise10.json``
-    for ``"noise 10%"``."""
-    return "mirror_candidates.json" if condition == "clean" else (
-        f"mirror_candidates_{condition_slug(condition)}.json")
 
 
 def main() -> None:
