@@ -6,7 +6,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from gisif.files import claim, lock_path, write_json
 from gisif.spectral.cache import CacheWarning, SpectrumCache
 from gisif.spectral.spectrum import Spectrum
 
-ROOT = Path(__file__).resolve().parents[1]
+from .runs import ROOT, default_sigint
 
 
 def _planted(tmp_path, kind: str):
@@ -85,7 +84,7 @@ def test_a_signal_during_the_renames_waits_until_the_whole_set_is_in_place(tmp_p
         print("not reached")
     """)
     done = subprocess.run([sys.executable, "-c", script, str(tmp_path)], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+                          env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=default_sigint)
     assert "not reached" not in done.stdout
     assert done.returncode in (-signum, 1), done.stderr  # killed by SIGTERM, or KeyboardInterrupt's exit status
     # (a SIGTERM leaves its claims and stage folder behind, hidden: the next claim of these names removes them)

@@ -5,7 +5,6 @@ import os
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ import pytest
 from gisif import system, threads
 from gisif.threads import THREAD_VARIABLES
 
-ROOT = Path(__file__).resolve().parents[1]
+from .runs import ROOT
 
 
 def test_a_library_call_uses_one_core_unless_told(monkeypatch):
