@@ -115,8 +115,8 @@ def test_each_stage_takes_its_measured_threads_unless_asked():
     assert set(threads.STAGE_THREADS) >= {"arpack", "lanczos", "lapack-dense", "symmetry", "other"}
 
 
-@pytest.mark.parametrize("threads", [None, "1"])
-def test_the_commands_thread_limit_reaches_libraries_loaded_after_it(threads):
+@pytest.mark.parametrize("asked", [None, 1])
+def test_the_commands_thread_limit_reaches_libraries_loaded_after_it(asked):
     """A command imports numpy only after it has claimed its outputs, inside its thread budget: the budget must
     limit the BLAS loaded then (it did not, and ``gisif symmetries --threads 1`` ran 23 s instead of 3 s beside two
     busy processes: its small SVDs on two spinning OpenBLAS threads)."""
@@ -124,7 +124,7 @@ def test_the_commands_thread_limit_reaches_libraries_loaded_after_it(threads):
         import argparse, json, sys
         assert "numpy" not in sys.modules
         from gisif.app.cli import _thread_budget
-        with _thread_budget(argparse.Namespace(threads={threads}, command="symmetries")):
+        with _thread_budget(argparse.Namespace(threads={asked}, command="symmetries")):
             import numpy, scipy.linalg
             from threadpoolctl import threadpool_info
             print(json.dumps([pool["num_threads"] for pool in threadpool_info()]))
