@@ -55,3 +55,29 @@ def test_sfe_of_given_columns():
     f = np.array([[1.0, 2.0], [1.0, 4.0]])
     out = sfe(f, np.array([1.0, 1.0]), np.array([1]))
     np.testing.assert_allclose(out[:, 0], np.array([2.0, 4.0]) / np.sqrt(20))
+
+
+@pytest.mark.parametrize("dense", [False, True])  # the k-d tree search, and the blocked exhaustive one
+def test_self_map_is_the_nearest_sfd_match_outside_the_neighbourhood(dense):
+    from scipy.spatial import cKDTree
+
+    from gisif.invariants.selfmap import _all_candidates_near, sfd_self_map
+
+    rng = np.random.default_rng(7)
+    V = rng.random((1500, 3))
+    # an embedding that follows the positions (every SFE neighbour is near: exhaustive) or is mirror-invariant
+    E = (V if dense else np.abs(V[:, :2] - 0.5)) + 0.01 * rng.standard_normal((len(V), 3 if dense else 2))
+    radius = 0.3 if dense else 0.05
+    probe = np.arange(0, len(V), 25)
+    assert _all_candidates_near(cKDTree(E), E, V, probe, 32, radius).mean() == (1.0 if dense else 0.0)
+    distance = ((E[:, None, :] - E[None, :, :]) ** 2).sum(axis=2)
+    distance[np.linalg.norm(V[:, None, :] - V[None, :, :], axis=2) <= radius] = np.inf
+    assert np.array_equal(sfd_self_map(E, V, radius), distance.argmin(axis=1))
+
+
+def test_support_fraction_is_the_area_above_the_level():
+    from gisif.invariants.embedding import support_fractions
+
+    fields = np.array([[1.0, -2.0], [0.5, 0.01], [0.01, 0.5]])
+    mass = np.array([1.0, 2.0, 3.0])
+    assert np.allclose(support_fractions(fields, mass, level=0.1), [3 / 6, 4 / 6])

@@ -21,6 +21,10 @@ EXCLUDE = 0.1
 #: Vertices probed to decide between a k-d tree search and a blocked exhaustive one (``sfd_self_map``).
 PROBE = 64
 
+#: Rows per block of the exhaustive search: 64 × 6,000 distances (3 MB) stay in cache between the block's passes
+#: (coarse self-map of FAUST 000 ×4, 6,000 samples: 0.19 s with 256 rows, 0.12 s with 64; 16–128 within 10%).
+BLOCK_ROWS = 64
+
 
 def sample_vertices(mass: np.ndarray, count: int = SAMPLE, seed: int = 0) -> np.ndarray:
     """All vertex ids, or ``count`` of them drawn without replacement with probability ∝ area (seeded), sorted.
@@ -70,21 +74,27 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
         far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
         result = nearest[np.arange(n), far.argmax(axis=1)]
         missing = np.flatnonzero(~far.any(axis=1))  # all candidates nearby: search every vertex, in blocks
-    embedding_norms, V_norms = (embedding**2).sum(axis=1), (V**2).sum(axis=1)
-    for block in np.array_split(missing, max(1, len(missing) // 256)):
-        distance = _squared_distances(embedding, embedding_norms, block)
-        distance[_squared_distances(V, V_norms, block) <= exclude_radius**2] = np.inf
+    squared = _SquaredDistances(embedding), _SquaredDistances(V)
+    for block in np.array_split(missing, max(1, len(missing) // BLOCK_ROWS)):
+        distance = squared[0].rows(block)
+        np.copyto(distance, np.inf, where=squared[1].rows(block, clamp=False) <= exclude_radius**2)
         result[block] = np.argmin(distance, axis=1)
     return result
 
 
-def _squared_distances(X: np.ndarray, norms: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """``‖X[rows] − X[j]‖²`` for every ``j``, (len(rows), n), by one product (as ``sfd_between`` without the root)."""
-    D = X[rows] @ X.T
-    D *= -2.0
-    D += norms[rows, None]
-    D += norms[None, :]
-    return np.maximum(D, 0.0, out=D)
+class _SquaredDistances:
+    """``‖X[rows] − X[j]‖²`` for every ``j`` by one product per block of rows (as ``sfd_between`` without the root)."""
+
+    def __init__(self, X: np.ndarray):
+        self.X, self.norms = X, (X**2).sum(axis=1)
+        self.scaled = -2.0 * X  # exact: X[rows] @ scaled.T is −2·(X[rows] @ X.T) to the bit, one pass fewer
+
+    def rows(self, rows: np.ndarray, clamp: bool = True) -> np.ndarray:
+        """(len(rows), n); ``clamp=False`` leaves rounding's small negatives (to compare with a positive bound)."""
+        D = self.X[rows] @ self.scaled.T
+        D += self.norms[rows, None]
+        D += self.norms[None, :]
+        return np.maximum(D, 0.0, out=D) if clamp else D
 
 
 def _all_candidates_near(tree, embedding, V, probe, candidates, exclude_radius) -> np.ndarray:

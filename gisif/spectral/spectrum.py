@@ -27,9 +27,10 @@ MAX_BACKWARD_ERROR = 1e-8
 #: Below this many vertices the problem is solved densely (LAPACK), which is exact and faster.
 DENSE_LIMIT = 600
 
-#: From this many vertices ``method="auto"`` is the block Lanczos solver, below it ARPACK: each measured faster on its
-#: side (docs/experiments/implementation_choices.md).
-LANCZOS_MIN_VERTICES = 30_000
+#: From this many vertices ``method="auto"`` is the block Lanczos solver (one thread), below it ARPACK (two where
+#: idle): each measured faster on its side, chosen on FAUST 000 at 5k–20k vertices, checked on TOSCA horse 0 at 9k–20k
+#: (docs/experiments/implementation_choices.md).
+LANCZOS_MIN_VERTICES = 12_000
 
 
 @dataclass(frozen=True, eq=False)
