@@ -5,6 +5,7 @@ from __future__ import annotations
 import warnings
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,11 +17,12 @@ from ..shapes.shape import Shape, vertex_id
 from ..spectral.spectrum import Spectrum
 from ..symmetry.inputs import SymmetryContext, SymmetryInput, settings
 from ..symmetry.params import SMOOTHING, SymmetryParams, default_refine_k
-from ..symmetry.mirror import MirrorMaps, accepted_mirror, mirror_maps
-from ..symmetry.applications.orbits import Orbit, orbit_of
-from ..symmetry.applications.segmentation import segment_analysis
 from ..version import __version__
 from .params import Params
+
+if TYPE_CHECKING:  # the symmetry tools load when first asked for: `gisif analyze` needs none of them (30 ms)
+    from ..symmetry.applications.orbits import Orbit
+    from ..symmetry.mirror import MirrorMaps
 
 #: Unit of ``eps``, written beside it in the JSON summary.
 EPS_UNITS = "4*pi/area (Weyl mean spacing)"
@@ -231,6 +233,8 @@ class Analysis:
                     context: SymmetryContext | None = None) -> MirrorMaps:
         """The mirror maps and their reports (``gisif.mirror_maps``), computed once per ``params`` (by default
         ``symmetry_params()``)."""
+        from ..symmetry.mirror import mirror_maps
+
         params = self.symmetry_params() if params is None else settings(params, None)[0]
         mirrors = self.memo.mirrors
         if params not in mirrors:
@@ -245,6 +249,9 @@ class Analysis:
         the source and its images under ``maps`` (by default the refined mirror map where its report accepts it;
         ``mirror=False``: the SFD rule alone, ``gisif orbits --no-mirror``). ``ParameterError`` for a ``source``
         that is not a vertex id (negative, too large, not an integer)."""
+        from ..symmetry.applications.orbits import orbit_of
+        from ..symmetry.mirror import accepted_mirror
+
         source = vertex_id(source, self.shape.n_vertices)
         if maps is None and mirror:
             maps = accepted_mirror(self.mirror_maps(params, cache))
@@ -252,6 +259,8 @@ class Analysis:
 
     def segment(self, clusters: int, seed: int = 0, smoothing: float = SMOOTHING) -> np.ndarray:
         """Symmetry-aware segmentation into ``clusters`` labels (``gisif.segment_analysis``)."""
+        from ..symmetry.applications.segmentation import segment_analysis
+
         return segment_analysis(self._base_input, clusters, seed, smoothing)
 
     def mirror(self, refine_k: int | None = None, cache=None) -> tuple[np.ndarray, np.ndarray]:
