@@ -1,19 +1,21 @@
-"""Check: settings of the mirror search on the 45 shared FAUST/TOSCA shapes, chosen on one half, checked on the other.
+"""Check: settings of the mirror search on the shared FAUST/TOSCA shapes, chosen on one half, checked on the other.
 
 Per shape (``--eps auto --select auto``, one solve of 200 eigenpairs) and per setting of ``SETTINGS``
 (``SymmetryParams`` fields over the defaults): ``gisif.mirror_maps``, its seconds (spectra solved), the refined
 map's report (fixed area, orientation, distortion, confidence, accepted; ``mirror_energy``) and its hit rates
 against the ground-truth pairs (every ``--pair-step``-th; counted pairs as ``mirror_hit_rate``, all pairs with the
-mean error as ``mirror_all_pairs``). ``half``: the shape's position in the sorted names, even 0, odd 1.
+mean error as ``mirror_all_pairs``). ``half``: ``scripts/common.py``'s ``shape_half``, by body (no FAUST subject or
+TOSCA animal in both; rows written before 2026-12-25 hold the older split by position in the sorted names).
 
 ``--report`` (no computing) prints, for each setting, the mean and minimum hit rate and the shapes below 0.90 per
 half, then the setting chosen on each half (highest mean hit rate there, of equal ones the faster) with its
 numbers on the other half, and the acceptance test as a classifier over every map of every setting (a map with
 hit rate < 0.90 is a bad one: false accepts, false rejects). Results: ``benchmarks/mirror_settings.json``
-(each shape added when done, shapes already there skipped unless named with ``--shapes``).
+(each shape added when done, shapes already there skipped unless named with ``--shapes``; ``--results`` names
+another file), ``--settings`` runs some of ``SETTINGS`` only.
 
-Run: ``python scripts/checks/check_mirror_settings.py [--pair-step 5] [--first I --count N] [--shapes NAME ...]``,
-then ``python scripts/checks/check_mirror_settings.py --report``.
+Run: ``python scripts/checks/check_mirror_settings.py [--pair-step 5] [--first I --count N] [--shapes NAME ...]
+[--settings NAME ...] [--results FILE]``, then the same with ``--report``.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, shared_shapes
+from common import GOOD_HIT_RATE, ROOT, SHARED, experiment_parser, shape_half, shared_shapes
 from threadpoolctl import threadpool_limits
 
 from gisif.analysis.pipeline import analyze, prepare
@@ -42,16 +44,17 @@ from gisif.symmetry.mirror.candidates import mirror_energy
 SETTINGS = {"kept 7": {"kept": (7,)}, "kept 7, 15": {"kept": (7, 15)},
             "kept 7, 15, fine 1500": {"kept": (7, 15), "fine_sample": 1500, "fine_step": 12},
             "kept 7, refine_k 100": {"kept": (7,), "refine_k": 100},
-            "kept 7, 15, refine_k 100": {"kept": (7, 15), "refine_k": 100}}
+            "kept 7, 15, refine_k 100": {"kept": (7, 15), "refine_k": 100},
+            "kept 7, 11, 15": {"kept": (7, 11, 15)}, "kept 7, 15, 25": {"kept": (7, 15, 25)}}
 
 
-def shape_rows(path, half: int, pair_step: int, cache) -> dict:
+def shape_rows(path, half: int, pair_step: int, cache, settings: dict) -> dict:
     truth = SHARED / "symmetry" / path.stem
     pairs = [read_vts(f"{truth}{suffix}")[::pair_step] for suffix in (".vts", ".sym.vts")]
     shape = prepare(read_shape(path), 100)[0][0]
     x = analyze(shape, eps="auto", select="auto", cache=cache, solve_k=200).symmetry_input(200)
     rows, maps = {}, {}
-    for name, changes in SETTINGS.items():
+    for name, changes in settings.items():
         start = time.perf_counter()
         found = mirror_maps(x, SymmetryParams(**changes))
         report = found.reports["refined"]
@@ -61,7 +64,7 @@ def shape_rows(path, half: int, pair_step: int, cache) -> dict:
                                                                                               x.spectrum.mass)),
                       **report.as_dict()}
     scores = mirror_scores(maps, *pairs, x.geodesics, x.area)
-    for name in SETTINGS:
+    for name in settings:
         rows[name].update({"hit": scores["mirror_hit_rate"][name],
                            "hit_all": scores["mirror_all_pairs"][name]["hit_rate"],
                            "error": scores["mirror_all_pairs"][name]["mean_error"]})
@@ -104,8 +107,12 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=None, help="at most this many shapes")
     parser.add_argument("--report", action="store_true", help="print the summary of what is there")
     parser.add_argument("--cache", default=None, help="spectrum cache folder (default: gisif's)")
+    parser.add_argument("--settings", nargs="*", choices=list(SETTINGS), default=list(SETTINGS),
+                        help="the settings to run (default: all of SETTINGS)")
+    parser.add_argument("--results", default="mirror_settings.json", help="file name under --out")
     args = parser.parse_args()
-    out = args.out / "mirror_settings.json"
+    out = args.out / args.results
+    out.parent.mkdir(parents=True, exist_ok=True)
     done = json.loads(out.read_text()) if out.exists() else {}
     if args.report:
         print("\n".join(summary(done)))
@@ -113,11 +120,11 @@ def main() -> None:
     threadpool_limits(1)
     cache = SpectrumCache(args.cache or default_cache_dir())
     paths = [p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()]
-    names = sorted(p.stem for p in paths)
     for path in paths[args.first:None if args.count is None else args.first + args.count]:
         if (args.shapes and path.stem not in args.shapes) or (not args.shapes and path.stem in done):
             continue
-        done[path.stem] = shape_rows(path, names.index(path.stem) % 2, args.pair_step, cache)
+        done[path.stem] = shape_rows(path, shape_half(path.stem), args.pair_step, cache,
+                                     {name: SETTINGS[name] for name in args.settings})
         print(path.stem, {n: round(r["hit"], 3) for n, r in done[path.stem]["settings"].items()}, flush=True)
         out.write_text(json.dumps(done, indent=1))
 
