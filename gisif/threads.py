@@ -13,8 +13,9 @@ from types import MappingProxyType
 from .system import environment
 
 #: The threads each stage measured fastest with, whole processes on the 2-core development machine, FAUST 000 at 5k,
-#: 20k and 80k vertices (docs/experiments/threads.md): the ARPACK eigensolve (below 12k vertices) took 0.87× the time on
-#: two threads at 20k; the block Lanczos eigensolve (from 12k), the symmetry tools (k-d tree queries, small products)
+#: 20k and 80k vertices (docs/experiments/threads.md): the ARPACK eigensolve took 0.87× the time on two threads at 20k
+#: (where it ran then; now below 12k, and at 9k 0.41 s on two against 0.59 s on one: scripts/checks/
+#: check_solver_crossover.py); the block Lanczos eigensolve, the symmetry tools (k-d tree queries, small products)
 #: and the rest were slower on two (``analyze`` at 80k 1.35×, ``mirror`` 1.68×, ``symmetries`` 2.8×).
 STAGE_THREADS = MappingProxyType({"arpack": 2, "lanczos": 1, "lapack-dense": 1, "symmetry": 1, "other": 1})
 

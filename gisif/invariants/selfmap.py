@@ -22,7 +22,8 @@ EXCLUDE = 0.1
 PROBE = 64
 
 #: Rows per block of the exhaustive search: 64 × 6,000 distances (3 MB) stay in cache between the block's passes
-#: (coarse self-map of FAUST 000 ×4, 6,000 samples: 0.19 s with 256 rows, 0.12 s with 64; 16–128 within 10%).
+#: (the coarse self-map of FAUST 000 ×4 at 6,000 samples, with the pass saved below: 0.23 s in blocks of 256 rows
+#: before, 0.16 s; blocks of 16–128 rows within 10% of each other).
 BLOCK_ROWS = 64
 
 
