@@ -38,7 +38,7 @@ from .spectrum import (MAX_BACKWARD_ERROR, MAX_GRAM_ERROR, Spectrum, backward_er
                        eigenvalue_count)
 
 #: Bump when a change to the operators, the solver or the entry format changes results.
-CACHE_VERSION = 3  # 3: keys hash array shapes and dtypes, entries carry a checksum
+CACHE_VERSION = 4  # 3: keys hash array shapes and dtypes, entries carry a checksum; 4: block Lanczos from 12k vertices
 #: Default size cap of the cache folder, in MiB (``GISIF_CACHE_MAX_MB``).
 DEFAULT_MAX_MB = 2048
 ARRAYS = ("eigenvalues", "eigenvectors", "mass")
