@@ -286,3 +286,19 @@ def test_an_exhausted_krylov_space_goes_on_from_fresh_directions():
     assert np.abs(Y.T @ Y - np.eye(40)).max() < 1e-10
     assert np.abs(A @ Y - Y * theta).max() < 1e-10
     assert set(np.round(1 / theta, 8)) <= {1.0, 2.0, 3.0}
+
+
+@pytest.mark.parametrize("condition", [1.0, 1e4, 1e7])
+def test_a_block_is_orthonormalized_to_working_precision_however_it_is_conditioned(condition):
+    """CholQR2 (W C⁻¹ by the block's own inverse) up to the Householder fallback's condition, checked against the
+    factorization's definition: Q R = W and Qᵀ Q = I to a few ε, whatever the columns' scale."""
+    from gisif.spectral.lanczos import orthonormal_block
+
+    rng = np.random.default_rng(3)
+    U, _ = np.linalg.qr(rng.standard_normal((20_000, 4)))
+    W = U @ np.diag([1.0, 3.0, 1e3, 1e3 * condition]) @ np.linalg.qr(rng.standard_normal((4, 4)))[0]
+    Q, R = orthonormal_block(W, rng)
+    eps = np.finfo(float).eps
+    assert np.abs(Q.T @ Q - np.eye(4)).max() < 100 * eps
+    assert np.linalg.norm(Q @ R - W, axis=0).max() < 100 * eps * np.linalg.norm(W, 2)
+    assert np.allclose(np.tril(R, -1), 0.0)

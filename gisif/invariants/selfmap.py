@@ -75,10 +75,12 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
         far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
         result = nearest[np.arange(n), far.argmax(axis=1)]
         missing = np.flatnonzero(~far.any(axis=1))  # all candidates nearby: search every vertex, in blocks
-    squared = _SquaredDistances(embedding), _SquaredDistances(V)
+    if not len(missing):
+        return result
+    sfe_distances, position_distances = _SquaredDistances(embedding), _SquaredDistances(V)
     for block in np.array_split(missing, max(1, len(missing) // BLOCK_ROWS)):
-        distance = squared[0].rows(block)
-        np.copyto(distance, np.inf, where=squared[1].rows(block, clamp=False) <= exclude_radius**2)
+        distance = sfe_distances.rows(block)
+        np.copyto(distance, np.inf, where=position_distances.rows(block, clamp=False) <= exclude_radius**2)
         result[block] = np.argmin(distance, axis=1)
     return result
 
