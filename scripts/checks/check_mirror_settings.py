@@ -5,14 +5,15 @@ Per shape (``--eps auto --select auto``, one solve of 200 eigenpairs) and per se
 map's report (fixed area, orientation, distortion, confidence, accepted; ``mirror_energy``) and its hit rates
 against the ground-truth pairs (every ``--pair-step``-th; counted pairs as ``mirror_hit_rate``, all pairs with the
 mean error as ``mirror_all_pairs``). ``half``: ``scripts/common.py``'s ``shape_half``, by body (no FAUST subject or
-TOSCA animal in both; rows written before 2026-12-25 hold the older split by position in the sorted names).
+TOSCA animal in both); ``--report`` takes it from there for every row (rows written before 2026-12-25 stored the
+older split by position in the sorted names, which the docs' table of that time used).
 
 ``--report`` (no computing) prints, for each setting, the mean and minimum hit rate and the shapes below 0.90 per
 half, then the setting chosen on each half (highest mean hit rate there, of equal ones the faster) with its
 numbers on the other half, and the acceptance test as a classifier over every map of every setting (a map with
 hit rate < 0.90 is a bad one: false accepts, false rejects). Results: ``benchmarks/mirror_settings.json``
-(each shape added when done, shapes already there skipped unless named with ``--shapes``; ``--results`` names
-another file), ``--settings`` runs some of ``SETTINGS`` only.
+(each shape added when done; of a shape already there only the settings it lacks are run, all of them again when
+it is named with ``--shapes``; ``--results`` names another file), ``--settings`` runs some of ``SETTINGS`` only.
 
 Run: ``python scripts/checks/check_mirror_settings.py [--pair-step 5] [--first I --count N] [--shapes NAME ...]
 [--settings NAME ...] [--results FILE]``, then the same with ``--report``.
@@ -75,7 +76,7 @@ def summary(done: dict) -> list[str]:
     """Per setting and half: mean/min hit rate, shapes below GOOD_HIT_RATE, median seconds; the choice on each half
     checked on the other; the acceptance test as a classifier."""
     lines = []
-    halves = {h: [r for r in done.values() if r["half"] == h] for h in (0, 1)}
+    halves = {h: [r for r in done.values() if shape_half(r["shape"]) == h] for h in (0, 1)}
     means = {}
     for name in SETTINGS:
         for h, rows in halves.items():
@@ -121,10 +122,14 @@ def main() -> None:
     cache = SpectrumCache(args.cache or default_cache_dir())
     paths = [p for p in shared_shapes() if (SHARED / "symmetry" / f"{p.stem}.vts").is_file()]
     for path in paths[args.first:None if args.count is None else args.first + args.count]:
-        if (args.shapes and path.stem not in args.shapes) or (not args.shapes and path.stem in done):
+        if args.shapes and path.stem not in args.shapes:
             continue
-        done[path.stem] = shape_rows(path, shape_half(path.stem), args.pair_step, cache,
-                                     {name: SETTINGS[name] for name in args.settings})
+        stored = done.get(path.stem, {"settings": {}})["settings"]
+        wanted = [name for name in args.settings if args.shapes or name not in stored]
+        if not wanted:
+            continue
+        row = shape_rows(path, shape_half(path.stem), args.pair_step, cache, {name: SETTINGS[name] for name in wanted})
+        done[path.stem] = {**row, "settings": {**stored, **row["settings"]}}
         print(path.stem, {n: round(r["hit"], 3) for n, r in done[path.stem]["settings"].items()}, flush=True)
         out.write_text(json.dumps(done, indent=1))
 

@@ -15,11 +15,12 @@ from __future__ import annotations
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
-from common import ROOT, SHARED, experiment_parser, mesh_arguments, write_rows
+from common import ROOT, SHARED, experiment_parser, write_rows
 
 K = 101
 RUNS = (("lanczos", 1), ("arpack", 2), ("arpack", 1))
@@ -64,7 +65,8 @@ def solve_seconds(path: Path, method: str, workers: int) -> float:
 
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
-    mesh_arguments(parser, "")
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
+                        help="folder of the subdivided and decimated meshes, written once")
     parser.add_argument("--shapes", default="faust_000,tosca_horse0", help="comma-separated stems of ../shared")
     parser.add_argument("--repeats", type=int, default=5, help="runs of each solver per mesh (default 5)")
     args = parser.parse_args()
