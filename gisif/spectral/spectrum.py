@@ -28,8 +28,8 @@ MAX_BACKWARD_ERROR = 1e-8
 DENSE_LIMIT = 600
 
 #: From this many vertices ``method="auto"`` is the block Lanczos solver (one thread), below it ARPACK (two where
-#: idle): each measured faster on its side, chosen on FAUST 000 at 5k–20k vertices, checked on TOSCA horse 0 at 9k–20k
-#: (docs/experiments/implementation_choices.md).
+#: idle): ARPACK faster at 9k, a tie at 12k, the block solver faster from 16k; chosen on FAUST 000 at 9k–20k vertices,
+#: checked on TOSCA horse 0 at 9k–20k (docs/experiments/implementation_choices.md).
 LANCZOS_MIN_VERTICES = 12_000
 
 
