@@ -60,9 +60,7 @@ def test_sfe_of_given_columns():
 @pytest.mark.parametrize("search", ["tree", "mixed", "exhaustive"])
 def test_self_map_is_the_nearest_sfd_match_outside_the_neighbourhood(search):
     """The k-d tree search, the tree with some vertices searched exhaustively, and the blocked exhaustive one."""
-    from scipy.spatial import cKDTree
-
-    from gisif.invariants.selfmap import _all_candidates_near, sfd_self_map
+    from gisif.invariants.selfmap import _all_candidates_near, _SquaredDistances, sfd_self_map
 
     rng = np.random.default_rng(7)
     V = rng.random((1500, 3))
@@ -74,9 +72,10 @@ def test_self_map_is_the_nearest_sfd_match_outside_the_neighbourhood(search):
         E[:100] = 2.0 + 0.001 * rng.random((100, 2))
     radius = 0.3 if dense else 0.05
     probe = np.arange(0, len(V), 25)
-    assert (_all_candidates_near(cKDTree(E), E, V, probe, 32, radius).mean() > 0.5) == dense  # the path taken
+    assert (_all_candidates_near(_SquaredDistances(E), V, probe, 32, radius).mean() > 0.5) == dense  # the path taken
     if not dense:  # the vertices whose candidates are all near, searched exhaustively after the tree
-        assert _all_candidates_near(cKDTree(E), E, V, np.arange(len(V)), 32, radius).sum() == (search == "mixed") * 100
+        near = _all_candidates_near(_SquaredDistances(E), V, np.arange(len(V)), 32, radius)
+        assert near.sum() == (100 if search == "mixed" else 0)
     distance = ((E[:, None, :] - E[None, :, :]) ** 2).sum(axis=2)
     distance[np.linalg.norm(V[:, None, :] - V[None, :, :], axis=2) <= radius] = np.inf
     assert np.array_equal(sfd_self_map(E, V, radius), distance.argmin(axis=1))

@@ -9,7 +9,6 @@ the raw mirror map (``gisif.symmetry.mirror``) is this map on the SFE.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 
 #: Vertices a self-map statistic is evaluated on (all of them for smaller shapes).
@@ -54,8 +53,8 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
     neighbourhood is the symmetric partner (or a nearby point, for vertices on
     the symmetry plane). The ``candidates`` nearest SFE neighbours come from a k-d
     tree; a vertex all of whose candidates are near it is searched exhaustively, and
-    where most are (a dense sample, whose exclusion disc holds more than ``candidates``
-    vertices: 2 of 3 FAUST vertices at 6,000 samples) every vertex is.
+    where most of ``PROBE`` vertices' are (a dense sample, whose exclusion disc holds more than ``candidates``
+    vertices: 2 of 3 FAUST vertices at 6,000 samples) every vertex is, without a tree.
 
     Examples
     --------
@@ -66,18 +65,20 @@ def sfd_self_map(embedding: np.ndarray, V: np.ndarray, exclude_radius: float, ca
     """
     n = len(V)
     candidates = min(candidates, n)
-    tree = cKDTree(embedding)
+    sfe_distances = _SquaredDistances(embedding)
     probe = np.unique(np.linspace(0, n - 1, min(n, PROBE)).round().astype(int))
-    if _all_candidates_near(tree, embedding, V, probe, candidates, exclude_radius).mean() > 0.5:
+    if _all_candidates_near(sfe_distances, V, probe, candidates, exclude_radius).mean() > 0.5:
         missing, result = np.arange(n), np.zeros(n, dtype=np.int64)  # dense sample: the k-d tree would not help
     else:
-        _, nearest = tree.query(embedding, candidates)
+        from scipy.spatial import cKDTree  # here only: `gisif analyze` of a dense sample imports no scipy.spatial
+
+        _, nearest = cKDTree(embedding).query(embedding, candidates)
         far = np.linalg.norm(V[nearest] - V[:, None, :], axis=2) > exclude_radius
         result = nearest[np.arange(n), far.argmax(axis=1)]
         missing = np.flatnonzero(~far.any(axis=1))  # all candidates nearby: search every vertex, in blocks
     if not len(missing):
         return result
-    sfe_distances, position_distances = _SquaredDistances(embedding), _SquaredDistances(V)
+    position_distances = _SquaredDistances(V)
     for block in np.array_split(missing, max(1, len(missing) // BLOCK_ROWS)):
         distance = sfe_distances.rows(block)
         np.copyto(distance, np.inf, where=position_distances.rows(block, clamp=False) <= exclude_radius**2)
@@ -100,7 +101,8 @@ class _SquaredDistances:
         return np.maximum(D, 0.0, out=D) if clamp else D
 
 
-def _all_candidates_near(tree, embedding, V, probe, candidates, exclude_radius) -> np.ndarray:
-    """For each probe vertex, whether all its ``candidates`` nearest SFE neighbours lie within ``exclude_radius``."""
-    _, nearest = tree.query(embedding[probe], candidates)
+def _all_candidates_near(sfe_distances: _SquaredDistances, V, probe, candidates, exclude_radius) -> np.ndarray:
+    """For each probe vertex, whether all its ``candidates`` nearest SFE neighbours (by an exhaustive search of the
+    probe's rows) lie within ``exclude_radius``."""
+    nearest = np.argpartition(sfe_distances.rows(probe), candidates - 1, axis=1)[:, :candidates]
     return ~(np.linalg.norm(V[nearest] - V[probe, None, :], axis=2) > exclude_radius).any(axis=1)
