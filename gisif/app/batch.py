@@ -327,8 +327,10 @@ def _dask_client(scheduler, dask_workers, out_dir: Path):
 
     if not scheduler:
         scratch = Path(tempfile.mkdtemp(dir=out_dir, prefix=".dask-"))
-        quiet = {"logging.distributed": "error", "temporary-directory": str(scratch)}
-        with dask.config.set(quiet), environment({"DASK_LOGGING__DISTRIBUTED": "error",
+        # "critical": a worker's heartbeat that meets a scheduler already gone at a stop logs an ERROR with a
+        # traceback (seen beside two test suites); what fails in a worker reaches the summary as a failed row
+        quiet = {"logging.distributed": "critical", "temporary-directory": str(scratch)}
+        with dask.config.set(quiet), environment({"DASK_LOGGING__DISTRIBUTED": "critical",
                                                    "DASK_TEMPORARY_DIRECTORY": str(scratch)}):
             cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address=None, local_directory=str(scratch))
