@@ -137,35 +137,40 @@ def write_rows(rows: list[dict], out: Path, stem: str) -> None:
     print(f"wrote {out / stem}.csv and .json")
 
 
-def subdivided(size: str):
-    """``(V, F)`` of FAUST 000 Loop-subdivided for ``size`` (a key of ``SIZES``)."""
+def subdivided(size: str, source: Path = FAUST_000):
+    """``(V, F)`` of ``source`` (FAUST 000) Loop-subdivided for ``size`` (a key of ``SIZES``)."""
     import igl
 
     from gisif.shapes.io import read_shape
 
-    shape = read_shape(FAUST_000)
+    shape = read_shape(source)
     V, F = shape.V, shape.F
     for _ in range(SIZES[size]):
         V, F = igl.loop(V, F)
     return V, F
 
 
-def mesh_file(size: str, work: Path) -> Path:
-    """FAUST 000 subdivided for ``size`` as an OFF file in ``work``, written once."""
-    path = work / f"faust_000_{size}.off"
+def mesh_file(size: str, work: Path, stem: str = "faust_000") -> Path:
+    """The shared mesh ``stem`` (FAUST 000) subdivided for ``size`` as an OFF file in ``work``, written once."""
+    path = work / f"{stem}_{size}.off"
     if not path.exists():
         from gisif.shapes.io import write_mesh
         from gisif.shapes.shape import Shape
 
-        write_mesh(path, Shape(*subdivided(size), name=path.stem))
+        write_mesh(path, Shape(*subdivided(size, SHARED / "meshes" / f"{stem}.off"), name=path.stem))
     return path
 
 
-def mesh_arguments(parser: argparse.ArgumentParser, sizes: str) -> None:
-    """``--sizes`` (comma-separated, of ``SIZES``; default ``sizes``) and ``--work`` (where the meshes are kept)."""
-    parser.add_argument("--sizes", default=sizes, help=f"comma-separated, of {','.join(SIZES)} (default {sizes})")
+def work_argument(parser: argparse.ArgumentParser) -> None:
+    """``--work``: where the subdivided meshes are kept."""
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
                         help="folder of the subdivided meshes, written once")
+
+
+def mesh_arguments(parser: argparse.ArgumentParser, sizes: str) -> None:
+    """``--sizes`` (comma-separated, of ``SIZES``; default ``sizes``) and ``--work`` (``work_argument``)."""
+    parser.add_argument("--sizes", default=sizes, help=f"comma-separated, of {','.join(SIZES)} (default {sizes})")
+    work_argument(parser)
 
 
 def subdivided_operators(args):

@@ -15,12 +15,11 @@ from __future__ import annotations
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
-from common import ROOT, SHARED, experiment_parser, write_rows
+from common import ROOT, experiment_parser, mesh_file, work_argument, write_rows
 
 K = 101
 RUNS = (("lanczos", 1), ("arpack", 2), ("arpack", 1))
@@ -36,14 +35,11 @@ SOLVE = ("import sys, time\n"
 
 
 def meshes(stem: str, work: Path) -> list[Path]:
-    """``stem`` Loop-subdivided once and decimated to each of ``FACES``, as OFF files in ``work`` (written once)."""
-    import igl
+    """``stem`` Loop-subdivided once (``mesh_file``) and decimated to each of ``FACES``, as OFF files in ``work``
+    (written once)."""
     import pymeshlab
 
-    subdivided = work / f"{stem}_loop.off"
-    if not subdivided.exists():
-        V, F = igl.read_triangle_mesh(str(SHARED / "meshes" / f"{stem}.off"))
-        igl.write_triangle_mesh(str(subdivided), *igl.loop(V, F))
+    subdivided = mesh_file("20k", work, stem)
     paths = []
     for faces in FACES:
         path = work / f"{stem}_{faces}f.off"
@@ -65,8 +61,7 @@ def solve_seconds(path: Path, method: str, workers: int) -> float:
 
 def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
-    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-end-to-end",
-                        help="folder of the subdivided and decimated meshes, written once")
+    work_argument(parser)
     parser.add_argument("--shapes", default="faust_000,tosca_horse0", help="comma-separated stems of ../shared")
     parser.add_argument("--repeats", type=int, default=5, help="runs of each solver per mesh (default 5)")
     args = parser.parse_args()
