@@ -121,6 +121,19 @@ def experiment_parser(doc: str, out: Path) -> argparse.ArgumentParser:
     return parser
 
 
+def rotated(items: list, repeat: int) -> list:
+    """``items`` started at position ``repeat`` (modulo their count): over as many repeats as items, each runs in every
+    position once, so that neither the first run of a round (a colder cache) nor the machine's drift favours one.
+
+    Examples
+    --------
+    >>> [rotated(["a", "b", "c"], r) for r in range(3)]
+    [['a', 'b', 'c'], ['b', 'c', 'a'], ['c', 'a', 'b']]
+    """
+    shift = repeat % len(items) if items else 0
+    return list(items[shift:]) + list(items[:shift])
+
+
 def per_gisif(values) -> dict:
     """``{"gisif_1": v₁, …}``: one column per GISIF, numbered from the first non-constant one."""
     return {f"gisif_{g + 1}": float(v) for g, v in enumerate(values)}

@@ -18,7 +18,8 @@ CPU-bound processes (Python busy loops) running. With the shared shapes present 
 and ``gisif evaluate --pairs`` (every pair) on faust_000 and the two slowest shapes of ``bench_symmetry.py``, each
 process with an empty spectrum cache (issue 19's timing targets).
 Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
-peer). Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
+peer). Within a repeat the methods run one after another in an order that rotates with the repeat, so that over five
+repeats each runs first once. Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
 
 Run: ``python scripts/bench/bench_end_to_end.py [--sizes 20k,80k,320k] [--modes idle,busy] [--competitors 2]
 [--repeats 1] [--no-symmetry]``.
@@ -37,7 +38,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
-from common import FAUST_000, ROOT, SHARED, experiment_parser, mesh_arguments, mesh_file, write_rows
+from common import FAUST_000, ROOT, SHARED, experiment_parser, mesh_arguments, mesh_file, rotated, write_rows
 
 K = 100
 
@@ -118,10 +119,20 @@ def peer_row(name: str, path: Path) -> dict:
     return {"seconds": wall, "peak_rss_mib": peak, "status": status}
 
 
-def measure(size: str, path: Path, mode: str, out: Path) -> list[dict]:
-    rows = [{"method": "gisif", **gisif_row(path, out / "gisif", None, [])},
-            {"method": "gisif-1thread", **gisif_row(path, out / "gisif1", ONE_THREAD, ["--threads", "1"])}]
-    rows += [{"method": name, **peer_row(name, path)} for name in PEERS]
+METHODS = ("gisif", "gisif-1thread", *PEERS)
+
+
+def method_row(method: str, path: Path, out: Path) -> dict:
+    if method == "gisif":
+        return gisif_row(path, out / "gisif", None, [])
+    if method == "gisif-1thread":
+        return gisif_row(path, out / "gisif1", ONE_THREAD, ["--threads", "1"])
+    return peer_row(method, path)
+
+
+def measure(size: str, path: Path, mode: str, out: Path, repeat: int = 0) -> list[dict]:
+    """One row per method, run in the order ``rotated(METHODS, repeat)`` (every method first once in 5 repeats)."""
+    rows = [{"method": method, **method_row(method, path, out)} for method in rotated(list(METHODS), repeat)]
     fastest_peer = min(r["seconds"] for r in rows if r["method"] in PEERS and r["status"] == 0)
     for row in rows:
         row.update(size=size, mode=mode, speedup_vs_fastest_peer=fastest_peer / row["seconds"])
@@ -157,7 +168,8 @@ def main() -> None:
     mesh_arguments(parser, "20k,80k,320k")
     parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (competing CPU-bound processes)")
     parser.add_argument("--competitors", type=int, default=2, help="competing processes in busy mode (default 2)")
-    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="rounds of every method, in rotated order (default 1; 5 puts each first once)")
     parser.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=True,
                         help="also time gisif mirror and gisif evaluate on three shared 5k shapes (default on)")
     args = parser.parse_args()
@@ -170,7 +182,7 @@ def main() -> None:
             for size in args.sizes.split(","):
                 path = mesh_file(size, args.work)
                 for repeat in range(args.repeats):
-                    for row in measure(size, path, mode, args.work):
+                    for row in measure(size, path, mode, args.work, repeat):
                         rows.append({**row, "repeat": repeat})
                         print(f"{mode:4} {size:>5} {row['method']:>13} {row['seconds']:7.2f} s "
                               f"{row['peak_rss_mib']:7.0f} MiB  x{row['speedup_vs_fastest_peer']:.2f} "

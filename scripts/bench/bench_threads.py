@@ -1,7 +1,8 @@
 """Benchmark: the default thread count against ``--threads 1`` and ``--threads 2``, whole processes (issue 37).
 
 Every row is a whole ``gisif`` process with an empty spectrum cache (``--no-cache``), timed from start to exit, in
-paired runs (default, 1, 2, default, 1, 2, …) so that a drift of the machine affects each setting alike:
+paired runs whose order rotates with the repeat (default, 1, 2; then 1, 2, default; then 2, default, 1; …) so that
+a drift of the machine, or running first in a round, affects each setting alike (use a multiple of 3 repeats):
 ``gisif analyze`` on FAUST 000 (5k vertices) and on it Loop-subdivided to 20k and 80k, ``gisif mirror`` on FAUST 000
 and ``gisif symmetries`` on the bundled cone. ``--modes idle,busy``: ``busy`` runs two competing CPU-bound
 processes (Python busy loops) beside each. Reported per command, size and mode: the median seconds of each setting
@@ -22,7 +23,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
 
 import numpy as np
-from common import FAUST_000, ROOT, experiment_parser, mesh_file, write_rows
+from common import FAUST_000, ROOT, experiment_parser, mesh_file, rotated, write_rows
 
 SETTINGS = {"default": [], "threads 1": ["--threads", "1"], "threads 2": ["--threads", "2"]}
 
@@ -53,7 +54,7 @@ def main() -> None:
     parser = experiment_parser(__doc__, ROOT / "benchmarks")
     parser.add_argument("--sizes", default="5k,20k,80k", help="analyze sizes (5k: FAUST 000; default 5k,20k,80k)")
     parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (two competing processes)")
-    parser.add_argument("--repeats", type=int, default=3, help="paired runs per setting (default 3)")
+    parser.add_argument("--repeats", type=int, default=3, help="paired runs per setting, in rotated order (default 3)")
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-bench",
                         help="where the subdivided meshes are kept")
     args = parser.parse_args()
@@ -65,9 +66,9 @@ def main() -> None:
                 competitors = busy(2) if mode == "busy" else []
                 try:
                     times = {name: [] for name in SETTINGS}
-                    for _ in range(args.repeats):
-                        for name, extra in SETTINGS.items():
-                            times[name].append(seconds(argv + extra))
+                    for repeat in range(args.repeats):
+                        for name in rotated(list(SETTINGS), repeat):
+                            times[name].append(seconds(argv + SETTINGS[name]))
                 finally:
                     for process in competitors:
                         process.kill()
