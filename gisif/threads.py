@@ -15,9 +15,13 @@ from .system import environment
 #: The threads each stage measured fastest with, whole processes on the 2-core development machine, FAUST 000 at 5k,
 #: 20k and 80k vertices (docs/experiments/threads.md): the ARPACK eigensolve took 0.87× the time on two threads at 20k
 #: (where it ran then; now below 12k, and at 9k 0.41 s on two against 0.59 s on one: scripts/checks/
-#: check_solver_crossover.py); the block Lanczos eigensolve, the symmetry tools (k-d tree queries, small products)
-#: and the rest were slower on two (``analyze`` at 80k 1.35×, ``mirror`` 1.68×, ``symmetries`` 2.8×).
-STAGE_THREADS = MappingProxyType({"arpack": 2, "lanczos": 1, "lapack-dense": 1, "symmetry": 1, "other": 1})
+#: check_solver_crossover.py); the block Lanczos eigensolve and the rest were slower on two BLAS threads (``analyze``
+#: at 80k 1.35×, ``mirror`` 1.68×, ``symmetries`` 2.8×, whose small products a second BLAS thread only slows). The
+#: symmetry tools' count is not the BLAS's (that stays one): it is the threads of their nearest-neighbour searches,
+#: which share fixed blocks of queries (``gisif.symmetry.maps.pointmaps.nearest_rows``) or k-d tree queries, the
+#: same maps on any count; on two, ``gisif mirror`` of FAUST 000 took 0.89× and ``gisif symmetries`` 0.82× the time
+#: (whole processes, paired; docs/experiments/threads.md).
+STAGE_THREADS = MappingProxyType({"arpack": 2, "lanczos": 1, "lapack-dense": 1, "symmetry": 2, "other": 1})
 
 
 #: The environment variables BLAS and OpenMP libraries take their thread count from when they load.

@@ -98,6 +98,22 @@ def test_point_maps_do_not_depend_on_the_threads():
     assert np.array_equal(*maps)
 
 
+def test_the_exhaustive_search_gives_the_same_bits_on_any_number_of_threads():
+    """``nearest_rows`` shares fixed blocks of queries among its threads: the same products, the same map (and
+    a map that is the true nearest neighbour's), from 1 to 3 threads and with fewer blocks than threads."""
+    from scipy.spatial import cKDTree
+
+    from gisif.symmetry.maps.pointmaps import POOLED_BLOCKS, nearest_rows
+
+    rng = np.random.default_rng(3)
+    points, queries = rng.standard_normal((700, 40)), rng.standard_normal((900, 40))
+    truth = cKDTree(points).query(queries)[1]
+    for block in (50, 900 // POOLED_BLOCKS):  # 18 blocks; exactly POOLED_BLOCKS
+        found = [nearest_rows(queries, points, block=block, workers=count) for count in (1, 2, 3)]
+        assert all(np.array_equal(f, truth) for f in found)
+    assert np.array_equal(nearest_rows(queries[:60], points, block=50, workers=2), truth[:60])  # 2 blocks: one thread
+
+
 def test_the_threads_module_is_reached_from_the_package_as_the_readme_shows():
     import subprocess
     import sys
@@ -110,8 +126,9 @@ def test_each_stage_takes_its_measured_threads_unless_asked():
     """The command line's default: what each stage measured fastest with, never more than the free cores;
     ``--threads N`` is N for every stage."""
     assert threads.stage_threads("arpack", free=2) == 2 and threads.stage_threads("arpack", free=1) == 1
-    assert threads.stage_threads("lanczos", free=2) == 1 and threads.stage_threads("symmetry", free=16) == 1
-    assert threads.stage_threads("symmetry", free=2, asked=2) == 2
+    assert threads.stage_threads("lanczos", free=2) == 1 and threads.stage_threads("other", free=16) == 1
+    assert threads.stage_threads("symmetry", free=16) == 2 and threads.stage_threads("symmetry", free=1) == 1
+    assert threads.stage_threads("symmetry", free=2, asked=1) == 1
     assert set(threads.STAGE_THREADS) >= {"arpack", "lanczos", "lapack-dense", "symmetry", "other"}
 
 

@@ -14,9 +14,10 @@ Loop-subdivided to 20k, 80k and 320k vertices
 - ``lapy``: ``lapy.Solver(TriaMesh.read_off(path), lump=True).eigs(k=100)``.
 
 ``--modes idle,busy``: ``busy`` repeats everything with ``--competitors`` (default 2, issue 37's load) competing
-CPU-bound processes (Python busy loops) running. With the shared shapes present it also times ``gisif mirror``
-and ``gisif evaluate --pairs`` (every pair) on faust_000 and the two slowest shapes of ``bench_symmetry.py``, each
-process with an empty spectrum cache (issue 19's timing targets).
+CPU-bound processes (Python busy loops) running. With the shared shapes present it also times ``gisif analyze``,
+``gisif mirror`` and ``gisif evaluate --pairs`` (every pair) on faust_000 and the two slowest shapes of
+``bench_symmetry.py``, each process with an empty spectrum cache (issue 19's timing targets; issue 39's: the mirror
+at most 2.5× the analysis of the same shape).
 Each row reports the ratio of the fastest peer's wall time to its own (> 1: faster than every
 peer). Within a repeat the methods run one after another in an order that rotates with the repeat, so that over five
 repeats each runs first once. Results: ``benchmarks/end_to_end.{csv,json}``. Nothing is asserted; timings are reported.
@@ -145,21 +146,27 @@ SYMMETRY_SHAPES = ("faust_000", "tosca_cat3", "tosca_victoria2")  # the FAUST re
 
 
 def symmetry_rows(mode: str, work: Path) -> list[dict]:
-    """``gisif mirror`` and ``gisif evaluate --pairs`` (all pairs) as whole processes, each with an empty
-    spectrum cache (both solves, k = 100 and the refinement's 200, included)."""
+    """``gisif analyze``, ``gisif mirror`` and ``gisif evaluate --pairs`` (all pairs) as whole processes, each with
+    an empty spectrum cache (both solves, k = 100 and the refinement's 200, included); the mirror's and the
+    evaluation's rows say how many times the analysis of the same shape they took (``times_analyze``; issue 39's
+    target for the mirror: at most 2.5)."""
     rows = []
     for name in SYMMETRY_SHAPES:
         mesh, truth = SHARED / "meshes" / f"{name}.off", SHARED / "symmetry" / name
-        commands = {"mirror": ["mirror", str(mesh), "--out", str(work / f"{name}.mirror.npz")],
+        commands = {"analyze": ["analyze", str(mesh), "--out", str(work / f"{name}.analysis")],
+                    "mirror": ["mirror", str(mesh), "--out", str(work / f"{name}.mirror.npz")],
                     "evaluate": ["evaluate", str(mesh), "--pairs", f"{truth}.vts", f"{truth}.sym.vts",
                                  "--out", str(work / f"{name}.scores.json")]}
+        analyze_seconds = None
         for command, arguments in commands.items():
             with tempfile.TemporaryDirectory() as cache:
                 wall, peak, status = timed_process([sys.executable, "-m", "gisif", *arguments, "--force", "--quiet"],
                                                    {"GISIF_CACHE_DIR": cache})
+            analyze_seconds = wall if command == "analyze" else analyze_seconds
             rows.append({"method": f"gisif {command}", "size": name, "mode": mode, "seconds": wall,
-                         "peak_rss_mib": peak, "status": status})
-            print(f"{mode:4} {name:>16} {command:>9} {wall:7.2f} s {peak:7.0f} MiB", flush=True)
+                         "peak_rss_mib": peak, "status": status, "times_analyze": wall / analyze_seconds})
+            print(f"{mode:4} {name:>16} {command:>9} {wall:7.2f} s {peak:7.0f} MiB  {wall / analyze_seconds:.2f}× "
+                  "analyze", flush=True)
     return rows
 
 

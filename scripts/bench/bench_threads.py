@@ -6,7 +6,8 @@ a drift of the machine, or running first in a round, affects each setting alike 
 ``gisif analyze`` on FAUST 000 (5k vertices) and on it Loop-subdivided to 20k and 80k, ``gisif mirror`` on FAUST 000
 and ``gisif symmetries`` on the bundled cone. ``--modes idle,busy``: ``busy`` runs two competing CPU-bound
 processes (Python busy loops) beside each. Reported per command, size and mode: the median seconds of each setting
-and the ratio of the default to ``--threads 1`` (the issue's target: at most 1.05). Results:
+and the ratio of the default to ``--threads 1`` (the issue's target: at most 1.05), the median of the repeats' own
+ratios (a repeat's default and ``--threads 1`` ran next to each other) and every run's seconds. Results:
 ``benchmarks/threads.{csv,json}``; nothing is asserted.
 
 Run: ``python scripts/bench/bench_threads.py [--sizes 5k,20k,80k] [--modes idle,busy] [--repeats 3]``.
@@ -76,6 +77,9 @@ def main() -> None:
                 row = {"command": command, "size": size, "mode": mode, "repeats": args.repeats,
                        **{f"{name} s": round(float(np.median(t)), 2) for name, t in times.items()}}
                 row["default / threads 1"] = round(row["default s"] / row["threads 1 s"], 3)
+                row["pairs: default / threads 1"] = round(float(np.median(np.divide(times["default"],
+                                                                                    times["threads 1"]))), 3)
+                row.update({f"{name} runs": [round(x, 3) for x in t] for name, t in times.items()})
                 rows.append(row)
                 print(row, flush=True)
                 write_rows(rows, args.out, "threads")

@@ -4,15 +4,19 @@ A functional map ``C`` (``Φ_K[T] ≈ Φ_K C``) gives a vertex map by sending ea
 vertex ``i`` to the vertex whose spectral coordinates are nearest to ``Φ_K(i) C``.
 Exhaustive blocked matrix products (``nearest_rows``) find them; a k-d tree only for many points in few
 dimensions, where the products' quadratic cost would dominate. Both are exact, so the choice changes
-the time, not the map.
+the time, not the map. The blocks of queries are fixed by the sizes alone and may be shared among threads: the
+same products in any order, so the same map on any number of threads.
 """
 
 from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from ...spectral.spectrum import Spectrum
+from ...threads import blas_threads
 
 #: A k-d tree answers only for more target points than ``EXHAUSTIVE_POINTS``, in at most ``KD_TREE_DIMENSIONS``
 #: dimensions; below, blocked products, which measured faster at every size and dimension up to 40000 points
@@ -20,8 +24,14 @@ from ...spectral.spectrum import Spectrum
 EXHAUSTIVE_POINTS = 40_000
 KD_TREE_DIMENSIONS = 16
 
-#: Bytes of ``nearest_rows``'s score buffer (a block of queries against every point).
-BLOCK_BYTES = 1 << 24
+#: Bytes of ``nearest_rows``'s score buffer (a block of queries against every point). 4 MiB measured faster than
+#: 16 MiB on one thread (FAUST 000's 2500-vertex sample, 150 weighted dimensions: 54 against 69 ms) and gives the
+#: 2500-point maps of the mirror refinement twelve blocks to share between threads (docs/experiments/threads.md).
+BLOCK_BYTES = 1 << 22
+
+#: ``nearest_rows`` shares its blocks among threads only from this many blocks (fewer: a thread pool costs more
+#: than it saves, measured on 1000-point maps of two blocks).
+POOLED_BLOCKS = 4
 
 
 def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
@@ -40,11 +50,13 @@ def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
     return np.sqrt(first / np.maximum(eigenvalues, first))
 
 
-def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = None) -> np.ndarray:
+def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = None, workers: int = 1) -> np.ndarray:
     """Index of the nearest row of ``points`` to each row of ``queries`` (Euclidean), by blocked BLAS products.
 
     Exhaustive: ``‖p‖² − 2 q·p`` for ``block`` queries at a time (by default as many as fill ``BLOCK_BYTES``),
-    computed into one reused buffer.
+    computed into a reused buffer. From ``POOLED_BLOCKS`` blocks on, ``workers`` threads share them, each with its
+    own buffer and one BLAS thread (numpy releases the GIL in the products): the blocks do not depend on
+    ``workers``, so neither does the result, to the bit.
 
     Examples
     --------
@@ -56,20 +68,30 @@ def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = No
     minus_twice = np.ascontiguousarray(-2.0 * points.T)
     result = np.empty(len(queries), dtype=np.int64)
     block = block or max(1, BLOCK_BYTES // (8 * max(len(points), 1)))
-    buffer = np.empty((min(block, len(queries)), len(points)))
-    for lo in range(0, len(queries), block):
-        q = queries[lo:lo + block]
-        scores = buffer[:len(q)]
-        np.matmul(q, minus_twice, out=scores)
-        scores += squared
-        result[lo:lo + block] = scores.argmin(axis=1)
+    starts = list(range(0, len(queries), block))
+
+    def search(mine: list[int]) -> None:
+        buffer = np.empty((min(block, len(queries)), len(points)))
+        for lo in mine:
+            q = queries[lo:lo + block]
+            scores = buffer[:len(q)]
+            np.matmul(q, minus_twice, out=scores)
+            scores += squared
+            result[lo:lo + block] = scores.argmin(axis=1)
+
+    threads = min(workers, len(starts)) if len(starts) >= POOLED_BLOCKS else 1
+    if threads <= 1:
+        search(starts)
+    else:
+        with blas_threads(1), ThreadPoolExecutor(threads) as pool:  # the threads are the pool's, not the BLAS's
+            list(pool.map(search, [starts[t::threads] for t in range(threads)]))
     return result
 
 
 def nearest(queries: np.ndarray, points: np.ndarray, workers: int = 1) -> np.ndarray:
     """Index of the nearest row of ``points`` to each row of ``queries``: ``nearest_rows``, or for more than
-    ``EXHAUSTIVE_POINTS`` points in at most ``KD_TREE_DIMENSIONS`` dimensions a k-d tree (its queries on
-    ``workers`` threads, each alone: the same result on any number).
+    ``EXHAUSTIVE_POINTS`` points in at most ``KD_TREE_DIMENSIONS`` dimensions a k-d tree (either on ``workers``
+    threads, with the same result on any number).
 
     Examples
     --------
@@ -79,7 +101,7 @@ def nearest(queries: np.ndarray, points: np.ndarray, workers: int = 1) -> np.nda
     """
     if len(points) > EXHAUSTIVE_POINTS and points.shape[1] <= KD_TREE_DIMENSIONS:
         return cKDTree(points).query(queries, workers=workers)[1]
-    return nearest_rows(queries, points)
+    return nearest_rows(queries, points, workers=workers)
 
 
 def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None, targets: np.ndarray | None = None,
