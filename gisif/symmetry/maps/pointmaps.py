@@ -121,8 +121,10 @@ def point_map(spectrum: Spectrum, C: np.ndarray, ids: np.ndarray | None = None, 
     """
     K = C.shape[0]
     n = len(spectrum.mass)
+    same = targets is ids  # a map within one sample (ZoomOut's), or over every vertex: its rows taken once
     ids = np.arange(n) if ids is None else ids
-    targets = np.arange(n) if targets is None else targets
+    targets = ids if same else np.arange(n) if targets is None else targets
     Phi = spectrum.eigenvectors[:, :K]
     w = spectral_weights(spectrum.eigenvalues[:K])
-    return targets[nearest((Phi[ids] @ C) * w, Phi[targets] * w, workers)]
+    rows = Phi[ids]
+    return targets[nearest((rows @ C) * w, (rows if same else Phi[targets]) * w, workers)]

@@ -36,12 +36,14 @@ def sign_coordinates(spectrum: Spectrum, m: int) -> np.ndarray:
     return spectrum.eigenvectors[:, 1:m + 1] * spectral_weights(spectrum.eigenvalues[:m + 1])[1:]
 
 
-def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int,
+                       workers: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """The ``count`` sign patterns of eigenfunctions 1 … m under which the vertex sample ``ids`` maps best
     onto itself: by the mean distance, in ``sign_coordinates``, from each sample point's flipped coordinates
     to the nearest sample point (0 for an exact symmetry), relative to how far the flip moves the points (a
     pattern that flips only faint eigenfunctions moves them little, and is no better a symmetry for landing
-    near where it started). Returns the patterns and their relative distances, best first.
+    near where it started). Returns the patterns and their relative distances, best first. The k-d tree answers
+    every pattern's queries in one call, on ``workers`` threads (the same distances on any number).
 
     On the 45 shared FAUST/TOSCA shapes the true pattern of the first 6 eigenfunctions ranks first on 37,
     second on 7 and third on 1 (by the absolute distance: up to seventh).
@@ -58,9 +60,10 @@ def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int) 
     True
     """
     X = sign_coordinates(spectrum, m)[ids]
-    tree = cKDTree(X)
     patterns = sign_patterns(m)
-    distances = np.array([tree.query(X * p)[0].mean() / np.linalg.norm(X * p - X, axis=1).mean() for p in patterns])
+    flipped = X[None, :, :] * patterns[:, None, :]  # (patterns, points, m)
+    nearest = cKDTree(X).query(flipped.reshape(-1, m), workers=workers)[0].reshape(len(patterns), len(X))
+    distances = nearest.mean(axis=1) / np.linalg.norm(flipped - X, axis=2).mean(axis=1)
     order = np.argsort(distances, kind="stable")[:count]
     return patterns[order], distances[order]
 

@@ -79,11 +79,12 @@ def coarse_sample(x: SymmetryInput, params: MirrorParams) -> np.ndarray:
     return sample_vertices(x.spectrum.mass, params.sample, params.seed)
 
 
-def starts(x: SymmetryInput, raw: np.ndarray, params: MirrorParams) -> list[tuple[str, np.ndarray, int]]:
+def starts(x: SymmetryInput, raw: np.ndarray, params: MirrorParams,
+           workers: int = 1) -> list[tuple[str, np.ndarray, int]]:
     """The raw map and the ``candidates`` most plausible sign patterns' start maps (on ``coarse_sample``), each
-    with its first basis size."""
+    with its first basis size (the patterns ranked on ``workers`` threads)."""
     spectrum, ids = x.eigenpairs(coarse_size(x, params)), coarse_sample(x, params)
-    patterns, _ = plausible_patterns(spectrum, params.signs, ids, params.candidates)
+    patterns, _ = plausible_patterns(spectrum, params.signs, ids, params.candidates, workers)
     found = [("sfd", raw, params.signs)]
     for pattern in patterns:
         found.append(("".join("+" if s > 0 else "-" for s in pattern), pattern_map(spectrum, pattern, ids),

@@ -55,8 +55,8 @@ def raw_step(state: MirrorState) -> MirrorState:
 
 def start_step(state: MirrorState) -> MirrorState:
     search = state.search
-    return dataclasses.replace(state, search=dataclasses.replace(search, begin=starts(search.x, state.raw,
-                                                                                       search.params)))
+    begin = starts(search.x, state.raw, search.params, search.context.threads())
+    return dataclasses.replace(state, search=dataclasses.replace(search, begin=begin))
 
 
 def hypothesis_step(state: MirrorState) -> MirrorState:
