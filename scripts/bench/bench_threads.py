@@ -10,7 +10,8 @@ and the ratio of the default to ``--threads 1`` (the issue's target: at most 1.0
 ratios (a repeat's default and ``--threads 1`` ran next to each other) and every run's seconds. Results:
 ``benchmarks/threads.{csv,json}``; nothing is asserted.
 
-Run: ``python scripts/bench/bench_threads.py [--sizes 5k,20k,80k] [--modes idle,busy] [--repeats 3]``.
+Run: ``python scripts/bench/bench_threads.py [--sizes 5k,20k,80k] [--modes idle,busy] [--repeats 3]
+[--commands analyze,mirror,symmetries]``.
 """
 
 from __future__ import annotations
@@ -56,6 +57,8 @@ def main() -> None:
     parser.add_argument("--sizes", default="5k,20k,80k", help="analyze sizes (5k: FAUST 000; default 5k,20k,80k)")
     parser.add_argument("--modes", default="idle,busy", help="idle and/or busy (two competing processes)")
     parser.add_argument("--repeats", type=int, default=3, help="paired runs per setting, in rotated order (default 3)")
+    parser.add_argument("--commands", default="analyze,mirror,symmetries",
+                        help="the commands timed (default analyze,mirror,symmetries)")
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-bench",
                         help="where the subdivided meshes are kept")
     args = parser.parse_args()
@@ -63,7 +66,10 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         for mode in args.modes.split(","):
-            for command, size, argv in commands(args.sizes.split(","), args.work, Path(folder)):
+            sizes = args.sizes.split(",") if "analyze" in args.commands.split(",") else []
+            for command, size, argv in commands(sizes, args.work, Path(folder)):
+                if command not in args.commands.split(","):
+                    continue
                 competitors = busy(2) if mode == "busy" else []
                 try:
                     times = {name: [] for name in SETTINGS}
