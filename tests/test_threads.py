@@ -94,24 +94,60 @@ def test_point_maps_do_not_depend_on_the_threads():
     C = np.linalg.qr(np.random.default_rng(0).standard_normal((8, 8)))[0]
     maps = []
     for count in (1, 2):
-        maps.append(point_map(spectrum, C, workers=count))  # the k-d tree's queries on 1 and 2 threads
+        maps.append(point_map(spectrum, C, workers=count))  # the exhaustive search on 1 and 2 threads
     assert np.array_equal(*maps)
 
 
-def test_the_exhaustive_search_gives_the_same_bits_on_any_number_of_threads():
+def test_the_exhaustive_search_gives_the_same_bits_on_any_number_of_threads(monkeypatch):
     """``nearest_rows`` shares fixed blocks of queries among its threads: the same products, the same map (and
-    a map that is the true nearest neighbour's), from 1 to 3 threads and with fewer blocks than threads."""
+    the true nearest neighbours), on 1 to 3 threads and on more threads than blocks; below ``POOLED_BLOCKS``
+    blocks it runs on the caller's thread."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from scipy.spatial import cKDTree
 
-    from gisif.symmetry.maps.pointmaps import POOLED_BLOCKS, nearest_rows
+    from gisif.symmetry.maps import pointmaps
 
+    pools = []
+
+    class CountedPool(ThreadPoolExecutor):
+        def __init__(self, count):
+            pools.append(count)
+            super().__init__(count)
+
+    monkeypatch.setattr(pointmaps, "ThreadPoolExecutor", CountedPool)
     rng = np.random.default_rng(3)
     points, queries = rng.standard_normal((700, 40)), rng.standard_normal((900, 40))
     truth = cKDTree(points).query(queries)[1]
-    for block in (50, 900 // POOLED_BLOCKS):  # 18 blocks; exactly POOLED_BLOCKS
-        found = [nearest_rows(queries, points, block=block, workers=count) for count in (1, 2, 3)]
+    for block in (50, 900 // pointmaps.POOLED_BLOCKS):  # 18 blocks; exactly POOLED_BLOCKS
+        found = [pointmaps.nearest_rows(queries, points, block=block, workers=count) for count in (1, 2, 3, 8)]
         assert all(np.array_equal(f, truth) for f in found)
-    assert np.array_equal(nearest_rows(queries[:60], points, block=50, workers=2), truth[:60])  # 2 blocks: one thread
+    assert pools == [2, 3, 8, 2, 3, 4]  # a pool of at most one thread per block
+    assert np.array_equal(pointmaps.nearest_rows(queries[:60], points, block=50, workers=2), truth[:60])
+    assert len(pools) == 6  # two blocks: no pool
+
+
+def test_the_sign_patterns_rank_alike_on_any_number_of_threads():
+    from gisif.analysis.pipeline import analyze
+    from gisif.symmetry.maps.signs import plausible_patterns
+    from gisif.synthetic import creature
+
+    spectrum = analyze(creature(1).shape, k=20).spectrum
+    ids = np.arange(len(spectrum.mass))
+    one, two = (plausible_patterns(spectrum, 4, ids, 5, workers=count) for count in (1, 2))
+    assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1])
+
+
+def test_a_point_map_within_one_sample_is_the_map_between_two_copies_of_it():
+    from gisif.analysis.pipeline import analyze
+    from gisif.symmetry.maps.pointmaps import point_map
+    from gisif.synthetic import creature
+
+    c = creature(1)
+    spectrum = analyze(c.shape, k=20).spectrum
+    C = np.linalg.qr(np.random.default_rng(1).standard_normal((10, 10)))[0]
+    ids = np.arange(0, c.shape.n_vertices, 2)
+    assert np.array_equal(point_map(spectrum, C, ids, ids), point_map(spectrum, C, ids, ids.copy()))
 
 
 def test_the_threads_module_is_reached_from_the_package_as_the_readme_shows():

@@ -295,7 +295,8 @@ def evaluate(analysis, maps: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | 
     params : SymmetryParams, optional
         The mirror maps' parameters (``SymmetryParams(refine_k=refine_k)`` by default).
     threads : int, optional
-        Cores of the eigensolve and the k-d tree queries (the scores do not depend on it).
+        Cores of the eigensolve (where eigenpairs are still to solve) and of the nearest-neighbour searches (the
+        maps do not depend on it).
 
     Returns
     -------

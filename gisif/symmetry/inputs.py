@@ -111,8 +111,9 @@ class SymmetryInput:
 @dataclass(frozen=True)
 class SymmetryContext:
     """How the symmetry tools run: ``progress`` is called with the name of each stage as it starts;
-    ``workers`` is the thread count of the nearest-neighbour queries (None: one; the command line passes its
-    ``--threads``). Neither changes a result.
+    ``workers`` is the thread count of the nearest-neighbour searches (None: one; the command line passes its
+    symmetry stage's, ``gisif.threads.stage_threads``), which give the same maps on any count. Where
+    ``Analysis.symmetry_input`` still has eigenpairs to solve, the solve runs on as many BLAS threads.
 
     Examples
     --------

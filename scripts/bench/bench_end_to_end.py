@@ -162,11 +162,13 @@ def symmetry_rows(mode: str, work: Path) -> list[dict]:
             with tempfile.TemporaryDirectory() as cache:
                 wall, peak, status = timed_process([sys.executable, "-m", "gisif", *arguments, "--force", "--quiet"],
                                                    {"GISIF_CACHE_DIR": cache})
-            analyze_seconds = wall if command == "analyze" else analyze_seconds
+            if command == "analyze":
+                analyze_seconds = wall if status == 0 else None
+            times = wall / analyze_seconds if status == 0 and analyze_seconds else None
             rows.append({"method": f"gisif {command}", "size": name, "mode": mode, "seconds": wall,
-                         "peak_rss_mib": peak, "status": status, "times_analyze": wall / analyze_seconds})
-            print(f"{mode:4} {name:>16} {command:>9} {wall:7.2f} s {peak:7.0f} MiB  {wall / analyze_seconds:.2f}× "
-                  "analyze", flush=True)
+                         "peak_rss_mib": peak, "status": status, "times_analyze": times})
+            print(f"{mode:4} {name:>16} {command:>9} {wall:7.2f} s {peak:7.0f} MiB  "
+                  + (f"{times:.2f}× analyze" if times else f"status {status}"), flush=True)
     return rows
 
 
@@ -178,7 +180,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1,
                         help="rounds of every method, in rotated order (default 1; 5 puts each first once)")
     parser.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=True,
-                        help="also time gisif mirror and gisif evaluate on three shared 5k shapes (default on)")
+                        help="also time gisif analyze, mirror and evaluate on three shared 5k shapes, once per mode "
+                             "(default on)")
     args = parser.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
     rows = []

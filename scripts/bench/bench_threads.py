@@ -7,7 +7,7 @@ a drift of the machine, or running first in a round, affects each setting alike 
 and ``gisif symmetries`` on the bundled cone. ``--modes idle,busy``: ``busy`` runs two competing CPU-bound
 processes (Python busy loops) beside each. Reported per command, size and mode: the median seconds of each setting
 and the ratio of the default to ``--threads 1`` (the issue's target: at most 1.05), the median of the repeats' own
-ratios (a repeat's default and ``--threads 1`` ran next to each other) and every run's seconds. Results:
+ratios (a repeat's default and ``--threads 1`` ran in the same round) and every run's seconds. Results:
 ``benchmarks/threads.{csv,json}``; nothing is asserted.
 
 Run: ``python scripts/bench/bench_threads.py [--sizes 5k,20k,80k] [--modes idle,busy] [--repeats 3]
@@ -62,6 +62,9 @@ def main() -> None:
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-bench",
                         help="where the subdivided meshes are kept")
     args = parser.parse_args()
+    unknown = set(args.commands.split(",")) - {"analyze", "mirror", "symmetries"}
+    if unknown:
+        parser.error(f"--commands: {', '.join(sorted(unknown))} is not one of analyze, mirror, symmetries")
     args.work.mkdir(parents=True, exist_ok=True)
     rows = []
     with tempfile.TemporaryDirectory() as folder:

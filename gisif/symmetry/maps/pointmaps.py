@@ -10,6 +10,7 @@ same products in any order, so the same map on any number of threads.
 
 from __future__ import annotations
 
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -28,6 +29,10 @@ KD_TREE_DIMENSIONS = 16
 #: 16 MiB on one thread (FAUST 000's 2500-vertex sample, 150 weighted dimensions: 54 against 69 ms) and gives the
 #: 2500-point maps of the mirror refinement twelve blocks to share between threads (docs/experiments/threads.md).
 BLOCK_BYTES = 1 << 22
+
+#: At least this many queries per block whatever ``BLOCK_BYTES`` gives (many points: 4 MiB would hold 6 rows at 80k
+#: points, a product too thin to run at the processor's speed; 64 rows as the self-map's blocks, ``BLOCK_ROWS``).
+MIN_BLOCK_ROWS = 64
 
 #: ``nearest_rows`` shares its blocks among threads only from this many blocks (fewer: a thread pool costs more
 #: than it saves, measured on 1000-point maps of two blocks).
@@ -53,10 +58,12 @@ def spectral_weights(eigenvalues: np.ndarray) -> np.ndarray:
 def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = None, workers: int = 1) -> np.ndarray:
     """Index of the nearest row of ``points`` to each row of ``queries`` (Euclidean), by blocked BLAS products.
 
-    Exhaustive: ``‖p‖² − 2 q·p`` for ``block`` queries at a time (by default as many as fill ``BLOCK_BYTES``),
-    computed into a reused buffer. From ``POOLED_BLOCKS`` blocks on, ``workers`` threads share them, each with its
-    own buffer and one BLAS thread (numpy releases the GIL in the products): the blocks do not depend on
-    ``workers``, so neither does the result, to the bit.
+    Exhaustive: ``‖p‖² − 2 q·p`` for ``block`` queries at a time (by default as many as fill ``BLOCK_BYTES``, at
+    least ``MIN_BLOCK_ROWS``), computed into a reused buffer. From ``POOLED_BLOCKS`` blocks on, ``workers`` threads
+    share them, each with its own buffer and one BLAS thread (numpy releases the GIL in the products); the blocks
+    do not depend on ``workers``, so with a BLAS whose products do not depend on its own thread count either
+    (OpenBLAS's, numpy's) neither does the result, to the bit. An interrupt stops the threads after their current
+    block.
 
     Examples
     --------
@@ -67,24 +74,30 @@ def nearest_rows(queries: np.ndarray, points: np.ndarray, block: int | None = No
     squared = np.einsum("ij,ij->i", points, points)
     minus_twice = np.ascontiguousarray(-2.0 * points.T)
     result = np.empty(len(queries), dtype=np.int64)
-    block = block or max(1, BLOCK_BYTES // (8 * max(len(points), 1)))
-    starts = list(range(0, len(queries), block))
+    block = block or max(MIN_BLOCK_ROWS, BLOCK_BYTES // (8 * max(len(points), 1)))
+    offsets = list(range(0, len(queries), block))
+    stop = threading.Event()
 
     def search(mine: list[int]) -> None:
         buffer = np.empty((min(block, len(queries)), len(points)))
         for lo in mine:
+            if stop.is_set():
+                return
             q = queries[lo:lo + block]
             scores = buffer[:len(q)]
             np.matmul(q, minus_twice, out=scores)
             scores += squared
             result[lo:lo + block] = scores.argmin(axis=1)
 
-    threads = min(workers, len(starts)) if len(starts) >= POOLED_BLOCKS else 1
+    threads = min(workers, len(offsets)) if len(offsets) >= POOLED_BLOCKS else 1
     if threads <= 1:
-        search(starts)
-    else:
-        with blas_threads(1), ThreadPoolExecutor(threads) as pool:  # the threads are the pool's, not the BLAS's
-            list(pool.map(search, [starts[t::threads] for t in range(threads)]))
+        search(offsets)
+        return result
+    with blas_threads(1), ThreadPoolExecutor(threads) as pool:  # the threads are the pool's, not the BLAS's
+        try:
+            list(pool.map(search, [offsets[t::threads] for t in range(threads)]))
+        finally:
+            stop.set()  # after an interrupt, the pool's shutdown waits for one block per thread, not for all
     return result
 
 

@@ -20,6 +20,11 @@ from ...spectral.spectrum import Spectrum
 from .pointmaps import spectral_weights
 
 
+#: Sign patterns per k-d tree query of ``plausible_patterns`` (all 63 of 6 signs in one; more signs in parts, so
+#: that the flipped copies stay within a few tens of MB).
+PATTERNS_PER_QUERY = 64
+
+
 def sign_patterns(m: int) -> np.ndarray:
     """(2^m − 1, m) every pattern of ``m`` signs except all +1 (the identity's).
 
@@ -43,7 +48,8 @@ def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int,
     to the nearest sample point (0 for an exact symmetry), relative to how far the flip moves the points (a
     pattern that flips only faint eigenfunctions moves them little, and is no better a symmetry for landing
     near where it started). Returns the patterns and their relative distances, best first. The k-d tree answers
-    every pattern's queries in one call, on ``workers`` threads (the same distances on any number).
+    up to ``PATTERNS_PER_QUERY`` patterns' queries in one call, on ``workers`` threads (the same distances on any
+    number).
 
     On the 45 shared FAUST/TOSCA shapes the true pattern of the first 6 eigenfunctions ranks first on 37,
     second on 7 and third on 1 (by the absolute distance: up to seventh).
@@ -60,12 +66,18 @@ def plausible_patterns(spectrum: Spectrum, m: int, ids: np.ndarray, count: int,
     True
     """
     X = sign_coordinates(spectrum, m)[ids]
-    patterns = sign_patterns(m)
-    flipped = X[None, :, :] * patterns[:, None, :]  # (patterns, points, m)
-    nearest = cKDTree(X).query(flipped.reshape(-1, m), workers=workers)[0].reshape(len(patterns), len(X))
-    distances = nearest.mean(axis=1) / np.linalg.norm(flipped - X, axis=2).mean(axis=1)
+    tree, patterns = cKDTree(X), sign_patterns(m)
+    distances = np.concatenate([_relative_distances(tree, X, chunk, workers)
+                                for chunk in np.array_split(patterns, -(-len(patterns) // PATTERNS_PER_QUERY))])
     order = np.argsort(distances, kind="stable")[:count]
     return patterns[order], distances[order]
+
+
+def _relative_distances(tree, X: np.ndarray, patterns: np.ndarray, workers: int) -> np.ndarray:
+    """Per pattern, the mean distance from the flipped points to the nearest point over the mean distance they moved."""
+    flipped = X[None, :, :] * patterns[:, None, :]  # (patterns, points, m)
+    nearest = tree.query(flipped.reshape(-1, X.shape[1]), workers=workers)[0].reshape(len(patterns), len(X))
+    return nearest.mean(axis=1) / np.linalg.norm(flipped - X, axis=2).mean(axis=1)
 
 
 def pattern_map(spectrum: Spectrum, pattern: np.ndarray, ids: np.ndarray) -> np.ndarray:
