@@ -62,16 +62,17 @@ def main() -> None:
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "gisif-bench",
                         help="where the subdivided meshes are kept")
     args = parser.parse_args()
-    unknown = set(args.commands.split(",")) - {"analyze", "mirror", "symmetries"}
+    wanted = args.commands.split(",")
+    unknown = set(wanted) - {"analyze", "mirror", "symmetries"}
     if unknown:
         parser.error(f"--commands: {', '.join(sorted(unknown))} is not one of analyze, mirror, symmetries")
     args.work.mkdir(parents=True, exist_ok=True)
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         for mode in args.modes.split(","):
-            sizes = args.sizes.split(",") if "analyze" in args.commands.split(",") else []
+            sizes = args.sizes.split(",") if "analyze" in wanted else []
             for command, size, argv in commands(sizes, args.work, Path(folder)):
-                if command not in args.commands.split(","):
+                if command not in wanted:
                     continue
                 competitors = busy(2) if mode == "busy" else []
                 try:
